@@ -1,0 +1,14 @@
+# io: CSV and YAML at the edges (used by apps and app tests, never by the math).
+file(GLOB _io_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/io/src/*.cpp")
+add_library(hexapose_io STATIC ${_io_sources})
+add_library(hexapose::io ALIAS hexapose_io)
+target_include_directories(hexapose_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
+target_link_libraries(hexapose_io PUBLIC hexapose::kinematics hexapose::imu hexapose::sim hexapose::fusion yaml-cpp)
+
+# The one `hexapose` command: each apps/commands/*.cpp registers one subcommand.
+file(GLOB _command_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp")
+add_executable(hexapose hexapose.cpp ${_command_sources})
+target_include_directories(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(hexapose PRIVATE hexapose::io CLI11::CLI11 Ceres::ceres
+  SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
+target_compile_definitions(hexapose PRIVATE HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

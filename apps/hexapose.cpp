@@ -1,0 +1,65 @@
+// The `hexapose` command: a table of subcommands (see subcommand.hpp), one file each.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+
+#include "hexapose/io/errors.hpp"
+#include "subcommand.hpp"
+
+namespace hexapose::apps {
+namespace {
+std::vector<SubcommandSpec>& table() {
+  static std::vector<SubcommandSpec> specs;
+  return specs;
+}
+}  // namespace
+
+bool registerSubcommand(const SubcommandSpec& spec) {
+  table().push_back(spec);
+  return true;
+}
+
+std::vector<SubcommandSpec> registeredSubcommands() {
+  auto specs = table();
+  std::sort(specs.begin(), specs.end(),
+            [](const SubcommandSpec& a, const SubcommandSpec& b) { return std::string(a.name) < b.name; });
+  return specs;
+}
+
+std::string configPath(const std::string& relative) {
+  const std::filesystem::path local = std::filesystem::path("config") / relative;
+  if (std::filesystem::exists(local)) return local.string();
+  return (std::filesystem::path(HEXAPOSE_SOURCE_DIR) / "config" / relative).string();
+}
+
+}  // namespace hexapose::apps
+
+int main(int argc, char** argv) {
+  using namespace hexapose::apps;
+  CLI::App app{
+      "hexapose: tool-centre-point pose of a Gough-Stewart hexapod from a platform IMU and the six strut "
+      "encoders. SI units everywhere (m, s, rad, m/s^2, rad/s); file formats in conventions.md."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "hexapose 0.1.0");
+  std::map<CLI::App*, std::pair<std::string, Runner>> runners;
+  for (const auto& spec : registeredSubcommands()) {
+    CLI::App* sub = app.add_subcommand(spec.name, spec.description);
+    runners[sub] = {spec.name, spec.setup(*sub)};
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  for (auto& [sub, entry] : runners) {
+    if (!sub->parsed()) continue;
+    try {
+      return entry.second();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "hexapose %s: error: %s\n", entry.first.c_str(), e.what());
+      return 2;
+    }
+  }
+  return 2;
+}

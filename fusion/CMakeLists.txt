@@ -1,0 +1,1 @@
+hexapose_module(NAME fusion PUBLIC_LIBS hexapose::kinematics hexapose::imu)

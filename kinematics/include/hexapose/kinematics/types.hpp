@@ -1,0 +1,18 @@
+#pragma once
+/// Small fixed-size value types shared by every hexapose module (SI units throughout).
+#include <Eigen/Core>
+
+namespace hexapose {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+using Vec6 = Eigen::Matrix<double, 6, 1>;
+using Mat66 = Eigen::Matrix<double, 6, 6>;
+/// Six strut lengths l_1..l_6 [m].
+using StrutLengths = Vec6;
+/// Six strut unit vectors (columns), each from base joint B_k to platform joint P_k, in b.
+using StrutDirections = Eigen::Matrix<double, 3, 6>;
+/// Six joint positions (columns), k = 1..6 [m].
+using Joints = Eigen::Matrix<double, 3, 6>;
+
+}  // namespace hexapose

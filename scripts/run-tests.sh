@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The test command (README, .ci/run): installs what is missing, checks formatting, builds
+# the release and the sanitizer builds and runs every test, benchmarks briefly.
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+cd "$root"
+bash scripts/install-deps.sh
+
+echo "== format check (.clang-format)"
+git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
+
+echo "== release build (-O2 -DNDEBUG), tests and brief benchmarks"
+bash scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release
+ctest --test-dir build/release -j 2 --output-on-failure
+
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build, tests"
+bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+  -DHEXAPOSE_SANITIZE=ON -DHEXAPOSE_BUILD_BENCHMARKS=OFF
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build/asan -j 2 --output-on-failure -LE slow

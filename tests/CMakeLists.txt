@@ -1,0 +1,39 @@
+# One GoogleTest executable per module folder (tests/<module>/*_test.cpp), with the shared
+# helpers of tests/common; one Google Benchmark program per tests/benchmarks/*_benchmark.cpp.
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(hexapose_test_common INTERFACE)
+target_include_directories(hexapose_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_compile_definitions(hexapose_test_common INTERFACE
+  HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HEXAPOSE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+
+if(HEXAPOSE_BUILD_TESTS)
+  foreach(module kinematics imu sim fusion apps)
+    file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp")
+    if(NOT _tests)
+      continue()
+    endif()
+    add_executable(hexapose_${module}_tests ${_tests})
+    target_link_libraries(hexapose_${module}_tests PRIVATE GTest::gtest GTest::gtest_main hexapose_test_common
+      hexapose::kinematics hexapose::imu hexapose::sim hexapose::fusion hexapose::io Ceres::ceres)
+    if(module STREQUAL "apps")
+      add_dependencies(hexapose_apps_tests hexapose)
+      target_compile_definitions(hexapose_apps_tests PRIVATE HEXAPOSE_EXE="$<TARGET_FILE:hexapose>")
+    endif()
+    gtest_discover_tests(hexapose_${module}_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+  endforeach()
+endif()
+
+if(HEXAPOSE_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB _benchmarks CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/benchmarks/*_benchmark.cpp")
+  foreach(_source ${_benchmarks})
+    get_filename_component(_name ${_source} NAME_WE)
+    add_executable(${_name} ${_source})
+    target_link_libraries(${_name} PRIVATE benchmark::benchmark hexapose_test_common
+      hexapose::kinematics hexapose::imu hexapose::sim hexapose::fusion)
+    # CI builds every benchmark and runs it briefly, so a broken one fails the run.
+    add_test(NAME ${_name}.brief COMMAND ${_name} --benchmark_min_time=0.002)
+  endforeach()
+endif()
