@@ -5,7 +5,7 @@ project(hexapose VERSION 0.1.0 LANGUAGES CXX)
 # One library per concern (see ../shared/house-style.md):
 #   hexapose::kinematics  Eigen only
 #   hexapose::imu         Eigen, GeographicLib (private), Ceres (private, bias fit)
-#   hexapose::sim         plant simulation (CVODE), scenarios; uses kinematics + imu
+#   hexapose::sim         imu/sim: plant simulation (CVODE), scenarios; uses kinematics + imu
 #   hexapose::fusion      joins kinematics and imu
 #   hexapose::io          CSV / YAML at the edges, used by apps only
 
@@ -43,7 +43,6 @@ include(cmake/HexaposeModule.cmake)
 
 add_subdirectory(kinematics)
 add_subdirectory(imu)
-add_subdirectory(sim)
 add_subdirectory(fusion)
 add_subdirectory(apps)
 
