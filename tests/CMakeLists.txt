@@ -3,9 +3,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-add_library(hexapose_test_common INTERFACE)
-target_include_directories(hexapose_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
-target_compile_definitions(hexapose_test_common INTERFACE
+# tests/common: helpers for every test program (numeric Jacobians, the allocation counter).
+# CI clones the repo next to a copy of shared/, so ../shared is found the same way there.
+add_library(hexapose_test_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/common/alloc_counter.cpp)
+target_include_directories(hexapose_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
+target_link_libraries(hexapose_test_common PUBLIC Eigen3::Eigen)
+target_compile_definitions(hexapose_test_common PUBLIC
   HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HEXAPOSE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
 if(HEXAPOSE_BUILD_TESTS)

@@ -56,9 +56,7 @@ Eigen::Quaterniond Pose::quaternion() const {
   return q;
 }
 
-Pose retract(const Pose& T, const Vec6& xi) {
-  return {T.R * expSO3(xi.tail<3>()), T.p + T.R * xi.head<3>()};
-}
+Pose retract(const Pose& T, const Vec6& xi) { return {T.R * expSO3(xi.tail<3>()), T.p + T.R * xi.head<3>()}; }
 
 Vec6 poseError(const Pose& T_ref, const Pose& T) {
   Vec6 xi;

@@ -46,7 +46,8 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> columns) : path_
   size_t start = 0;
   while (true) {
     const size_t comma = line.find(',', start);
-    header_.emplace_back(trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
+    header_.emplace_back(
+        trim(line.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start)));
     if (comma == std::string_view::npos) break;
     start = comma + 1;
   }
@@ -137,7 +138,8 @@ bool CsvReader::next(std::span<double> out) {
     if (slot >= 0) {
       double value;
       if (!parseDouble(cell, &value)) {
-        throwAt(path_, line_, "column '" + header_[column] + "': expected a number, found '" + std::string(trim(cell)) + "'");
+        throwAt(path_, line_,
+                "column '" + header_[column] + "': expected a number, found '" + std::string(trim(cell)) + "'");
       }
       if (!std::isfinite(value)) {
         throwAt(path_, line_, "column '" + header_[column] + "': non-finite value '" + std::string(trim(cell)) + "'");
@@ -149,7 +151,9 @@ bool CsvReader::next(std::span<double> out) {
     start = comma + 1;
   }
   if (column != header_.size()) {
-    throwAt(path_, line_, "expected " + std::to_string(header_.size()) + " columns as in the header, found " + std::to_string(column));
+    throwAt(
+        path_, line_,
+        "expected " + std::to_string(header_.size()) + " columns as in the header, found " + std::to_string(column));
   }
   return true;
 }
@@ -227,7 +231,8 @@ CsvWriter& CsvWriter::text(std::string_view value) {
 
 void CsvWriter::endRow() {
   if (in_row_ != columns_) {
-    throwAt(path_, 0, "internal: row with " + std::to_string(in_row_) + " cells, header has " + std::to_string(columns_));
+    throwAt(path_, 0,
+            "internal: row with " + std::to_string(in_row_) + " cells, header has " + std::to_string(columns_));
   }
   buffer_ += '\n';
   in_row_ = 0;

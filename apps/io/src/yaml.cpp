@@ -79,7 +79,8 @@ size_t YamlView::size() const {
 }
 
 YamlView YamlView::at(size_t index) const {
-  if (!node_.IsSequence() || index >= node_.size()) fail("expected a list with at least " + std::to_string(index + 1) + " entries");
+  if (!node_.IsSequence() || index >= node_.size())
+    fail("expected a list with at least " + std::to_string(index + 1) + " entries");
   return child(key_path_ + "[" + std::to_string(index) + "]", node_[index]);
 }
 

@@ -24,7 +24,7 @@ const char* toString(FkStatus status);
 struct FkOptions {
   double residual_tolerance = 1e-12;  ///< on max_k |l_k(T) - l_k| [m]
   int max_iterations = 20;
-  double singular_rcond = 1e-10;  ///< reciprocal condition (1-norm) below which J is singular
+  double singular_rcond = 1e-10;   ///< reciprocal condition (1-norm) below which J is singular
   double max_step_position = 0.2;  ///< per-iteration cap on |rho| [m] (keeps cold starts sane)
   double max_step_rotation = 0.5;  ///< per-iteration cap on |phi| [rad]
   /// Checks the options; on failure returns false and says why.
@@ -33,8 +33,8 @@ struct FkOptions {
 
 struct FkSummary {
   FkStatus status = FkStatus::NonFinite;
-  int iterations = 0;        ///< Newton steps taken
-  double residual = 0.0;     ///< final max_k |l_k(T) - l_k| [m]
+  int iterations = 0;     ///< Newton steps taken
+  double residual = 0.0;  ///< final max_k |l_k(T) - l_k| [m]
   /// Reciprocal condition number estimate (1-norm) of the last factorised Jacobian:
   /// near 0 means near a singularity, where small length errors give large pose errors.
   double rcond = 0.0;
@@ -46,7 +46,7 @@ struct FkSummary {
 /// Solves FK from the seed T_b_p_seed (for example the previous cycle's pose or the IMU
 /// pose). On return T_b_p holds the last iterate (the solution when converged; never
 /// meaningful otherwise). Allocation-free, noexcept.
-FkSummary forwardKinematics(const Geometry& geometry, const StrutLengths& lengths, const Pose& T_b_p_seed,
-                            Pose* T_b_p, const FkOptions& options = {}) noexcept;
+FkSummary forwardKinematics(const Geometry& geometry, const StrutLengths& lengths, const Pose& T_b_p_seed, Pose* T_b_p,
+                            const FkOptions& options = {}) noexcept;
 
 }  // namespace hexapose

@@ -18,12 +18,12 @@ struct Site {
 
 struct Geometry {
   std::string name;
-  Joints B_b;  ///< base joints B_k in b [m], column k-1
-  Joints P_p;  ///< platform joints P_k in p [m], column k-1
-  double strut_min = 0.0;  ///< shortest strut [m]
-  double strut_max = 0.0;  ///< longest strut [m]
-  Pose T_b_p_home;          ///< home pose of the platform
-  Pose T_p_i;               ///< IMU mount in p
+  Joints B_b;                   ///< base joints B_k in b [m], column k-1
+  Joints P_p;                   ///< platform joints P_k in p [m], column k-1
+  double strut_min = 0.0;       ///< shortest strut [m]
+  double strut_max = 0.0;       ///< longest strut [m]
+  Pose T_b_p_home;              ///< home pose of the platform
+  Pose T_p_i;                   ///< IMU mount in p
   Vec3 p_p_tcp = Vec3::Zero();  ///< TCP in p [m]
   /// Attitude of b relative to local level (R_level_b); identity for a level base.
   Mat3 R_level_b = Mat3::Identity();

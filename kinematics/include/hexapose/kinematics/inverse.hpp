@@ -10,8 +10,8 @@ namespace hexapose {
 
 /// Strut lengths [m] of pose T_b_p. Optional outputs: unit strut vectors (B_k -> P_k, in b)
 /// and the 6x6 Jacobian d_lengths_d_pose (right perturbation). Allocation-free.
-StrutLengths inverseKinematics(const Geometry& geometry, const Pose& T_b_p,
-                               StrutDirections* n_b = nullptr, Mat66* d_lengths_d_pose = nullptr);
+StrutLengths inverseKinematics(const Geometry& geometry, const Pose& T_b_p, StrutDirections* n_b = nullptr,
+                               Mat66* d_lengths_d_pose = nullptr);
 
 /// Bit k-1 set when strut k is outside [strut_min, strut_max]; 0 when all are inside.
 unsigned strokeViolations(const Geometry& geometry, const StrutLengths& lengths);

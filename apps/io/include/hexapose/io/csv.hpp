@@ -69,8 +69,7 @@ void requireStrictlyIncreasingTime(const CsvColumns& table, size_t t_column, con
 /// reads back exactly (std::to_chars).
 class CsvWriter {
  public:
-  CsvWriter(std::string path, const std::vector<std::string>& columns,
-            const std::vector<std::string>& comments = {});
+  CsvWriter(std::string path, const std::vector<std::string>& columns, const std::vector<std::string>& comments = {});
   ~CsvWriter();
   CsvWriter(const CsvWriter&) = delete;
   CsvWriter& operator=(const CsvWriter&) = delete;

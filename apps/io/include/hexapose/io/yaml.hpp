@@ -36,7 +36,7 @@ class YamlView {
   /// Throws naming the first key of this map not in `allowed` (and the allowed ones).
   void allowKeys(std::initializer_list<const char*> allowed) const;
 
-  size_t size() const;             ///< sequence length (throws if not a sequence)
+  size_t size() const;              ///< sequence length (throws if not a sequence)
   YamlView at(size_t index) const;  ///< sequence element
 
   double asDouble() const;  ///< finite number

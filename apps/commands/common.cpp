@@ -1,0 +1,51 @@
+#include "common.hpp"
+
+#include <cmath>
+
+#include "hexapose/io/csv.hpp"
+#include "hexapose/io/errors.hpp"
+
+namespace hexapose::apps {
+
+std::vector<std::string> poseColumns() { return {"t", "x", "y", "z", "qw", "qx", "qy", "qz"}; }
+std::vector<std::string> lengthColumns() { return {"t", "l1", "l2", "l3", "l4", "l5", "l6"}; }
+
+TimedPoses readPoseCsv(const std::string& path) {
+  const io::CsvColumns table = io::readCsvColumns(path, poseColumns());
+  io::requireStrictlyIncreasingTime(table, 0, path);
+  TimedPoses out;
+  for (size_t i = 0; i < table.rows(); ++i) {
+    const auto c = [&](size_t k) { return table.columns[k][i]; };
+    const Eigen::Quaterniond q(c(4), c(5), c(6), c(7));
+    if (std::abs(q.norm() - 1.0) > 1e-6) {
+      io::throwAt(path, table.lines[i],
+                  "quaternion (qw, qx, qy, qz) has norm " + std::to_string(q.norm()) +
+                      ", expected a unit quaternion (within 1e-6)");
+    }
+    out.t.push_back(c(0));
+    out.T_b_p.push_back(Pose::fromQuaternion(q, Vec3(c(1), c(2), c(3))));
+    out.lines.push_back(table.lines[i]);
+  }
+  return out;
+}
+
+TimedLengths readLengthsCsv(const std::string& path) {
+  const io::CsvColumns table = io::readCsvColumns(path, lengthColumns());
+  io::requireStrictlyIncreasingTime(table, 0, path);
+  TimedLengths out;
+  for (size_t i = 0; i < table.rows(); ++i) {
+    StrutLengths l;
+    for (int k = 0; k < 6; ++k) {
+      l[k] = table.columns[k + 1][i];
+      if (!(l[k] > 0.0)) {
+        io::throwAt(path, table.lines[i], "l" + std::to_string(k + 1) + " must be a positive length in m");
+      }
+    }
+    out.t.push_back(table.columns[0][i]);
+    out.lengths.push_back(l);
+    out.lines.push_back(table.lines[i]);
+  }
+  return out;
+}
+
+}  // namespace hexapose::apps
