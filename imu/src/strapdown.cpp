@@ -1,0 +1,62 @@
+#include "hexapose/imu/strapdown.hpp"
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+namespace hexapose::imu {
+namespace {
+
+// Rodrigues' formula; the Taylor branch keeps it exact for tiny angles.
+Mat3 expRotation(const Vec3& phi) {
+  const double theta2 = phi.squaredNorm();
+  double a, b;
+  if (theta2 < 1e-8) {
+    a = 1.0 - theta2 / 6.0;
+    b = 0.5 - theta2 / 24.0;
+  } else {
+    const double theta = std::sqrt(theta2);
+    a = std::sin(theta) / theta;
+    b = (1.0 - std::cos(theta)) / theta2;
+  }
+  Mat3 K;
+  K << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
+  return Mat3::Identity() + a * K + b * (K * K);
+}
+
+}  // namespace
+
+const char* toString(StrapdownStatus status) {
+  switch (status) {
+    case StrapdownStatus::Ok:
+      return "ok";
+    case StrapdownStatus::NonFinite:
+      return "non_finite";
+    case StrapdownStatus::BadTimeStep:
+      return "bad_time_step";
+  }
+  return "unknown";
+}
+
+StrapdownStatus strapdownStep(const NavState& x0, const ImuSample& s0, const ImuSample& s1, const Vec3& g_b,
+                              NavState* x1, const ImuBias& bias) noexcept {
+  const double dt = s1.t - s0.t;
+  if (!std::isfinite(dt) || !s0.f_i.allFinite() || !s0.w_i.allFinite() || !s1.f_i.allFinite() || !s1.w_i.allFinite() ||
+      !x0.R_b_i.allFinite() || !x0.v_b_i.allFinite() || !x0.p_b_i.allFinite()) {
+    return StrapdownStatus::NonFinite;
+  }
+  if (!(dt > 0.0) || std::abs(s0.t - x0.t) > 1e-9 * std::max(1.0, std::abs(x0.t))) return StrapdownStatus::BadTimeStep;
+  const Vec3 w0 = s0.w_i - bias.b_g, w1 = s1.w_i - bias.b_g;
+  const Vec3 f0 = s0.f_i - bias.b_a, f1 = s1.f_i - bias.b_a;
+  NavState x;
+  x.t = s1.t;
+  x.R_b_i = x0.R_b_i * expRotation(0.5 * (w0 + w1) * dt + w0.cross(w1) * (dt * dt / 12.0));
+  const Vec3 a0 = x0.R_b_i * f0 + g_b;
+  const Vec3 a1 = x.R_b_i * f1 + g_b;
+  x.v_b_i = x0.v_b_i + 0.5 * (a0 + a1) * dt;
+  x.p_b_i = x0.p_b_i + x0.v_b_i * dt + (a0 / 3.0 + a1 / 6.0) * (dt * dt);
+  if (!x.R_b_i.allFinite() || !x.v_b_i.allFinite() || !x.p_b_i.allFinite()) return StrapdownStatus::NonFinite;
+  *x1 = x;
+  return StrapdownStatus::Ok;
+}
+
+}  // namespace hexapose::imu
