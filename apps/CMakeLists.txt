@@ -12,3 +12,10 @@ target_include_directories(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexapose PRIVATE hexapose::io CLI11::CLI11 Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_compile_definitions(hexapose PRIVATE HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# fk-bench (issue 3): the counting allocator, the peer solvers, and the build flags it prints.
+target_sources(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/alloc_count.cpp)
+target_link_libraries(hexapose PRIVATE hexapose::fk_peers)
+string(TOUPPER "${CMAKE_BUILD_TYPE}" _build_type)
+target_compile_definitions(hexapose PRIVATE $<$<BOOL:${HEXAPOSE_SANITIZE}>:HEXAPOSE_SANITIZE>
+  HEXAPOSE_BUILD_FLAGS="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}: ${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${_build_type}}")

@@ -26,6 +26,10 @@ if(HEXAPOSE_BUILD_TESTS)
     endif()
     gtest_discover_tests(hexapose_${module}_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
   endforeach()
+  # fk-bench's peer solvers (issue 3) are tested with the kinematics.
+  if(TARGET hexapose_kinematics_tests)
+    target_link_libraries(hexapose_kinematics_tests PRIVATE hexapose::fk_peers)
+  endif()
 endif()
 
 if(HEXAPOSE_BUILD_BENCHMARKS)

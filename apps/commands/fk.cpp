@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "common.hpp"
+#include "fk_all.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
@@ -21,9 +22,11 @@ struct FkCliOptions {
   std::string seed_pose;
   int max_iterations = FkOptions{}.max_iterations;
   double tolerance = FkOptions{}.residual_tolerance;
+  bool all = false;  // --all: every assembly mode of one set of lengths (fk_all.hpp)
 };
 
 int runFk(const FkCliOptions& o) {
+  if (o.all) return runFkAll(o.geometry, o.lengths, o.out);
   const Geometry geometry = io::loadGeometry(o.geometry);
   FkOptions options;
   options.max_iterations = o.max_iterations;
@@ -68,7 +71,8 @@ int runFk(const FkCliOptions& o) {
 Runner setup(CLI::App& sub) {
   auto o = std::make_shared<FkCliOptions>();
   sub.add_option("--geometry", o->geometry, "hexapod geometry YAML")->capture_default_str();
-  sub.add_option("--lengths", o->lengths, "strut lengths CSV: t,l1..l6 (s, m)")->required();
+  sub.add_option("--lengths", o->lengths, "strut lengths CSV: t,l1..l6 (s, m); with --all: l1,...,l6 [m]")->required();
+  sub.add_flag("--all", o->all, "all real assembly modes of the lengths l1,...,l6, each with its conditioning");
   sub.add_option("--out", o->out,
                  "pose CSV t,x,y,z,qw,qx,qy,qz plus status,iterations,residual [m],rcond; '-' is stdout")
       ->capture_default_str();

@@ -1,0 +1,123 @@
+// `hexapose fk-bench` and `hexapose fk --all` end to end: a tiny run writes every JSON key,
+// bad names are one-line errors with exit 2.
+#include <gtest/gtest.h>
+
+#include <regex>
+
+#include "hexapose/io/csv.hpp"
+#include "hexapose/io/geometry_yaml.hpp"
+#include "hexapose/kinematics/inverse.hpp"
+#include "run_command.hpp"
+
+namespace hexapose {
+namespace {
+
+const std::string kExe = HEXAPOSE_EXE;
+const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+
+class FkBenchCli : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = test::scratchDir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  std::string dir_;
+};
+
+size_t count(const std::string& text, const std::string& what) {
+  size_t n = 0;
+  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+TEST_F(FkBenchCli, TinyRunWritesEveryKeyForEverySolverAndScenario) {
+  const auto r = test::runCommand(kExe + " fk-bench --poses 4 --rounds 1 --modes-repeats 1 --json " + path("b.json") +
+                                  " --csv " + path("b.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("machine: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("build: "), std::string::npos);
+  EXPECT_NE(r.output.find("scenario stress"), std::string::npos);
+  EXPECT_NE(r.output.find("all assembly modes of general-hexapod"), std::string::npos);
+  // The native status names inside failure_statuses may repeat key names: leave them out.
+  const std::string json =
+      std::regex_replace(test::readFile(path("b.json")), std::regex("\"failure_statuses\": \\{[^}]*\\}"), "\"fs\": 0");
+  const size_t objects = count(json, "\"solver\":");
+  EXPECT_EQ(objects, 6u * 4u) << json;
+  for (const char* key :
+       {"solver", "scenario", "median_us", "p99_us", "mean_iterations", "max_iterations", "success_rate",
+        "worst_position_error_m", "worst_rotation_error_rad", "allocations_per_solve", "ratio_to_hexapose"}) {
+    EXPECT_EQ(count(json, std::string("\"") + key + "\":"), objects) << key;
+  }
+  EXPECT_NE(json.find("\"assembly_modes\""), std::string::npos);
+  // hexapose's own Newton is the reference (ratio 1) and never allocates (when counted).
+  const std::regex hexapose_row(
+      "\\{\"solver\": \"hexapose\"[^}]*\"allocations_per_solve\": ([^,]+), "
+      "\"ratio_to_hexapose\": ([^,]+),");
+  int rows = 0;
+  for (std::sregex_iterator it(json.begin(), json.end(), hexapose_row), end; it != end; ++it, ++rows) {
+    const std::string alloc = (*it)[1];
+    if (alloc != "null") EXPECT_EQ(std::stod(alloc), 0.0);
+    EXPECT_EQ(std::stod((*it)[2]), 1.0);
+  }
+  EXPECT_EQ(rows, 4);
+  const io::CsvColumns csv = io::readCsvColumns(path("b.csv"), {"median_us", "success_rate", "max_iterations"});
+  EXPECT_EQ(csv.rows(), 24u);
+}
+
+TEST_F(FkBenchCli, SelectsSolversAndScenarios) {
+  const auto r = test::runCommand(kExe +
+                                  " fk-bench --poses 3 --rounds 1 --no-modes --solvers kinsol,hexapose "
+                                  "--scenarios cold --json " +
+                                  path("b.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string json = test::readFile(path("b.json"));
+  EXPECT_EQ(count(json, "\"solver\":"), 2u);
+  EXPECT_EQ(count(json, "\"scenario\": \"cold\""), 2u);
+  EXPECT_EQ(json.find("assembly_modes"), std::string::npos);
+}
+
+TEST_F(FkBenchCli, UnknownSolverIsAOneLineError) {
+  const auto r = test::runCommand(kExe + " fk-bench --poses 2 --solvers hexapose,levmar");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown solver 'levmar'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("ceres-analytic"), std::string::npos) << "lists the known names";
+  EXPECT_EQ(count(r.output, "\n"), 1u) << r.output;
+}
+
+TEST_F(FkBenchCli, UnknownScenarioAndBadPosesAreErrors) {
+  auto r = test::runCommand(kExe + " fk-bench --scenarios warm");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("unknown scenario 'warm'"), std::string::npos) << r.output;
+  r = test::runCommand(kExe + " fk-bench --poses 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("poses"), std::string::npos) << r.output;
+}
+
+TEST_F(FkBenchCli, FkAllListsTheHomePoseOfTheGeneralGeometry) {
+  const std::string geometry = kConfig + "/hexapods/general.yaml";
+  const Geometry g = io::loadGeometry(geometry);
+  const StrutLengths l = inverseKinematics(g, g.T_b_p_home);
+  char lengths[256];
+  std::snprintf(lengths, sizeof lengths, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g", l[0], l[1], l[2], l[3], l[4], l[5]);
+  const auto r = test::runCommand(kExe + " fk --all --geometry " + geometry + " --lengths " + lengths + " --out " +
+                                  path("modes.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::CsvColumns modes = io::readCsvColumns(
+      path("modes.csv"), {"mode", "x", "y", "z", "qw", "qx", "qy", "qz", "residual", "rcond", "singular_value_ratio"});
+  ASSERT_GE(modes.rows(), 1u);
+  // Sorted nearest-to-home first, so mode 1 is the home pose.
+  EXPECT_NEAR(modes.columns[1][0], g.T_b_p_home.p.x(), 1e-9);
+  EXPECT_NEAR(modes.columns[2][0], g.T_b_p_home.p.y(), 1e-9);
+  EXPECT_NEAR(modes.columns[3][0], g.T_b_p_home.p.z(), 1e-9);
+  for (size_t i = 0; i < modes.rows(); ++i) {
+    EXPECT_LE(modes.columns[8][i], 1e-12);
+    EXPECT_GT(modes.columns[10][i], 0.0);
+  }
+}
+
+TEST_F(FkBenchCli, FkAllNeedsSixLengths) {
+  const auto r = test::runCommand(kExe + " fk --all --lengths 0.8,0.8,0.8,0.8,0.8");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("--lengths: expected six lengths"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace hexapose
