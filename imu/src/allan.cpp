@@ -1,6 +1,7 @@
 #include "hexapose/imu/allan.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -9,18 +10,16 @@ namespace hexapose::imu {
 AllanAccumulator::AllanAccumulator() = default;
 
 void AllanAccumulator::push(double x) {
-  if (count_ == 0) first_ = x;
-  const size_t block = count_ / kBlock;
-  if (block == blocks_.size()) blocks_.push_back(std::make_unique<double[]>(kBlock));
+  if (count_ == 0) {
+    first_ = x;
+    blocks_.push_back(std::make_unique<double[]>(kBlock));
+    blocks_[0][0] = 0.0;  // theta_0
+  }
+  const size_t pos = count_ + 1;  // theta_pos = sum of the first pos samples
+  if (pos / kBlock == blocks_.size()) blocks_.push_back(std::make_unique<double[]>(kBlock));
   running_ += x - first_;
-  blocks_[block][count_ % kBlock] = running_;  // theta_{count+1}
+  blocks_[pos / kBlock][pos % kBlock] = running_;
   ++count_;
-}
-
-double AllanAccumulator::sumAt(size_t k) const {
-  if (k == 0) return 0.0;
-  const size_t i = k - 1;
-  return blocks_[i / kBlock][i % kBlock];
 }
 
 std::vector<AllanPoint> AllanAccumulator::compute(double dt, int points_per_decade) const {
@@ -37,10 +36,30 @@ std::vector<AllanPoint> AllanAccumulator::compute(double dt, int points_per_deca
     // sigma^2 = 1 / (2 m^2 (n - 2m)) * sum_k (theta_{k+2m} - 2 theta_{k+m} + theta_k)^2, in samples;
     // divided by nothing else because theta sums samples (not samples * dt).
     const size_t terms = n + 1 - 2 * static_cast<size_t>(m);
+    // Runs of k where theta_k, theta_{k+m}, theta_{k+2m} each stay inside one block, so the
+    // inner loop walks three plain pointers.
     double acc = 0.0;
-    for (size_t k = 0; k < terms; ++k) {
-      const double d = sumAt(k + 2 * m) - 2.0 * sumAt(k + m) + sumAt(k);
-      acc += d * d;
+    const size_t um = static_cast<size_t>(m);
+    for (size_t k = 0; k < terms;) {
+      const size_t i0 = k, i1 = k + um, i2 = k + 2 * um;
+      const size_t len = std::min({terms - k, kBlock - i0 % kBlock, kBlock - i1 % kBlock, kBlock - i2 % kBlock});
+      const double* p0 = &blocks_[i0 / kBlock][i0 % kBlock];
+      const double* p1 = &blocks_[i1 / kBlock][i1 % kBlock];
+      const double* p2 = &blocks_[i2 / kBlock][i2 % kBlock];
+      double a0 = 0.0, a1 = 0.0;
+      size_t j = 0;
+      for (; j + 1 < len; j += 2) {
+        const double d0 = p2[j] - 2.0 * p1[j] + p0[j];
+        const double d1 = p2[j + 1] - 2.0 * p1[j + 1] + p0[j + 1];
+        a0 += d0 * d0;
+        a1 += d1 * d1;
+      }
+      if (j < len) {
+        const double d = p2[j] - 2.0 * p1[j] + p0[j];
+        a0 += d * d;
+      }
+      acc += a0 + a1;
+      k += len;
     }
     const double md = static_cast<double>(m);
     const double var = acc / (2.0 * md * md * static_cast<double>(terms));

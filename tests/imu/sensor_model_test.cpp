@@ -152,7 +152,9 @@ TEST(SensorModel, AdcQuantisationAndSaturationAreExact) {
     const double y = sensor.sample(k * 1e-3, Vec3(a, 0, 0)).x();
     const double v = sensor.lastVolts(0);
     EXPECT_EQ(v / lsb, std::round(v / lsb));
-    if (std::abs(a) < 2.0 * kG) EXPECT_LE(std::abs(y - a), 0.5 * lsb * kG + 1e-12);
+    if (std::abs(a) < 2.0 * kG) {
+      EXPECT_LE(std::abs(y - a), 0.5 * lsb * kG + 1e-12);
+    }
   }
   // Saturation: beyond the range the output is the range, quantised by the converter.
   Sensor sat(m, 1000.0, 1);

@@ -35,7 +35,7 @@ class AllanAccumulator {
   std::vector<AllanPoint> compute(double dt, int points_per_decade = 10) const;
 
  private:
-  double sumAt(size_t k) const;  // theta_k = sum of the first k samples (theta_0 = 0)
+  // theta_k = sum of the first k samples (theta_0 = 0) at position k, in blocks of kBlock.
   static constexpr size_t kBlock = 1 << 20;
   std::vector<std::unique_ptr<double[]>> blocks_;
   size_t count_ = 0;

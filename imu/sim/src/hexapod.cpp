@@ -1,0 +1,344 @@
+#include "hexapose/sim/hexapod.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include "cvode_integrator.hpp"
+#include "hexapose/imu/gravity.hpp"
+#include "hexapose/kinematics/inverse.hpp"
+
+namespace hexapose::sim {
+namespace {
+
+constexpr double kTwoPi = 2.0 * std::numbers::pi;
+constexpr int kStates = 19;  // p(3) q(4) v(3) w(3) l_m(6)
+
+imu::Vec3 gravityOf(const Geometry& g) {
+  return imu::gravityInBase(g.site.latitude_rad, g.site.height_m, g.R_level_b, g.site.gravity);
+}
+
+Vec6 massDiagonal(const HexapodScenario& s) {
+  Vec6 m;
+  m << s.platform_mass, s.platform_mass, s.platform_mass, s.platform_inertia;
+  return m;
+}
+
+struct PlantModel {
+  const HexapodScenario* s = nullptr;
+  CommandedTrajectory trajectory;
+  double k = 0.0, c = 0.0, w_servo = 0.0;
+  Vec3 g_b = Vec3::Zero();
+  Mat3 I = Mat3::Identity(), I_inv = Mat3::Identity();
+
+  explicit PlantModel(const HexapodScenario& scenario) : s(&scenario), trajectory(scenario) {
+    const StrutProperties props = strutProperties(scenario);
+    k = props.stiffness;
+    c = props.damping;
+    w_servo = kTwoPi * scenario.servo_bandwidth_hz;
+    g_b = gravityOf(scenario.geometry);
+    I = scenario.platform_inertia.asDiagonal();
+    I_inv = scenario.platform_inertia.cwiseInverse().asDiagonal();
+  }
+
+  /// Commanded lengths, their rate, and the gravity-sag feed-forward d at time t.
+  void command(double t, StrutLengths* l_c, StrutLengths* dl_c, StrutLengths* sag, Pose* T_c = nullptr) const {
+    Vec6 xi_dot;
+    const Pose T = trajectory.platformPose(t, &xi_dot);
+    Mat66 J;
+    *l_c = inverseKinematics(s->geometry, T, nullptr, &J);
+    *dl_c = J * xi_dot;
+    if (s->gravity_compensation) {
+      Vec6 wrench;
+      wrench << -s->platform_mass * (T.R.transpose() * g_b), Vec3::Zero();
+      *sag = Eigen::PartialPivLU<Mat66>(J.transpose()).solve(wrench) / k;
+    } else {
+      sag->setZero();
+    }
+    if (T_c != nullptr) *T_c = T;
+  }
+
+  static Pose poseOf(const double* y) {
+    const Eigen::Quaterniond q(y[3], y[4], y[5], y[6]);
+    return {q.normalized().toRotationMatrix(), Vec3(y[0], y[1], y[2])};
+  }
+
+  // CVODE evaluates the right-hand side several times at one t (Newton iterations,
+  // difference Jacobians): the command depends on t only, so keep the last one.
+  mutable double cached_t = std::numeric_limits<double>::quiet_NaN();
+  mutable StrutLengths cached_l_c, cached_dl_c, cached_sag;
+
+  void derivative(double t, const double* y, double* dy) const {
+    if (t != cached_t) {
+      command(t, &cached_l_c, &cached_dl_c, &cached_sag);
+      cached_t = t;
+    }
+    const StrutLengths& l_c = cached_l_c;
+    const StrutLengths& dl_c = cached_dl_c;
+    const StrutLengths& sag = cached_sag;
+    const Pose T = poseOf(y);
+    const Eigen::Map<const Vec3> v(y + 7), w(y + 10);
+    const Eigen::Map<const StrutLengths> l_m(y + 13);
+    Mat66 J;
+    const StrutLengths l = inverseKinematics(s->geometry, T, nullptr, &J);
+    Vec6 xi_dot;
+    xi_dot << T.R.transpose() * v, w;
+    const StrutLengths dl = J * xi_dot;
+    const StrutLengths dl_m = dl_c + w_servo * (l_c + sag - l_m);
+    const StrutLengths F = k * (l_m - l) + c * (dl_m - dl);
+    const Vec6 Q = J.transpose() * F;
+    Eigen::Map<Vec3> dp_out(dy);
+    dp_out = v;
+    const Eigen::Quaterniond q(y[3], y[4], y[5], y[6]);
+    const Eigen::Quaterniond dq = q * Eigen::Quaterniond(0.0, w.x(), w.y(), w.z());
+    dy[3] = 0.5 * dq.w();
+    dy[4] = 0.5 * dq.x();
+    dy[5] = 0.5 * dq.y();
+    dy[6] = 0.5 * dq.z();
+    Eigen::Map<Vec3>(dy + 7) = T.R * Q.head<3>() / s->platform_mass + g_b;
+    Eigen::Map<Vec3>(dy + 10) = I_inv * (Q.tail<3>() - w.cross(I * w));
+    Eigen::Map<StrutLengths>(dy + 13) = dl_m;
+  }
+};
+
+int plantRhs(double t, const double* y, double* dy, void* user) {
+  static_cast<const PlantModel*>(user)->derivative(t, y, dy);
+  for (int i = 0; i < kStates; ++i)
+    if (!std::isfinite(dy[i])) return -1;
+  return 0;
+}
+
+}  // namespace
+
+CommandedTrajectory::CommandedTrajectory(const HexapodScenario& s) : p_p_tcp_(s.geometry.p_p_tcp) {
+  const Pose T_tcp{Mat3::Identity(), p_p_tcp_};
+  T_b_tcp_home_ = s.geometry.T_b_p_home * T_tcp;
+  Pose from = T_b_tcp_home_;
+  double t = s.rest_before;
+  for (const TcpMove& move : s.moves) {
+    Segment seg;
+    seg.t0 = t;
+    seg.T_b_tcp_start = from;
+    const Pose to{rotationFromRpy(move.rpy), move.position};
+    seg.dp = to.p - from.p;
+    seg.dphi = logSO3(from.R.transpose() * to.R);
+    const double length = seg.dp.norm();
+    if (length > 1e-12) {
+      seg.profile = Profile(length, move.profile);
+      seg.scale = 1.0 / length;
+    } else {
+      ProfileSpec quintic = move.profile;
+      quintic.shape = ProfileShape::Quintic;
+      seg.profile = Profile(seg.dphi.norm() > 0.0 ? 1.0 : 0.0, quintic);
+      seg.scale = 1.0;
+    }
+    seg.t1 = t + seg.profile.duration();
+    segments_.push_back(seg);
+    t = seg.t1 + move.dwell;
+    from = to;
+  }
+  duration_ = t;
+}
+
+Pose CommandedTrajectory::platformPose(double t, Vec6* xi_dot) const {
+  Pose T_b_tcp = T_b_tcp_home_;
+  Vec3 v_tcp = Vec3::Zero(), w = Vec3::Zero();
+  for (auto it = segments_.rbegin(); it != segments_.rend(); ++it) {
+    if (t < it->t0) continue;
+    const ProfileState st = it->profile.at(t - it->t0);
+    const double sigma = st.x * it->scale, dsigma = st.v * it->scale;
+    T_b_tcp.R = it->T_b_tcp_start.R * expSO3(sigma * it->dphi);
+    T_b_tcp.p = it->T_b_tcp_start.p + sigma * it->dp;
+    v_tcp = dsigma * it->dp;
+    w = dsigma * it->dphi;
+    break;
+  }
+  Pose T_b_p{T_b_tcp.R, T_b_tcp.p - T_b_tcp.R * p_p_tcp_};
+  if (xi_dot != nullptr) {
+    const Vec3 v_p = v_tcp - T_b_tcp.R * w.cross(p_p_tcp_);
+    *xi_dot << T_b_p.R.transpose() * v_p, w;
+  }
+  return T_b_p;
+}
+
+double HexapodScenario::duration() const { return CommandedTrajectory(*this).duration(); }
+
+bool HexapodScenario::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  std::string reason;
+  if (!hexapose::isValid(geometry, &reason)) return fail("geometry: " + reason);
+  if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) return fail("sample rate must be > 0 Hz");
+  if (!(rest_before >= 0.0)) return fail("rest_before must be >= 0 s");
+  for (size_t i = 0; i < moves.size(); ++i) {
+    if (!moves[i].profile.isValid(&reason)) return fail("move " + std::to_string(i + 1) + ": " + reason);
+    if (!(moves[i].dwell >= 0.0)) return fail("move " + std::to_string(i + 1) + ": dwell must be >= 0 s");
+    if (!moves[i].position.allFinite() || !moves[i].rpy.allFinite()) {
+      return fail("move " + std::to_string(i + 1) + ": non-finite target");
+    }
+  }
+  if (!(platform_mass > 0.0) || !(platform_inertia.array() > 0.0).all()) {
+    return fail("platform mass and inertia must be > 0");
+  }
+  if (!(mode_hz > 0.0 && damping_ratio >= 0.0 && servo_bandwidth_hz > 0.0)) {
+    return fail("mode frequency and servo bandwidth must be > 0 Hz, damping ratio >= 0");
+  }
+  if (!encoder.isValid(&reason)) return fail(reason);
+  if (!imu.isValid(sample_rate_hz, &reason)) return fail("imu: " + reason);
+  if (!(zero_input_duration >= 0.0 && zero_input_rate_hz > 0.0)) {
+    return fail("zero-input record needs duration >= 0 s and rate > 0 Hz");
+  }
+  if (!integrator.isValid(&reason)) return fail(reason);
+  if (!initial_perturbation.allFinite()) return fail("initial perturbation must be finite");
+  const CommandedTrajectory trajectory(*this);
+  for (double t = 0.0;; t += 0.002) {
+    const double tt = std::min(t, trajectory.duration());
+    const StrutLengths l = inverseKinematics(geometry, trajectory.platformPose(tt));
+    if (const unsigned bad = strokeViolations(geometry, l)) {
+      int k = 0;
+      while (!(bad & (1u << k))) ++k;
+      return fail("the commanded move puts strut " + std::to_string(k + 1) + " at " + std::to_string(l[k]) +
+                  " m at t = " + std::to_string(tt) + " s, outside the stroke [" + std::to_string(geometry.strut_min) +
+                  ", " + std::to_string(geometry.strut_max) + "] m");
+    }
+    if (tt >= trajectory.duration()) break;
+  }
+  return true;
+}
+
+StrutProperties strutProperties(const HexapodScenario& s) {
+  Mat66 J;
+  inverseKinematics(s.geometry, s.geometry.T_b_p_home, nullptr, &J);
+  const Vec6 m_inv_sqrt = massDiagonal(s).cwiseSqrt().cwiseInverse();
+  const Mat66 A = m_inv_sqrt.asDiagonal() * (J.transpose() * J) * m_inv_sqrt.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Mat66> eig(A);
+  const double w = kTwoPi * s.mode_hz;
+  StrutProperties p;
+  p.stiffness = w * w / eig.eigenvalues()(0);
+  p.damping = 2.0 * s.damping_ratio * p.stiffness / w;
+  return p;
+}
+
+void structuralModes(const HexapodScenario& s, Vec6* frequencies_hz, Mat66* shapes) {
+  Mat66 J;
+  inverseKinematics(s.geometry, s.geometry.T_b_p_home, nullptr, &J);
+  const double k = strutProperties(s).stiffness;
+  const Vec6 m_inv_sqrt = massDiagonal(s).cwiseSqrt().cwiseInverse();
+  const Mat66 A = m_inv_sqrt.asDiagonal() * (k * J.transpose() * J) * m_inv_sqrt.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Mat66> eig(A);
+  if (frequencies_hz != nullptr) *frequencies_hz = eig.eigenvalues().cwiseMax(0.0).cwiseSqrt() / kTwoPi;
+  if (shapes != nullptr) *shapes = m_inv_sqrt.asDiagonal() * eig.eigenvectors();
+}
+
+HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
+  HexapodRunResult r;
+  const uint64_t run_seed = runSeed(seed, run);
+  PlantModel model(s);
+  r.g_b = model.g_b;
+  r.time_since_power_on = s.power_on_time + run * s.run_interval;
+  const double dt = 1.0 / s.sample_rate_hz;
+  const double duration = model.trajectory.duration();
+  const size_t n = static_cast<size_t>(std::floor(duration * s.sample_rate_hz + 1e-9)) + 1;
+  r.t.reserve(n);
+  r.T_b_p.reserve(n);
+  r.T_b_tcp.reserve(n);
+  r.T_b_p_commanded.reserve(n);
+  r.commanded.reserve(n);
+  r.lengths.reserve(n);
+  r.encoders.reserve(n);
+  r.imu.reserve(n);
+  r.imu_exact.reserve(n);
+
+  // Initial state: the commanded pose (perturbed for ring-down tests), at rest, motor sides
+  // at their commanded lengths plus the gravity feed-forward.
+  double y0[kStates];
+  StrutLengths l_c, dl_c, sag;
+  Pose T_c;
+  model.command(0.0, &l_c, &dl_c, &sag, &T_c);
+  const Pose T0 = retract(T_c, s.initial_perturbation);
+  const Eigen::Quaterniond q0 = T0.quaternion();
+  Eigen::Map<Vec3> p0_out(y0);
+  p0_out = T0.p;
+  y0[3] = q0.w();
+  y0[4] = q0.x();
+  y0[5] = q0.y();
+  y0[6] = q0.z();
+  Eigen::Map<Vec6>(y0 + 7).setZero();
+  Eigen::Map<StrutLengths>(y0 + 13) = l_c + sag;
+
+  IntegratorOptions options = s.integrator;
+  if (options.max_step <= 0.0) options.max_step = 4.0 * dt;
+  detail::CvodeIntegrator cvode(kStates, plantRhs, &model, options);
+  if (!cvode.init(0.0, y0)) {
+    r.summary = {SimStatus::IntegratorFailed, 0, cvode.error()};
+    return r;
+  }
+  imu::ImuSensor sensor(s.imu, s.sample_rate_hz, run_seed, r.time_since_power_on);
+  std::array<Encoder, 6> encoders;
+  encoders.fill(Encoder(s.encoder));
+  const imu::ImuMount mount{s.geometry.T_p_i.R, s.geometry.T_p_i.p};
+  const Pose T_p_tcp{Mat3::Identity(), s.geometry.p_p_tcp};
+  double dy[kStates];
+  for (size_t i = 0; i < n; ++i) {
+    const double t = static_cast<double>(i) * dt;
+    if (!cvode.advance(t)) {
+      r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
+      return r;
+    }
+    const double* y = cvode.y();
+    model.derivative(t, y, dy);
+    bool finite = true;
+    for (int j = 0; j < kStates; ++j) finite = finite && std::isfinite(y[j]) && std::isfinite(dy[j]);
+    if (!finite) {
+      r.summary = {SimStatus::NonFinite, cvode.steps(), "non-finite state at t = " + std::to_string(t) + " s"};
+      return r;
+    }
+    const Pose T = PlantModel::poseOf(y);
+    model.command(t, &l_c, &dl_c, &sag, &T_c);
+    imu::RigidMotion motion;
+    motion.R_b_p = T.R;
+    motion.a_b_p = Eigen::Map<const Vec3>(dy + 7);
+    motion.w_p = Eigen::Map<const Vec3>(y + 10);
+    motion.dw_p = Eigen::Map<const Vec3>(dy + 10);
+    const imu::ImuSample exact = imu::exactImuSample(t, motion, mount, model.g_b);
+    StrutLengths enc;
+    for (int k = 0; k < 6; ++k) enc[k] = encoders[k].read(y[13 + k]) - sag[k];
+    r.t.push_back(t);
+    r.T_b_p.push_back(T);
+    r.T_b_tcp.push_back(T * T_p_tcp);
+    r.T_b_p_commanded.push_back(T_c);
+    r.commanded.push_back(l_c);
+    r.lengths.push_back(inverseKinematics(s.geometry, T));
+    r.encoders.push_back(enc);
+    r.imu_exact.push_back(exact);
+    r.imu.push_back(sensor.sample(exact));
+  }
+  r.summary.integrator_steps = cvode.steps();
+  return r;
+}
+
+std::vector<imu::ImuSample> simulateHexapodZeroInput(const HexapodScenario& s, uint64_t seed) {
+  imu::ImuModel m = s.imu;
+  m.accelerometer.band_limit_hz = 0.0;
+  m.gyroscope.band_limit_hz = 0.0;
+  imu::RigidMotion rest;
+  rest.R_b_p = s.geometry.T_b_p_home.R;
+  const imu::ImuMount mount{s.geometry.T_p_i.R, s.geometry.T_p_i.p};
+  const imu::ImuSample exact = imu::exactImuSample(0.0, rest, mount, gravityOf(s.geometry));
+  imu::ImuSensor sensor(m, s.zero_input_rate_hz, seed, 0.0);
+  const size_t n = static_cast<size_t>(std::floor(s.zero_input_duration * s.zero_input_rate_hz + 1e-9)) + 1;
+  std::vector<imu::ImuSample> out;
+  out.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    imu::ImuSample e = exact;
+    e.t = static_cast<double>(i) / s.zero_input_rate_hz;
+    out.push_back(sensor.sample(e));
+  }
+  return out;
+}
+
+}  // namespace hexapose::sim
