@@ -1,0 +1,64 @@
+#pragma once
+/// Offline run of the whole pipeline over a recorded or simulated experiment, and the error
+/// table that compares each estimate with the truth. The per-sample work is exactly the
+/// controller's (PoseCorrector::step); this adds the bookkeeping a test engineer needs.
+#include <span>
+#include <string>
+#include <vector>
+
+#include "hexapose/fusion/pose_corrector.hpp"
+#include "hexapose/imu/sensor_model.hpp"
+
+namespace hexapose::fusion {
+
+/// Synchronous samples of one experiment, all of the same length n >= 2; sample 0 must be
+/// at rest (the corrector starts from the FK of encoders[0]).
+struct ExperimentData {
+  std::span<const imu::ImuSample> imu;
+  std::span<const StrutLengths> encoders;  ///< measured strut lengths [m]
+  std::span<const Pose> T_b_p_commanded;   ///< commanded platform poses
+};
+
+struct PipelineSample {
+  CorrectorStatus status = CorrectorStatus::Ok;
+  CorrectorOutput output;
+  Pose T_b_p_encoder_only;  ///< FK of the encoders seeded by the previous FK (status quo)
+  int encoder_only_iterations = 0;
+  Pose T_b_p_imu_only;  ///< strapdown from the initial pose, no encoder update
+};
+
+struct PipelineResult {
+  std::vector<PipelineSample> samples;        ///< n - 1 entries, for samples 1..n-1
+  int status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< per CorrectorStatus
+  bool ok() const { return !samples.empty(); }
+  std::string message;  ///< why the run could not start, when !ok()
+};
+
+/// Runs the corrector over the data. Never throws for numerical trouble: statuses are
+/// counted, and an empty result says why it could not start.
+PipelineResult runPipeline(const Geometry& geometry, const CorrectorOptions& options, const ExperimentData& data);
+
+/// RMS and worst error of one estimate against the truth, over the samples given.
+struct ErrorRow {
+  std::string estimate;
+  double position_rms = 0.0, position_max = 0.0;  ///< TCP position [m]
+  double rotation_rms = 0.0, rotation_max = 0.0;  ///< attitude [rad]
+  double mean_fk_iterations = -1.0;               ///< -1 where no FK is involved
+};
+
+/// TCP errors of: commanded (the uncorrected machine), encoder FK alone, IMU strapdown alone,
+/// and the fused estimate, against the truth poses (n entries, as the data).
+std::vector<ErrorRow> errorTable(const Geometry& geometry, const PipelineResult& result,
+                                 std::span<const Pose> T_b_p_truth, std::span<const Pose> T_b_p_commanded);
+
+}  // namespace hexapose::fusion
+
+namespace hexapose::fusion {
+
+/// EKF noise settings from a sensor model, as an engineer reads them off the data sheet:
+/// white-noise densities (plus the quantisation step q as white noise of density
+/// q / sqrt(12 rate)), bias random walks (a Gauss-Markov instability sigma_b, tau counts as a
+/// walk of sigma_b sqrt(2 / tau)), and initial bias sigmas of twice the largest residual bias.
+EkfOptions ekfOptionsFromImuModel(const imu::ImuModel& model, double rate_hz);
+
+}  // namespace hexapose::fusion
