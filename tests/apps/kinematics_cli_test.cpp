@@ -25,8 +25,8 @@ class KinematicsCli : public ::testing::Test {
 };
 
 TEST_F(KinematicsCli, IkThenFkReproducesThePoses) {
-  const auto ik = test::runCommand(kExe + " ik --poses " + kConfig + "/examples/move-100mm-poses.csv --out " +
-                                   path("l.csv"));
+  const auto ik =
+      test::runCommand(kExe + " ik --poses " + kConfig + "/examples/move-100mm-poses.csv --out " + path("l.csv"));
   ASSERT_EQ(ik.exit_code, 0) << ik.output;
   const auto fk = test::runCommand(kExe + " fk --lengths " + path("l.csv") + " --out " + path("p.csv"));
   ASSERT_EQ(fk.exit_code, 0) << fk.output;
@@ -56,10 +56,10 @@ TEST_F(KinematicsCli, MissingColumnNamesFileAndColumn) {
 }
 
 TEST_F(KinematicsCli, NonNumberNamesLine) {
-  const auto r = fk("# comment\nt,l1,l2,l3,l4,l5,l6\n0,0.85,0.85,0.85,0.85,0.85,0.85\n0.1,0.85,abc,0.85,0.85,0.85,0.85\n");
+  const auto r =
+      fk("# comment\nt,l1,l2,l3,l4,l5,l6\n0,0.85,0.85,0.85,0.85,0.85,0.85\n0.1,0.85,abc,0.85,0.85,0.85,0.85\n");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("lengths.csv:4: column 'l2': expected a number, found 'abc'"), std::string::npos)
-      << r.output;
+  EXPECT_NE(r.output.find("lengths.csv:4: column 'l2': expected a number, found 'abc'"), std::string::npos) << r.output;
 }
 
 TEST_F(KinematicsCli, WrongColumnCountNamesLine) {
@@ -90,7 +90,9 @@ TEST_F(KinematicsCli, NonMonotonicTimeNamesLine) {
 }
 
 TEST_F(KinematicsCli, UnreachableLengthsAreReportedNotMadeUp) {
-  const auto r = fk("t,l1,l2,l3,l4,l5,l6\n0,0.8486,0.8486,0.8486,0.8486,0.8486,0.8486\n0.001,1.45,0.8486,0.8486,0.8486,0.8486,0.8486\n");
+  const auto r =
+      fk("t,l1,l2,l3,l4,l5,l6\n0,0.8486,0.8486,0.8486,0.8486,0.8486,0.8486\n0.001,1.45,0.8486,0.8486,0.8486,0.8486,0."
+         "8486\n");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.output.find("lengths.csv:3: did not converge"), std::string::npos) << r.output;
   const std::string out = test::readFile(path("poses.csv"));
