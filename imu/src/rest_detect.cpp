@@ -16,6 +16,7 @@ bool RestDetectOptions::isValid(std::string* why) const {
   if (!(threshold_sigma > 0.0)) return fail("threshold_sigma must be > 0");
   if (!(threshold_floor >= 0.0)) return fail("threshold_floor must be >= 0");
   if (!(margin_s >= 0.0)) return fail("margin_s must be >= 0");
+  if (!(max_level_change > 0.0)) return fail("max_level_change must be > 0");
   return true;
 }
 
@@ -82,7 +83,9 @@ RestDetectSummary detectMoveWindow(std::span<const double> t, std::span<const do
     }
   }
   if (first == n || last == n || last < first) {
-    s.status = SeriesStatus::NoMove;
+    s.status = std::abs(win.rest_level_after - win.rest_level_before) > options.max_level_change
+                   ? SeriesStatus::NoRestAfter
+                   : SeriesStatus::NoMove;
     return s;
   }
   win.begin = first > half + margin ? first - half - margin : 0;
@@ -97,6 +100,11 @@ RestDetectSummary detectMoveWindow(std::span<const double> t, std::span<const do
   if (t.back() - win.t1 < options.min_rest_s) {
     s.status = SeriesStatus::NoRestAfter;
     s.index = last;
+    return s;
+  }
+  if (std::abs(win.rest_level_after - win.rest_level_before) > options.max_level_change) {
+    s.status = SeriesStatus::NoRestAfter;
+    s.index = n - n_rest;
     return s;
   }
   s.status = SeriesStatus::Ok;

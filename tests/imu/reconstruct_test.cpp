@@ -130,6 +130,10 @@ TEST(RestDetect, NoRestIsAnError) {
   std::vector<double> t(500), a(500, 0.0);
   for (int k = 0; k < 500; ++k) t[k] = k * 1e-3;
   EXPECT_EQ(detectMoveWindow(t, a).status, SeriesStatus::NoMove);
+  // Constant acceleration at the end is steady but not rest.
+  std::vector<double> ac = a;
+  for (int k = 250; k < 500; ++k) ac[k] = 1.0;
+  EXPECT_EQ(detectMoveWindow(t, ac).status, SeriesStatus::NoRestAfter);
   std::vector<double> ts = {0, 0.001, 0.002}, as = {0, 0, 0};
   EXPECT_EQ(detectMoveWindow(ts, as).status, SeriesStatus::TooShort);
 }

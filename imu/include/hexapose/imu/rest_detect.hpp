@@ -12,7 +12,9 @@
 ///     number of samples averaged;
 ///   - the move starts at the first k with |m_k - L_before| > thr and ends at the last k with
 ///     |m_k - L_after| > thr; the window is widened by W/2 samples plus `margin_s` each side.
-/// NoRestBefore / NoRestAfter when the move leaves less than `min_rest_s` of rest at an end;
+/// NoRestBefore / NoRestAfter when the move leaves less than `min_rest_s` of rest at an end,
+/// NoRestAfter also when the end level differs from the start level by more than
+/// `max_level_change` (constant acceleration looks steady but is not rest);
 /// NoMove when the band is never left.
 #include <cstddef>
 #include <span>
@@ -28,6 +30,9 @@ struct RestDetectOptions {
   double threshold_sigma = 8.0;   ///< band half-width in standard deviations of m_k
   double threshold_floor = 0.02;  ///< absolute lower bound of the band half-width [m/s^2]
   double margin_s = 0.01;         ///< extra widening of the window on each side [s]
+  /// Largest accepted |L_after - L_before| [m/s^2]: a bias drifts slowly, so a larger step
+  /// means the record ends (or starts) accelerating, not at rest: NoRestAfter.
+  double max_level_change = 0.05;
   bool isValid(std::string* why) const;
 };
 

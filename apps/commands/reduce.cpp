@@ -1,0 +1,160 @@
+// hexapose reduce: one single-axis accelerometer record -> 1-D motion t, a, v, x through the
+// paper's error-reduction chain (FIR, bias-model removal, cumulative integration, velocity
+// reconstruction) or hexapose's smoother (with the encoder when given).
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <optional>
+
+#include "hexapose/imu/reconstruct.hpp"
+#include "hexapose/io/accel_csv.hpp"
+#include "hexapose/io/bias_yaml.hpp"
+#include "hexapose/io/errors.hpp"
+#include "hexapose/io/sensor_yaml.hpp"
+#include "subcommand.hpp"
+
+namespace hexapose::apps {
+namespace {
+
+struct ReduceCliOptions {
+  std::string accel, sensor, bias_model, encoder, out;
+  std::string filter = "fir", integrator = "trapezoid", reconstruct = "linear", window;
+  double cutoff = 100.0, transition = 40.0, attenuation = 60.0;
+  double time_since_power_on = 0.0;
+};
+
+int runReduce(const ReduceCliOptions& o) {
+  std::optional<io::SensorConfig> sensor;
+  if (!o.sensor.empty()) {
+    sensor = io::loadSensor(o.sensor);
+    if (sensor->six_axis) io::throwAt(o.sensor, 0, "reduce needs a single-axis accelerometer, not a six-axis IMU");
+  }
+  imu::ReduceOptions ro;
+  if (o.filter == "fir") {
+    ro.filter = true;
+  } else if (o.filter == "none") {
+    ro.filter = false;
+  } else {
+    throw io::InputError("--filter: expected none or fir, got '" + o.filter + "'");
+  }
+  ro.fir.cutoff_hz = o.cutoff;
+  ro.fir.transition_hz = o.transition;
+  ro.fir.stopband_attenuation_db = o.attenuation;
+  if (!imu::parseIntegrationRule(o.integrator.c_str(), &ro.rule))
+    throw io::InputError("--integrator: expected rectangle, trapezoid or simpson, got '" + o.integrator + "'");
+  if (!imu::parseReconstructionMethod(o.reconstruct.c_str(), &ro.method))
+    throw io::InputError("--reconstruct: expected none, linear, quadratic or smoother, got '" + o.reconstruct + "'");
+  if (!o.window.empty()) {
+    if (o.window == "auto") {
+      ro.detect_window = true;
+    } else {
+      const auto comma = o.window.find(',');
+      char* end = nullptr;
+      if (comma == std::string::npos) throw io::InputError("--window: expected T0,T1 [s] or auto");
+      ro.window_t0 = std::strtod(o.window.c_str(), &end);
+      const bool ok0 = end == o.window.c_str() + comma;
+      ro.window_t1 = std::strtod(o.window.c_str() + comma + 1, &end);
+      if (!ok0 || *end != '\0' || !std::isfinite(ro.window_t0) || !std::isfinite(ro.window_t1) ||
+          !(ro.window_t1 > ro.window_t0))
+        throw io::InputError("--window: expected T0,T1 [s] with T0 < T1, got '" + o.window + "'");
+      ro.window_given = true;
+    }
+  }
+  const imu::SensorModel* sm = sensor ? &sensor->accelerometer : nullptr;
+  io::AccelRecord rec = io::readAccelCsv(o.accel, sm, 3);
+  // The record's clock: t + time_since_power_on is the time since power-on (the bias model's clock).
+  if (!o.bias_model.empty()) {
+    const io::BiasFile bias = io::loadBiasYaml(o.bias_model);
+    ro.remove_bias_model = true;
+    ro.bias_model = bias.model;
+    ro.bias_model.t0 -= o.time_since_power_on;
+    if (bias.unit == io::BiasUnit::Volts) {
+      if (sm == nullptr || !sm->voltage.enabled)
+        io::throwAt(o.bias_model, 0, "unit V needs --sensor with a voltage output to convert to m/s^2");
+      ro.bias_model.c0 = (bias.model.c0 - sm->voltage.zero_output) / sm->voltage.sensitivity;
+      ro.bias_model.c1 = bias.model.c1 / sm->voltage.sensitivity;
+    }
+  }
+  if (sm != nullptr) {
+    // The smoother's noise model from the sensor file (white noise; slow bias terms as a random walk).
+    const imu::AxisErrors& e = sm->axis[0];
+    if (e.white_density > 0.0) ro.smoother.accel_noise_density = e.white_density;
+    double rw2 = e.random_walk * e.random_walk;
+    if (e.bias_instability > 0.0 && e.correlation_time > 0.0)
+      rw2 += 2.0 * e.bias_instability * e.bias_instability / e.correlation_time;
+    ro.smoother.bias_random_walk = std::sqrt(rw2);
+  }
+  std::vector<double> encoder;
+  if (!o.encoder.empty()) {
+    std::vector<double> te, xe;
+    io::readPositionCsv(o.encoder, &te, &xe);
+    encoder.resize(rec.t.size());
+    const imu::SeriesCheck c = imu::resampleLinear(te, xe, rec.t, encoder);
+    if (!c.ok()) io::throwAt(o.encoder, 0, std::string("cannot resample the encoder: ") + imu::toString(c.status));
+    if (!std::isfinite(encoder.front()))
+      io::throwAt(o.encoder, 0, "the encoder record must cover the first accelerometer sample (its origin)");
+    const double origin = encoder.front();
+    for (double& x : encoder) x -= origin;  // on x's origin: x(t_0) = 0
+    ro.smoother.estimate_scale_factor = true;
+    ro.smoother.initial_position_sigma = 1e-3;
+  }
+  std::string why;
+  if (!ro.isValid(&why)) throw io::InputError(why);
+  const imu::ReduceResult r = imu::reduceMotion({rec.t, rec.a, encoder}, ro);
+  if (!r.ok()) {
+    const long line = r.index < rec.lines.size() ? rec.lines[r.index] : 0;
+    switch (r.status) {
+      case imu::SeriesStatus::NoRestBefore:
+      case imu::SeriesStatus::NoRestAfter:
+      case imu::SeriesStatus::NoMove:
+      case imu::SeriesStatus::TooShort:
+      case imu::SeriesStatus::OutsideRecord:
+      case imu::SeriesStatus::NonFinite:
+      case imu::SeriesStatus::NonMonotonicTime:
+        io::throwAt(o.accel, line, r.message);
+      default:
+        std::fprintf(stderr, "hexapose reduce: %s: %s\n", o.accel.c_str(), r.message.c_str());
+        return 1;
+    }
+  }
+  std::string chain = std::string("filter ") + (ro.filter ? "fir (" + std::to_string(r.fir_taps) + " taps)" : "none") +
+                      ", bias model " + (ro.remove_bias_model ? o.bias_model : "none") + ", integrator " +
+                      imu::toString(ro.rule) + ", reconstruct " + imu::toString(ro.method);
+  if (ro.method != imu::ReconstructionMethod::None)
+    chain += ", window [" + std::to_string(rec.t[r.window_begin]) + ", " + std::to_string(rec.t[r.window_end]) + "] s";
+  io::writeMotionCsv(o.out, rec.t, r.a, r.v, r.x,
+                     {"hexapose reduce " + o.accel + ": " + chain, "SI units: s, m/s^2, m/s, m"});
+  return 0;
+}
+
+Runner setup(CLI::App& sub) {
+  auto o = std::make_shared<ReduceCliOptions>();
+  sub.add_option("--accel", o->accel, "accelerometer CSV: t,a (s, m/s^2) or t,volts (s, V; needs --sensor)")
+      ->required();
+  sub.add_option("--sensor", o->sensor, "sensor YAML (volts conversion, the smoother's noise model)");
+  sub.add_option("--bias-model", o->bias_model, "bias.yaml from `hexapose bias-fit` (eq. 2), removed from a");
+  sub.add_option("--time-since-power-on", o->time_since_power_on,
+                 "time since sensor power-on at t = 0 of --accel [s] (the bias model's clock)")
+      ->capture_default_str();
+  sub.add_option("--filter", o->filter, "low-pass before integration: none | fir (zero-phase Kaiser)")
+      ->capture_default_str();
+  sub.add_option("--cutoff", o->cutoff, "FIR cut-off, centre of the transition band [Hz]")->capture_default_str();
+  sub.add_option("--transition", o->transition, "FIR transition width [Hz]")->capture_default_str();
+  sub.add_option("--attenuation", o->attenuation, "FIR stopband attenuation [dB]")->capture_default_str();
+  sub.add_option("--integrator", o->integrator, "rectangle | trapezoid | simpson")->capture_default_str();
+  sub.add_option("--reconstruct", o->reconstruct,
+                 "none | linear (eqs. 8-9) | quadratic (eqs. 4-5, end displacement from --encoder) | smoother")
+      ->capture_default_str();
+  sub.add_option("--window", o->window,
+                 "move window T0,T1 [s], or 'auto' (detected from rest before and after); default: the whole record, "
+                 "which must start and end at rest");
+  sub.add_option("--encoder", o->encoder, "encoder displacement CSV t,x (s, m) for quadratic or the smoother");
+  sub.add_option("--out", o->out, "motion CSV t,a,v,x (s, m/s^2, m/s, m); '-' is stdout")->required();
+  return [o] { return runReduce(*o); };
+}
+
+const bool registered = registerSubcommand(
+    {"reduce", "Accelerometer record -> t,a,v,x through the paper's error reduction (or the smoother)", setup});
+
+}  // namespace
+}  // namespace hexapose::apps

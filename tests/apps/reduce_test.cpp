@@ -1,0 +1,186 @@
+// `hexapose reduce` and `hexapose bias-fit` end to end: the real-data check against the PEER
+// NGA records, the eqs. (8)-(9) contract, the bias.yaml round trip and every bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <sstream>
+
+#include "hexapose/io/csv.hpp"
+#include "hexapose/io/peer_nga.hpp"
+#include "run_command.hpp"
+
+namespace hexapose {
+namespace {
+
+const std::string kExe = HEXAPOSE_EXE;
+const std::string kPeer = std::string(HEXAPOSE_SHARED_DIR) + "/data/peer-nga/";
+constexpr double kG = 9.80665;
+
+class ReduceCli : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = test::scratchDir(::testing::UnitTest::GetInstance()->current_test_info()->name()); }
+  std::string path(const std::string& name) const { return dir_ + "/" + name; }
+  std::string dir_;
+};
+
+std::string csv(const std::vector<double>& t, const std::vector<double>& a) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "t,a\n";
+  for (size_t k = 0; k < t.size(); ++k) s << t[k] << "," << a[k] << "\n";
+  return s.str();
+}
+
+double rmsDiff(const std::vector<double>& a, const std::vector<double>& b) {
+  double s = 0.0;
+  for (size_t k = 0; k < a.size(); ++k) s += (a[k] - b[k]) * (a[k] - b[k]);
+  return std::sqrt(s / static_cast<double>(a.size()));
+}
+
+double rmsOf(const std::vector<double>& a) { return rmsDiff(a, std::vector<double>(a.size(), 0.0)); }
+
+TEST_F(ReduceCli, TrapezoidWithoutCorrectionReproducesPublishedStrongMotionRecords) {
+  for (const std::string name : {"RSN1633_MANJIL_ABBAR--L", "RSN1616_DUZCE_362-E"}) {
+    const io::PeerRecord at2 = io::loadPeerRecord(kPeer + name + ".AT2");
+    const io::PeerRecord vt2 = io::loadPeerRecord(kPeer + name + ".VT2");
+    const io::PeerRecord dt2 = io::loadPeerRecord(kPeer + name + ".DT2");
+    ASSERT_EQ(at2.values.size(), vt2.values.size());
+    ASSERT_EQ(at2.values.size(), dt2.values.size());
+    std::vector<double> t(at2.values.size()), a(t.size()), v_ref(t.size()), x_ref(t.size());
+    for (size_t k = 0; k < t.size(); ++k) {
+      t[k] = k * at2.dt;
+      a[k] = at2.values[k] * kG;       // g -> m/s^2
+      v_ref[k] = vt2.values[k] / 100;  // cm/s -> m/s
+      x_ref[k] = dt2.values[k] / 100;  // cm -> m
+    }
+    test::writeFile(path("a.csv"), csv(t, a));
+    double v_err[2], x_err[2];
+    int i = 0;
+    for (const std::string rule : {"trapezoid", "rectangle"}) {
+      const auto r =
+          test::runCommand(kExe + " reduce --accel " + path("a.csv") +
+                           " --filter none --reconstruct none --integrator " + rule + " --out " + path("m.csv"));
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+      const io::CsvColumns m = io::readCsvColumns(path("m.csv"), {"t", "a", "v", "x"});
+      ASSERT_EQ(m.rows(), t.size());
+      v_err[i] = rmsDiff(m.columns[2], v_ref);
+      x_err[i] = rmsDiff(m.columns[3], x_ref);
+      ++i;
+    }
+    // The publisher's integrals are the trapezoid rule: agreement to the 7 printed digits.
+    EXPECT_LT(v_err[0], 2e-5 * std::max(1.0, rmsOf(v_ref) / 0.1)) << name;
+    EXPECT_LT(v_err[0], 1e-3 * rmsOf(v_ref)) << name;
+    EXPECT_LT(x_err[0], 1e-3 * rmsOf(x_ref)) << name;
+    // The rectangle rule is visibly different: a check that has the power to fail.
+    EXPECT_GT(v_err[1], 10 * v_err[0]) << name;
+  }
+}
+
+TEST_F(ReduceCli, LinearTrapezoidIsExactlyEquationsEightAndNine) {
+  // A record with rest, a move and a bias; the contract: --filter none --integrator trapezoid
+  // --reconstruct linear == eqs. (8)-(9) on the cumulative trapezoid integrals over the record.
+  const int n = 2001;
+  std::vector<double> t(n), a(n);
+  std::mt19937_64 rng(1);
+  std::normal_distribution<double> noise(0.0, 1e-3);
+  for (int k = 0; k < n; ++k) {
+    t[k] = 0.001 * k;
+    const double s = std::clamp((t[k] - 0.5) / 1.0, 0.0, 1.0);
+    const bool moving = t[k] > 0.5 && t[k] < 1.5;
+    a[k] = (moving ? 0.1 * (60 * s - 180 * s * s + 120 * s * s * s) : 0.0) + 0.02 + noise(rng);
+  }
+  test::writeFile(path("a.csv"), csv(t, a));
+  const auto r = test::runCommand(kExe + " reduce --accel " + path("a.csv") +
+                                  " --filter none --integrator trapezoid --reconstruct linear --out " + path("m.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const io::CsvColumns m = io::readCsvColumns(path("m.csv"), {"t", "a", "v", "x"});
+  std::vector<double> v(n, 0.0), x(n, 0.0);
+  for (int k = 1; k < n; ++k) {
+    v[k] = v[k - 1] + 0.5 * (t[k] - t[k - 1]) * (a[k - 1] + a[k]);
+    x[k] = x[k - 1] + 0.5 * (t[k] - t[k - 1]) * (v[k - 1] + v[k]);
+  }
+  const double T = t[n - 1] - t[0], v0 = v[0], vT = v[n - 1], x0 = x[0];
+  for (int k = 0; k < n; ++k) {
+    const double tau = t[k] - t[0];
+    EXPECT_NEAR(m.columns[1][k], a[k], 0.0);
+    EXPECT_NEAR(m.columns[2][k], v[k] + tau * (v0 - vT) / T - v0, 1e-14) << k;
+    EXPECT_NEAR(m.columns[3][k], x[k] + tau * tau * (v0 - vT) / (2 * T) - v0 * tau - x0, 1e-14) << k;
+  }
+}
+
+TEST_F(ReduceCli, BiasFitRecoversTheDriftAndReduceRemovesIt) {
+  std::vector<double> t(3601), y(3601);
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> noise(0.0, 1e-4);
+  for (int k = 0; k <= 3600; ++k) {
+    t[k] = k;
+    y[k] = 0.05 + 0.02 * std::exp(-k / 900.0) + noise(rng);
+  }
+  test::writeFile(path("zero.csv"), csv(t, y));
+  const auto fit = test::runCommand(kExe + " bias-fit --zero-input " + path("zero.csv") + " --out " + path("b.yaml"));
+  ASSERT_EQ(fit.exit_code, 0) << fit.output;
+  EXPECT_NE(fit.output.find("C0 = "), std::string::npos);
+  EXPECT_NE(fit.output.find("autocorrelation lag 1"), std::string::npos);
+  const std::string yaml = test::readFile(path("b.yaml"));
+  EXPECT_NE(yaml.find("model: exponential-drift"), std::string::npos);
+  EXPECT_NE(yaml.find("unit: m/s^2"), std::string::npos);
+  // A constant record of 0.05 + 0.02 exp(-t/900) read 600 s after power-on: removing the model
+  // leaves almost nothing to integrate.
+  std::vector<double> tr(1001), ar(1001);
+  for (int k = 0; k <= 1000; ++k) {
+    tr[k] = 0.001 * k;
+    ar[k] = 0.05 + 0.02 * std::exp(-(600.0 + tr[k]) / 900.0);
+  }
+  test::writeFile(path("a.csv"), csv(tr, ar));
+  const auto red =
+      test::runCommand(kExe + " reduce --accel " + path("a.csv") + " --bias-model " + path("b.yaml") +
+                       " --time-since-power-on 600 --filter none --reconstruct none --out " + path("m.csv"));
+  ASSERT_EQ(red.exit_code, 0) << red.output;
+  const io::CsvColumns m = io::readCsvColumns(path("m.csv"), {"t", "a", "v", "x"});
+  EXPECT_LT(std::abs(m.columns[1].back()), 2e-5);
+  EXPECT_LT(std::abs(m.columns[3].back()), 1e-5);
+  // Strict keys: a typo in bias.yaml is an error naming the file and the key.
+  test::writeFile(path("bad.yaml"), yaml + "c2: 1.0\n");
+  const auto bad = test::runCommand(kExe + " reduce --accel " + path("a.csv") + " --bias-model " + path("bad.yaml") +
+                                    " --out " + path("m.csv"));
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("bad.yaml"), std::string::npos) << bad.output;
+  EXPECT_NE(bad.output.find("c2"), std::string::npos) << bad.output;
+}
+
+TEST_F(ReduceCli, BadInputsGiveOneClearError) {
+  struct Case {
+    std::string name, text, extra, expect;
+  };
+  std::string moving = "t,a\n";
+  for (int k = 0; k < 1000; ++k) moving += std::to_string(0.001 * k) + "," + std::to_string(k < 500 ? 0.0 : 1.0) + "\n";
+  const std::vector<Case> cases = {
+      {"duplicate t", "t,a\n0,0\n0.001,0\n0.001,0\n0.003,0\n", "--reconstruct none", "repeats"},
+      {"decreasing t", "t,a\n0,0\n0.002,0\n0.001,0\n0.003,0\n", "--reconstruct none", "before"},
+      {"NaN", "t,a\n0,0\n0.001,nan\n0.002,0\n0.003,0\n", "--reconstruct none", ":3"},
+      {"too short", "t,a\n0,0\n0.001,0\n", "--reconstruct none", "too short"},
+      {"no rest after", moving, "--filter none", "rest"},
+      {"no column", "t,b\n0,0\n0.001,0\n0.002,0\n", "", "volts"},
+      {"bad flag", "t,a\n0,0\n0.001,0\n0.002,0\n", "--integrator euler", "--integrator"},
+  };
+  for (const auto& c : cases) {
+    test::writeFile(path("a.csv"), c.text);
+    const auto r =
+        test::runCommand(kExe + " reduce --accel " + path("a.csv") + " " + c.extra + " --out " + path("m.csv"));
+    EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expect), std::string::npos) << c.name << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.name << ": " << r.output;
+  }
+  test::writeFile(path("z.csv"), "t,a\n0,0\n1,0\n1,0\n");
+  const auto r = test::runCommand(kExe + " bias-fit --zero-input " + path("z.csv") + " --out " + path("b.yaml"));
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("z.csv:4"), std::string::npos) << r.output;
+  test::writeFile(path("z.csv"), "t,a\n0,0\n1,0\n2,0\n");
+  const auto s = test::runCommand(kExe + " bias-fit --zero-input " + path("z.csv") + " --out " + path("b.yaml"));
+  EXPECT_EQ(s.exit_code, 2) << s.output;
+  EXPECT_NE(s.output.find("too short"), std::string::npos) << s.output;
+}
+
+}  // namespace
+}  // namespace hexapose
