@@ -323,8 +323,11 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
 
 std::vector<imu::ImuSample> simulateHexapodZeroInput(const HexapodScenario& s, uint64_t seed) {
   imu::ImuModel m = s.imu;
-  m.accelerometer.band_limit_hz = 0.0;
-  m.gyroscope.band_limit_hz = 0.0;
+  for (imu::SensorModel* sm : {&m.accelerometer, &m.gyroscope}) {  // 1-s means, see simulateZeroInput
+    sm->band_limit_hz = 0.0;
+    sm->quantisation = 0.0;
+    sm->voltage.adc_bits = 0;
+  }
   imu::RigidMotion rest;
   rest.R_b_p = s.geometry.T_b_p_home.R;
   const imu::ImuMount mount{s.geometry.T_p_i.R, s.geometry.T_p_i.p};

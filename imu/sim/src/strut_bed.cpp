@@ -145,7 +145,11 @@ StrutRunResult runStrutTestBed(const StrutBedScenario& s, uint64_t seed, int run
 ZeroInputRecord simulateZeroInput(const imu::SensorModel& model, const imu::Vec3& f_case, double duration,
                                   double rate_hz, uint64_t seed) {
   imu::SensorModel m = model;
-  m.band_limit_hz = 0.0;  // 1-s means: the sensor's response is far above the logging rate
+  // 1-s means of the fast stream: the band limit is far above the logging rate and the
+  // converter's step averages out (dithered by the noise), so neither applies.
+  m.band_limit_hz = 0.0;
+  m.quantisation = 0.0;
+  m.voltage.adc_bits = 0;
   ZeroInputRecord rec;
   const size_t n = static_cast<size_t>(std::floor(duration * rate_hz + 1e-9)) + 1;
   rec.t.reserve(n);

@@ -80,7 +80,8 @@ struct StrutRunResult {
 StrutRunResult runStrutTestBed(const StrutBedScenario& scenario, uint64_t seed, int run = 0);
 
 /// A static record of one sensor from power-on: 1-s samples (the logger's mean per second,
-/// so the band limit does not apply and the white noise is N sqrt(rate)); `f_case` is the
+/// so neither the band limit nor the converter's step applies, and the white noise is
+/// N sqrt(rate)); `f_case` is the
 /// exact specific force in the sensor frame [m/s^2 or rad/s].
 struct ZeroInputRecord {
   std::vector<double> t;
