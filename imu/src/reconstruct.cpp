@@ -134,6 +134,10 @@ SeriesCheck resampleLinear(std::span<const double> t_src, std::span<const double
   return {};
 }
 
+double butterworth2GroupDelay(double band_limit_hz) {
+  return band_limit_hz > 0.0 ? std::sqrt(2.0) / (2.0 * 3.14159265358979323846 * band_limit_hz) : 0.0;
+}
+
 const char* toString(ReconstructionMethod method) {
   switch (method) {
     case ReconstructionMethod::None:
@@ -174,6 +178,7 @@ bool ReduceOptions::isValid(std::string* why) const {
                              std::isfinite(bias_model.c1) && std::isfinite(bias_model.t0)))
     return fail("bias model: need finite c0, c1, t0 and time_constant > 0");
   if (window_given && !(window_t1 > window_t0)) return fail("window: need t0 < t1");
+  if (!(sensor_delay_s >= 0.0) || !std::isfinite(sensor_delay_s)) return fail("sensor_delay_s must be >= 0");
   if (!rest.isValid(&inner)) return fail("rest detection: " + inner);
   if (method == ReconstructionMethod::Smoother && !smoother.isValid(&inner)) return fail("smoother: " + inner);
   return true;
@@ -258,6 +263,14 @@ ReduceResult reduceMotion(const ReduceInput& input, const ReduceOptions& options
   r.v.assign(n, 0.0);
   r.x.assign(n, 0.0);
   if (options.method == ReconstructionMethod::Smoother) {
+    if (options.sensor_delay_s > 0.0) {
+      std::vector<double> shifted(n);
+      std::vector<double> t_ahead(n);
+      for (std::size_t k = 0; k < n; ++k) t_ahead[k] = std::min(t[k] + options.sensor_delay_s, t.back());
+      const SeriesCheck sc = resampleLinear(t, r.a, t_ahead, shifted);
+      if (!sc.ok()) return fail(sc.status, sc.index, "sensor delay compensation");
+      r.a.swap(shifted);
+    }
     std::vector<unsigned char> mask;
     if (have_rest) {
       mask.assign(n, 0);

@@ -23,6 +23,7 @@ bool SmootherOptions::isValid(std::string* why) const {
   if (!nonneg(scale_random_walk)) return fail("scale_random_walk must be >= 0");
   if (!pos(zupt_sigma)) return fail("zupt_sigma must be > 0");
   if (!pos(encoder_sigma)) return fail("encoder_sigma must be > 0");
+  if (!nonneg(encoder_compliance_hz)) return fail("encoder_compliance_hz must be >= 0");
   return true;
 }
 
@@ -70,14 +71,15 @@ struct Rts {
     }
   }
 
-  static bool update(Vec* s, Mat* P, int row, double z, double r) {
-    const double S = (*P)(row, row) + r;
+  // Scalar measurement z = H s + noise(r).
+  static bool update(Vec* s, Mat* P, const Vec& H, double z, double r) {
+    const Vec PH = (*P) * H;
+    const double S = H.dot(PH) + r;
     if (!(S > 0.0) || !std::isfinite(S)) return false;
-    const Vec K = P->col(row) / S;
-    *s += K * (z - (*s)(row));
+    const Vec K = PH / S;
+    *s += K * (z - H.dot(*s));
     // Joseph form (I - K H) P (I - K H)^T + K r K^T keeps P symmetric and positive.
-    Mat IKH = Mat::Identity();
-    IKH.col(row) -= K;
+    const Mat IKH = Mat::Identity() - K * H.transpose();
     *P = IKH * (*P) * IKH.transpose() + r * K * K.transpose();
     return true;
   }
@@ -116,11 +118,21 @@ struct Rts {
       Pp[i] = P;
       bool good = true;
       if (!in.rest.empty() && in.rest[i] != 0) {
-        good = good && update(&s, &P, 1, 0.0, rz);
+        good = good && update(&s, &P, Vec::Unit(1), 0.0, rz);
         ++sum.zupt_count;
       }
       if (!in.encoder.empty() && std::isfinite(in.encoder[i])) {
-        good = good && update(&s, &P, 0, in.encoder[i], re);
+        // enc = x + c a, a = a_m - b - k a_m, c = 1/(2 pi f)^2: z = enc - c a_m = x - c b - c a_m k.
+        Vec H = Vec::Unit(0);
+        double z = in.encoder[i];
+        if (o.encoder_compliance_hz > 0.0) {
+          const double w = 2.0 * 3.14159265358979323846 * o.encoder_compliance_hz;
+          const double c = 1.0 / (w * w);
+          H(2) = -c;
+          if constexpr (N == 4) H(3) = -c * in.a[i];
+          z -= c * in.a[i];
+        }
+        good = good && update(&s, &P, H, z, re);
         ++sum.encoder_count;
       }
       if (!good || !healthy(P) || !s.allFinite()) {

@@ -13,7 +13,8 @@
 /// so with no measurements and b = k = 0 the mean is exactly the cumulative trapezoid
 /// integral. Q is the exact discretisation of the white inputs for that F.
 /// Measurements: v = 0 (variance zupt_sigma^2) at rest samples; x = encoder (variance
-/// encoder_sigma^2) where an encoder sample is given.
+/// encoder_sigma^2) where an encoder sample is given, or x + a/(2 pi f)^2 with
+/// a = a_m - b - k a_m when encoder_compliance_hz = f > 0.
 #include <cstddef>
 #include <span>
 #include <string>
@@ -34,6 +35,10 @@ struct SmootherOptions {
   double scale_random_walk = 0.0;        ///< sqrt(q_k) [1/sqrt(s)]
   double zupt_sigma = 1e-4;              ///< zero-velocity measurement 1-sigma [m/s]
   double encoder_sigma = 35e-6;          ///< encoder measurement 1-sigma [m]
+  /// When > 0: the encoder reads the drive side of a compliant strut whose axial mode is at
+  /// this frequency f [Hz], so it sees x + a / (2 pi f)^2 (the quasi-static deflection of the
+  /// spring that carries the carriage's inertia force); the measurement model includes it.
+  double encoder_compliance_hz = 0.0;
   bool isValid(std::string* why) const;
 };
 
