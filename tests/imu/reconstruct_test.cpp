@@ -6,6 +6,8 @@
 #include <limits>
 #include <random>
 
+#include "hexapose/io/scenario_yaml.hpp"
+#include "hexapose/sim/strut_bed.hpp"
 #include "move_fixture.hpp"
 
 namespace hexapose::imu {
@@ -163,6 +165,32 @@ TEST(ReduceChain, DefaultsAreThePaperChainAndReconstructionNeedsRest) {
   r = reduceMotion({m.t, an, {}}, o);
   EXPECT_EQ(r.status, SeriesStatus::NonFinite);
   EXPECT_EQ(r.index, 20u);
+}
+
+}  // namespace
+}  // namespace hexapose::imu
+
+namespace hexapose::imu {
+namespace {
+
+TEST(RestDetect, FindsTheMoveOnSimulatedStrutRuns) {
+  const io::ScenarioConfig c =
+      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/strut-100mm.yaml");
+  ASSERT_TRUE(c.strut_bed);
+  const sim::StrutBedScenario& s = *c.strut_bed;
+  const double t_start = s.rest_before, t_end = s.rest_before + sim::Profile(s.distance, s.profile).duration();
+  for (int run = 0; run < 3; ++run) {
+    const sim::StrutRunResult r = sim::runStrutTestBed(s, c.seed, run);
+    ASSERT_TRUE(r.summary.ok()) << r.summary.message;
+    const RestDetectSummary d = detectMoveWindow(r.t, r.accel);
+    ASSERT_TRUE(d.ok()) << toString(d.status);
+    // The window holds the whole commanded move and the strut's 40 Hz ringing after it, and
+    // leaves most of the rest periods as rest.
+    EXPECT_LE(d.window.t0, t_start);
+    EXPECT_GE(d.window.t0, t_start - 0.05);
+    EXPECT_GE(d.window.t1, t_end);
+    EXPECT_LE(d.window.t1, t_end + 0.5);
+  }
 }
 
 }  // namespace
