@@ -57,6 +57,13 @@ int runBiasFit(const BiasFitCliOptions& o) {
               s.residuals.autocorr_lag1, s.residuals.autocorr_lag2, bound,
               std::abs(s.residuals.autocorr_lag2) <= bound ? "negligible beyond lag 1, as eq. (3) assumes"
                                                            : "NOT negligible beyond lag 1");
+  if (s.correlation_inflation > 1.2) {
+    std::printf(
+        "  the residual is correlated: for an AR(1) residual the sigmas above are %.2fx too small "
+        "(C0 +- %.3g, C1 +- %.3g, T +- %.3g s)\n",
+        s.correlation_inflation, s.correlation_inflation * s.sigma_c0, s.correlation_inflation * s.sigma_c1,
+        s.correlation_inflation * s.sigma_time_constant);
+  }
   if (s.status == imu::BiasFitStatus::Degenerate) {
     std::fprintf(stderr,
                  "hexapose bias-fit: warning: the record does not determine C0, C1 and T separately "

@@ -21,6 +21,7 @@ struct ReduceCliOptions {
   std::string filter = "fir", integrator = "trapezoid", reconstruct = "linear", window;
   double cutoff = 100.0, transition = 40.0, attenuation = 60.0;
   double time_since_power_on = 0.0;
+  double encoder_sigma = 35e-6, strut_mode_hz = 0.0;
 };
 
 int runReduce(const ReduceCliOptions& o) {
@@ -83,6 +84,8 @@ int runReduce(const ReduceCliOptions& o) {
     if (e.bias_instability > 0.0 && e.correlation_time > 0.0)
       rw2 += 2.0 * e.bias_instability * e.bias_instability / e.correlation_time;
     ro.smoother.bias_random_walk = std::sqrt(rw2);
+    // The smoother undoes the lag of the sensor's stated band limit (2nd-order Butterworth).
+    ro.sensor_delay_s = imu::butterworth2GroupDelay(sm->band_limit_hz);
   }
   std::vector<double> encoder;
   if (!o.encoder.empty()) {
@@ -97,6 +100,8 @@ int runReduce(const ReduceCliOptions& o) {
     for (double& x : encoder) x -= origin;  // on x's origin: x(t_0) = 0
     ro.smoother.estimate_scale_factor = true;
     ro.smoother.initial_position_sigma = 1e-3;
+    ro.smoother.encoder_sigma = o.encoder_sigma;
+    ro.smoother.encoder_compliance_hz = o.strut_mode_hz;
   }
   std::string why;
   if (!ro.isValid(&why)) throw io::InputError(why);
@@ -149,6 +154,11 @@ Runner setup(CLI::App& sub) {
                  "move window T0,T1 [s], or 'auto' (detected from rest before and after); default: the whole record, "
                  "which must start and end at rest");
   sub.add_option("--encoder", o->encoder, "encoder displacement CSV t,x (s, m) for quadratic or the smoother");
+  sub.add_option("--encoder-sigma", o->encoder_sigma, "encoder 1-sigma for the smoother [m]")->capture_default_str();
+  sub.add_option("--strut-mode-hz", o->strut_mode_hz,
+                 "axial mode of the strut between encoder and accelerometer [Hz] (the encoder sees x + a/(2 pi f)^2); "
+                 "0 = rigid")
+      ->capture_default_str();
   sub.add_option("--out", o->out, "motion CSV t,a,v,x (s, m/s^2, m/s, m); '-' is stdout")->required();
   return [o] { return runReduce(*o); };
 }

@@ -4,6 +4,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -184,6 +185,8 @@ BiasFitSummary fitBiasModel(std::span<const double> t, std::span<const double> y
   std::vector<double> e(n);
   for (std::size_t k = 0; k < n; ++k) e[k] = y[k] - summary.model.evaluate(t[k]);
   summary.residuals = residualStatistics(e);
+  const double rho = std::clamp(summary.residuals.autocorr_lag1, 0.0, 0.999);
+  summary.correlation_inflation = std::sqrt((1.0 + rho) / (1.0 - rho));
 
   const bool converged =
       cs.termination_type == ceres::CONVERGENCE && std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]);

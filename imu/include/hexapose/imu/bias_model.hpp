@@ -74,6 +74,10 @@ struct BiasFitSummary {
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   double sigma_c0 = 0.0, sigma_c1 = 0.0, sigma_time_constant = 0.0;  ///< 1-sigma
   ResidualStats residuals;
+  /// sqrt((1 + rho1) / (1 - rho1)) for the residual's lag-1 autocorrelation rho1 > 0 (1
+  /// otherwise): the factor by which the white-residual sigmas above understate the
+  /// uncertainty when e(t) is AR(1)-correlated rather than white as eq. (3) assumes.
+  double correlation_inflation = 1.0;
   int iterations = 0;
   double final_cost = 0.0;    ///< 0.5 sum(e^2)
   std::size_t bad_index = 0;  ///< offending sample for NonFinite / NonMonotonicTime
