@@ -4,11 +4,13 @@
 //   DIR/run-01/ ... DIR/run-NN/                              one folder per run
 // Strut test bed runs: accel.csv (t,a,volts), motion-truth.csv (t,a,v,x), encoder.csv (t,x),
 // commanded.csv (t,x). Hexapod runs: truth.csv, tcp.csv (t,x,y,z,qw,qx,qy,qz), commanded.csv,
-// encoders.csv, lengths.csv (t,l1..l6), imu.csv, imu-exact.csv (t,ax,ay,az,wx,wy,wz).
+// encoders.csv (t,l1..l6), imu.csv (t,ax,ay,az,wx,wy,wz); with --all-files also lengths.csv (true
+// strut lengths) and imu-exact.csv (the error-free IMU input).
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -28,6 +30,7 @@ struct SimulateOptions {
   std::string out;
   std::optional<int> runs;
   std::optional<long long> seed;
+  bool all_files = false;
 };
 
 std::vector<std::string> header(const io::ScenarioConfig& c, int run, uint64_t seed, double t_on) {
@@ -93,7 +96,7 @@ double writeStrutRun(const io::ScenarioConfig& c, const fs::path& dir, uint64_t 
   return r.t.empty() ? 0.0 : r.t.back();
 }
 
-double writeHexapodRun(const io::ScenarioConfig& c, const fs::path& dir, uint64_t seed, int run) {
+double writeHexapodRun(const io::ScenarioConfig& c, const fs::path& dir, uint64_t seed, int run, bool all_files) {
   const sim::HexapodRunResult r = sim::runHexapod(*c.hexapod, seed, run);
   if (!r.summary.ok()) throw std::runtime_error("run " + std::to_string(run + 1) + ": " + r.summary.message);
   const auto comments = header(c, run, seed, r.time_since_power_on);
@@ -101,9 +104,11 @@ double writeHexapodRun(const io::ScenarioConfig& c, const fs::path& dir, uint64_
   writePoses((dir / "tcp.csv").string(), r.t, r.T_b_tcp, comments);
   writeLengths((dir / "commanded.csv").string(), r.t, r.commanded, comments);
   writeLengths((dir / "encoders.csv").string(), r.t, r.encoders, comments);
-  writeLengths((dir / "lengths.csv").string(), r.t, r.lengths, comments);
   writeImu((dir / "imu.csv").string(), r.imu, comments);
-  writeImu((dir / "imu-exact.csv").string(), r.imu_exact, comments);
+  if (all_files) {
+    writeLengths((dir / "lengths.csv").string(), r.t, r.lengths, comments);
+    writeImu((dir / "imu-exact.csv").string(), r.imu_exact, comments);
+  }
   return r.t.empty() ? 0.0 : r.t.back();
 }
 
@@ -147,6 +152,7 @@ int runSimulate(const SimulateOptions& o) {
 
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   writeZeroInput(c, dir, seed);
   double simulated = 0.0;
   for (int run = 0; run < runs; ++run) {
@@ -155,7 +161,8 @@ int runSimulate(const SimulateOptions& o) {
     const fs::path run_dir = dir / name;
     fs::create_directories(run_dir, ec);
     if (ec) throw io::InputError(run_dir.string() + ": cannot create: " + ec.message());
-    simulated += c.strut_bed ? writeStrutRun(c, run_dir, seed, run) : writeHexapodRun(c, run_dir, seed, run);
+    simulated +=
+        c.strut_bed ? writeStrutRun(c, run_dir, seed, run) : writeHexapodRun(c, run_dir, seed, run, o.all_files);
     if (tty) {
       const int width = 30, done = (run + 1) * width / runs;
       std::fprintf(stderr, "\r[%.*s%*s] %d/%d runs", done, "==============================", width - done, "", run + 1,
@@ -165,9 +172,13 @@ int runSimulate(const SimulateOptions& o) {
   }
   if (tty) std::fprintf(stderr, "\n");
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("hexapose simulate: %s, %d run%s, %.1f s simulated in %.2f s wall (%.0fx real time) -> %s\n",
-              c.name.c_str(), runs, runs == 1 ? "" : "s", simulated, wall, wall > 0 ? simulated / wall : 0.0,
-              o.out.c_str());
+  const double cpu = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  // Both figures include the zero-input record and all CSV writing (not the config loading).
+  std::printf(
+      "hexapose simulate: %s, %d run%s, %.1f s simulated in %.2f s wall / %.2f s CPU (%.0fx / %.0fx real time) -> "
+      "%s\n",
+      c.name.c_str(), runs, runs == 1 ? "" : "s", simulated, wall, cpu, wall > 0 ? simulated / wall : 0.0,
+      cpu > 0 ? simulated / cpu : 0.0, o.out.c_str());
   return 0;
 }
 
@@ -177,6 +188,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--out", o->out, "output folder (created): DIR/run-01/..., DIR/zero-input.csv")->required();
   sub.add_option("--runs", o->runs, "number of runs (default: the scenario's `runs`)");
   sub.add_option("--seed", o->seed, "random seed (default: the scenario's `seed`)");
+  sub.add_flag("--all-files", o->all_files,
+               "hexapod: also write lengths.csv (true strut lengths) and imu-exact.csv (error-free IMU)");
   return [o] { return runSimulate(*o); };
 }
 

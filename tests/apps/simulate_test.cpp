@@ -70,8 +70,8 @@ TEST(SimulateCli, StrutTestBedWritesEveryFileAndOneLine) {
 
 TEST(SimulateCli, HexapodWritesPosesLengthsAndImu) {
   const std::string dir = test::scratchDir("simulate-hexapod");
-  const auto r =
-      test::runCommand(kExe + " simulate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml --out " + dir);
+  const auto r = test::runCommand(kExe + " simulate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml --out " +
+                                  dir + " --all-files");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* f : {"truth.csv", "tcp.csv"}) {
     EXPECT_EQ(firstDataHeader(dir + "/run-01/" + f), "t,x,y,z,qw,qx,qy,qz") << f;
