@@ -9,8 +9,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 bash scripts/install-deps.sh
 bash scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release
-hexapose=./build/release/apps/hexapose
-$hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml --out out/main/mems
+./build/release/apps/hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml --out out/main/mems
 echo
-$hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml --sensor config/sensors/navigation-grade.yaml \
-  --out out/main/navigation-grade
+./build/release/apps/hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml \
+  --sensor config/sensors/navigation-grade.yaml --out out/main/navigation-grade

@@ -1,5 +1,6 @@
 #include "common.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "hexapose/io/csv.hpp"
@@ -46,6 +47,34 @@ TimedLengths readLengthsCsv(const std::string& path) {
     out.lines.push_back(table.lines[i]);
   }
   return out;
+}
+
+TimedImu readImuCsv(const std::string& path) {
+  const io::CsvColumns table = io::readCsvColumns(path, {"t", "ax", "ay", "az", "wx", "wy", "wz"});
+  io::requireStrictlyIncreasingTime(table, 0, path);
+  TimedImu out;
+  for (size_t i = 0; i < table.rows(); ++i) {
+    const auto c = [&](size_t k) { return table.columns[k][i]; };
+    out.samples.push_back({c(0), Vec3(c(1), c(2), c(3)), Vec3(c(4), c(5), c(6))});
+    out.lines.push_back(table.lines[i]);
+  }
+  return out;
+}
+
+void requireSameTimes(const std::vector<double>& t_a, const std::string& path_a, const std::vector<double>& t_b,
+                      const std::vector<long>& lines_b, const std::string& path_b) {
+  for (size_t i = 0; i < std::min(t_a.size(), t_b.size()); ++i) {
+    if (std::abs(t_a[i] - t_b[i]) > 1e-9) {
+      io::throwAt(path_b, lines_b[i],
+                  "t = " + std::to_string(t_b[i]) + " but row " + std::to_string(i + 1) + " of " + path_a +
+                      " has t = " + std::to_string(t_a[i]) + ": the files must be sampled at the same times");
+    }
+  }
+  if (t_a.size() != t_b.size()) {
+    io::throwAt(path_b, 0,
+                std::to_string(t_b.size()) + " data rows, but " + path_a + " has " + std::to_string(t_a.size()) +
+                    ": the files must be sampled at the same times");
+  }
 }
 
 }  // namespace hexapose::apps

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/imu/imu_types.hpp"
 #include "hexapose/kinematics/pose.hpp"
 
 namespace hexapose::apps {
@@ -24,6 +25,19 @@ struct TimedLengths {
 TimedPoses readPoseCsv(const std::string& path);
 /// Strut lengths CSV `t, l1..l6` (s, m); t strictly increasing, lengths > 0.
 TimedLengths readLengthsCsv(const std::string& path);
+
+struct TimedImu {
+  std::vector<imu::ImuSample> samples;
+  std::vector<long> lines;
+};
+
+/// Six-axis IMU CSV `t, ax, ay, az, wx, wy, wz` (s, m/s^2, rad/s); t strictly increasing.
+TimedImu readImuCsv(const std::string& path);
+
+/// Throws InputError naming `path_b` and the line when the two files' times differ
+/// (|t_a - t_b| > 1e-9 s) or their row counts differ.
+void requireSameTimes(const std::vector<double>& t_a, const std::string& path_a, const std::vector<double>& t_b,
+                      const std::vector<long>& lines_b, const std::string& path_b);
 
 /// Column names of the pose trajectory file.
 std::vector<std::string> poseColumns();

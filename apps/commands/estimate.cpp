@@ -1,16 +1,19 @@
-// hexapose estimate: the whole pipeline on a simulated experiment. The plant and sensors of
-// a hexapod scenario are simulated (imu/sim), then every sample goes through the
-// controller's PoseCorrector: strapdown -> IMU-seeded FK of the encoder lengths -> EKF fusion
-// -> pose error -> strut corrections. Prints the TCP error table against the truth.
+// hexapose estimate: the whole pipeline on one experiment. Either a hexapod scenario is
+// simulated (imu/sim: plant and sensors), or recorded files are read (IMU, encoders,
+// commanded lengths, optionally the truth). Every sample then goes through the controller's
+// PoseCorrector: strapdown -> IMU-seeded FK of the encoder lengths -> EKF fusion -> pose
+// error -> strut corrections. With a truth it prints the TCP error table.
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include "common.hpp"
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
+#include "hexapose/io/geometry_yaml.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
 #include "subcommand.hpp"
@@ -19,37 +22,29 @@ namespace hexapose::apps {
 namespace {
 
 struct EstimateOptions {
-  std::string scenario = configPath("scenarios/hexapod-100mm.yaml");
+  std::string scenario;
+  std::string imu, encoders, commanded, truth;
+  std::string geometry = configPath("hexapods/machine-tool.yaml");
   std::string out;
   std::string sensor;
   long long seed = -1;
+  double rate_hz = 0.0;
   double strut_sigma = fusion::CorrectorOptions{}.strut_length_sigma;
 };
 
-void writeEstimate(const std::string& path, const sim::HexapodRunResult& run, const fusion::PipelineResult& result,
-                   const Geometry& g) {
-  auto columns = poseColumns();
-  for (const char* c : {"status", "fk_iterations", "fk_seed_fallback", "tcp_err_x", "tcp_err_y", "tcp_err_z", "dl1",
-                        "dl2", "dl3", "dl4", "dl5", "dl6"}) {
-    columns.emplace_back(c);
-  }
-  io::CsvWriter out(path, columns,
-                    {"hexapose estimate: fused platform pose q_b_p (m), TCP error against the simulated truth (m), "
-                     "strut corrections dl to add to the commanded lengths (m)"});
-  for (size_t k = 0; k < result.samples.size(); ++k) {
-    const fusion::CorrectorOutput& o = result.samples[k].output;
-    const Eigen::Quaterniond q = o.T_b_p_fused.quaternion();
-    const Vec3 e = o.p_b_tcp - run.T_b_p[k + 1].act(g.p_p_tcp);
-    out << o.t << o.T_b_p_fused.p.x() << o.T_b_p_fused.p.y() << o.T_b_p_fused.p.z() << q.w() << q.x() << q.y() << q.z();
-    out.text(fusion::toString(result.samples[k].status))
-        << static_cast<double>(o.fk.iterations) << (o.fk_used_fallback ? 1.0 : 0.0) << e.x() << e.y() << e.z();
-    for (int i = 0; i < 6; ++i) out << o.strut_corrections[i];
-    out.endRow();
-  }
-  out.close();
-}
+/// One experiment, from a simulation or from files.
+struct Experiment {
+  std::string description;
+  Geometry geometry;
+  imu::ImuModel imu_model;
+  double rate_hz = 0.0;
+  std::vector<imu::ImuSample> imu;
+  std::vector<StrutLengths> encoders;
+  std::vector<Pose> commanded;
+  std::optional<std::vector<Pose>> truth;
+};
 
-int runEstimate(const EstimateOptions& o) {
+Experiment simulated(const EstimateOptions& o) {
   const io::ScenarioConfig config = io::loadScenario(o.scenario);
   if (!config.hexapod) {
     throw io::InputError(o.scenario + ": key 'kind': estimate needs a hexapod scenario (kind: hexapod)");
@@ -63,43 +58,125 @@ int runEstimate(const EstimateOptions& o) {
     if (!scenario.isValid(&why)) throw io::InputError(o.sensor + ": " + why);
   }
   const uint64_t seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : config.seed;
-  const sim::HexapodRunResult run = sim::runHexapod(scenario, seed, 0);
-  if (!run.summary.ok()) {
-    std::fprintf(stderr, "hexapose estimate: simulation failed: %s\n", run.summary.message.c_str());
-    return 1;
+  sim::HexapodRunResult run = sim::runHexapod(scenario, seed, 0);
+  if (!run.summary.ok()) throw std::runtime_error("simulation failed: " + run.summary.message);
+  Experiment e;
+  char text[512];
+  std::snprintf(text, sizeof text, "scenario %s (simulated), IMU %s, seed %llu", config.name.c_str(),
+                (o.sensor.empty() ? config.sensor_path : o.sensor).c_str(), static_cast<unsigned long long>(seed));
+  e.description = text;
+  e.geometry = scenario.geometry;
+  e.imu_model = scenario.imu;
+  e.rate_hz = scenario.sample_rate_hz;
+  e.imu = std::move(run.imu);
+  e.encoders = std::move(run.encoders);
+  e.commanded = std::move(run.T_b_p_commanded);
+  e.truth = std::move(run.T_b_p);
+  return e;
+}
+
+Experiment recorded(const EstimateOptions& o) {
+  if (o.imu.empty() || o.encoders.empty() || o.commanded.empty() || o.sensor.empty()) {
+    throw io::InputError("without --scenario, estimate needs --imu, --encoders, --commanded and --sensor");
   }
+  Experiment e;
+  e.geometry = io::loadGeometry(o.geometry);
+  const io::SensorConfig sensor = io::loadSensor(o.sensor);
+  if (!sensor.six_axis) throw io::InputError(o.sensor + ": key 'kind': --sensor needs a six-axis-imu");
+  e.imu_model = sensor.imu;
+  TimedImu imu = readImuCsv(o.imu);
+  const TimedLengths encoders = readLengthsCsv(o.encoders);
+  const TimedLengths commanded = readLengthsCsv(o.commanded);
+  std::vector<double> t;
+  for (const auto& s : imu.samples) t.push_back(s.t);
+  requireSameTimes(t, o.imu, encoders.t, encoders.lines, o.encoders);
+  requireSameTimes(t, o.imu, commanded.t, commanded.lines, o.commanded);
+  if (t.size() < 2) throw io::InputError(o.imu + ": need at least 2 samples");
+  e.rate_hz = static_cast<double>(t.size() - 1) / (t.back() - t.front());
+  // Commanded lengths -> commanded poses, each FK seeded by the previous (home first).
+  Pose seed = e.geometry.T_b_p_home;
+  for (size_t i = 0; i < commanded.lengths.size(); ++i) {
+    Pose T;
+    const FkSummary s = forwardKinematics(e.geometry, commanded.lengths[i], seed, &T);
+    if (!s.converged()) {
+      io::throwAt(o.commanded, commanded.lines[i],
+                  std::string("commanded lengths reach no pose (forward kinematics: ") + toString(s.status) + ")");
+    }
+    e.commanded.push_back(T);
+    seed = T;
+  }
+  if (!o.truth.empty()) {
+    const TimedPoses truth = readPoseCsv(o.truth);
+    requireSameTimes(t, o.imu, truth.t, truth.lines, o.truth);
+    e.truth = truth.T_b_p;
+  }
+  e.imu = std::move(imu.samples);
+  e.encoders = encoders.lengths;
+  e.description = "recorded files " + o.imu + ", " + o.encoders + ", IMU " + o.sensor;
+  return e;
+}
+
+void writeEstimate(const std::string& path, const Experiment& e, const fusion::PipelineResult& result) {
+  auto columns = poseColumns();
+  for (const char* c : {"status", "fk_iterations", "fk_seed_fallback", "dl1", "dl2", "dl3", "dl4", "dl5", "dl6"}) {
+    columns.emplace_back(c);
+  }
+  if (e.truth) {
+    for (const char* c : {"tcp_err_x", "tcp_err_y", "tcp_err_z"}) columns.emplace_back(c);
+  }
+  io::CsvWriter out(path, columns,
+                    {"hexapose estimate: fused platform pose q_b_p (m), strut corrections dl to add to the "
+                     "commanded lengths (m), TCP error against the truth (m) when a truth is given"});
+  for (size_t k = 0; k < result.samples.size(); ++k) {
+    const fusion::CorrectorOutput& o = result.samples[k].output;
+    const Eigen::Quaterniond q = o.T_b_p_fused.quaternion();
+    out << o.t << o.T_b_p_fused.p.x() << o.T_b_p_fused.p.y() << o.T_b_p_fused.p.z() << q.w() << q.x() << q.y() << q.z();
+    out.text(fusion::toString(result.samples[k].status))
+        << static_cast<double>(o.fk.iterations) << (o.fk_used_fallback ? 1.0 : 0.0);
+    for (int i = 0; i < 6; ++i) out << o.strut_corrections[i];
+    if (e.truth) {
+      const Vec3 err = o.p_b_tcp - (*e.truth)[k + 1].act(e.geometry.p_p_tcp);
+      out << err.x() << err.y() << err.z();
+    }
+    out.endRow();
+  }
+  out.close();
+}
+
+void printTable(const std::vector<fusion::ErrorRow>& table) {
+  std::printf("TCP error against the truth:\n\n");
+  std::printf("| %-38s | %12s | %12s | %14s | %14s | %7s |\n", "estimate", "pos RMS [um]", "pos max [um]",
+              "rot RMS [urad]", "rot max [urad]", "FK iter");
+  std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(40, '-').c_str(), std::string(14, '-').c_str(),
+              std::string(14, '-').c_str(), std::string(16, '-').c_str(), std::string(16, '-').c_str(),
+              std::string(9, '-').c_str());
+  for (const auto& r : table) {
+    char iterations[16] = "-";
+    if (r.mean_fk_iterations >= 0) std::snprintf(iterations, sizeof iterations, "%.2f", r.mean_fk_iterations);
+    std::printf("| %-38s | %12.2f | %12.2f | %14.2f | %14.2f | %7s |\n", r.estimate.c_str(), r.position_rms * 1e6,
+                r.position_max * 1e6, r.rotation_rms * 1e6, r.rotation_max * 1e6, iterations);
+  }
+}
+
+int runEstimate(const EstimateOptions& o) {
+  const Experiment e = o.scenario.empty() ? recorded(o) : simulated(o);
   fusion::CorrectorOptions options;
-  options.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
+  options.ekf = fusion::ekfOptionsFromImuModel(e.imu_model, e.rate_hz);
   options.strut_length_sigma = o.strut_sigma;
   std::string why;
   if (!options.isValid(&why)) throw io::InputError("--strut-sigma: " + why);
 
-  const fusion::ExperimentData data{run.imu, run.encoders, run.T_b_p_commanded};
+  const fusion::ExperimentData data{e.imu, e.encoders, e.commanded};
   const auto start = std::chrono::steady_clock::now();
-  const fusion::PipelineResult result = fusion::runPipeline(scenario.geometry, options, data);
+  const fusion::PipelineResult result = fusion::runPipeline(e.geometry, options, data);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!result.ok()) {
     std::fprintf(stderr, "hexapose estimate: %s\n", result.message.c_str());
     return 1;
   }
-  const auto table = fusion::errorTable(scenario.geometry, result, run.T_b_p, run.T_b_p_commanded);
-
-  std::printf("hexapose estimate: scenario %s, IMU %s, seed %llu, %zu samples at %.0f Hz, geometry %s\n",
-              config.name.c_str(), (o.sensor.empty() ? config.sensor_path : o.sensor).c_str(),
-              static_cast<unsigned long long>(seed), run.t.size(), scenario.sample_rate_hz,
-              scenario.geometry.name.c_str());
-  std::printf("TCP error against the simulated truth (the struts flex; the encoders cannot see it):\n\n");
-  std::printf("| %-38s | %12s | %12s | %13s | %13s | %8s |\n", "estimate", "pos RMS [um]", "pos max [um]",
-              "rot RMS [urad]", "rot max [urad]", "FK iter");
-  std::printf("|%s|%s|%s|%s|%s|%s|\n", std::string(40, '-').c_str(), std::string(14, '-').c_str(),
-              std::string(14, '-').c_str(), std::string(15, '-').c_str(), std::string(15, '-').c_str(),
-              std::string(10, '-').c_str());
-  for (const auto& r : table) {
-    char iterations[16] = "-";
-    if (r.mean_fk_iterations >= 0) std::snprintf(iterations, sizeof iterations, "%.2f", r.mean_fk_iterations);
-    std::printf("| %-38s | %12.2f | %12.2f | %13.2f | %13.2f | %8s |\n", r.estimate.c_str(), r.position_rms * 1e6,
-                r.position_max * 1e6, r.rotation_rms * 1e6, r.rotation_max * 1e6, iterations);
-  }
+  std::printf("hexapose estimate: %s; %zu samples at %.0f Hz, geometry %s\n", e.description.c_str(), e.imu.size(),
+              e.rate_hz, e.geometry.name.c_str());
+  if (e.truth) printTable(fusion::errorTable(e.geometry, result, *e.truth, e.commanded));
   double max_correction = 0.0;
   for (const auto& s : result.samples) {
     max_correction = std::max(max_correction, s.output.strut_corrections.cwiseAbs().maxCoeff());
@@ -111,24 +188,29 @@ int runEstimate(const EstimateOptions& o) {
     }
   }
   std::printf(
-      "\nlargest strut correction fed back: %.2f um; corrector step %.2f us per sample (wall clock, this "
-      "run, including the encoder-only and IMU-only references)\n",
+      "\nlargest strut correction fed back: %.2f um; %.1f us per sample (wall clock, with the encoder-only and "
+      "IMU-only references; the controller's step alone: tests/benchmarks/corrector_benchmark)\n",
       max_correction * 1e6, seconds / static_cast<double>(result.samples.size()) * 1e6);
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
-    writeEstimate(o.out + "/estimate.csv", run, result, scenario.geometry);
+    writeEstimate(o.out + "/estimate.csv", e, result);
     std::printf("wrote %s/estimate.csv\n", o.out.c_str());
   }
-  const int not_ok = static_cast<int>(result.samples.size()) - result.status_counts[0];
-  return not_ok > 0 && result.status_counts[static_cast<int>(fusion::CorrectorStatus::NonFinite)] > 0 ? 1 : 0;
+  return result.status_counts[static_cast<int>(fusion::CorrectorStatus::NonFinite)] > 0 ? 1 : 0;
 }
 
 Runner setup(CLI::App& sub) {
   auto o = std::make_shared<EstimateOptions>();
-  sub.add_option("--scenario", o->scenario, "hexapod scenario YAML (kind: hexapod)")->capture_default_str();
-  sub.add_option("--sensor", o->sensor, "six-axis IMU YAML replacing the scenario's (compare IMU grades)");
+  sub.add_option("--scenario", o->scenario, "simulate this hexapod scenario YAML (kind: hexapod)");
+  sub.add_option("--imu", o->imu, "recorded six-axis IMU CSV t,ax,ay,az,wx,wy,wz (s, m/s^2, rad/s)");
+  sub.add_option("--encoders", o->encoders, "recorded encoder lengths CSV t,l1..l6 (s, m), same times as --imu");
+  sub.add_option("--commanded", o->commanded, "commanded lengths CSV t,l1..l6 (s, m), same times as --imu");
+  sub.add_option("--truth", o->truth, "optional reference poses CSV t,x,y,z,qw,qx,qy,qz for the error table");
+  sub.add_option("--geometry", o->geometry, "hexapod geometry YAML (with recorded files)")->capture_default_str();
+  sub.add_option("--sensor", o->sensor,
+                 "six-axis IMU YAML: the noise model of the recorded IMU, or a replacement for the scenario's");
   sub.add_option("--seed", o->seed, "random seed of the simulated sensors (default: the scenario's)");
-  sub.add_option("--out", o->out, "folder for estimate.csv (fused pose, TCP error, strut corrections)");
+  sub.add_option("--out", o->out, "folder for estimate.csv (fused pose, strut corrections, TCP error)");
   sub.add_option("--strut-sigma", o->strut_sigma,
                  "1-sigma of a measured strut length as a measure of the true strut [m] (encoder + unseen compliance)")
       ->capture_default_str();
@@ -137,8 +219,8 @@ Runner setup(CLI::App& sub) {
 
 const bool registered = registerSubcommand(
     {"estimate",
-     "The whole pipeline on a simulated hexapod experiment: IMU strapdown seeds the FK of the encoder lengths, EKF "
-     "fusion, pose error and strut corrections; prints the TCP error table [um, urad]",
+     "The whole pipeline on a simulated scenario or recorded files: IMU strapdown seeds the FK of the encoder lengths, "
+     "EKF fusion, pose error and strut corrections; with a truth, prints the TCP error table [um, urad]",
      setup});
 
 }  // namespace

@@ -6,7 +6,8 @@
 namespace hexapose::imu {
 namespace {
 
-// Rodrigues' formula; the Taylor branch keeps it exact for tiny angles.
+// Rodrigues' formula; the Taylor branch keeps it exact for tiny angles. (kinematics/pose.hpp has the
+// same expSO3, but the imu module must not depend on kinematics: house-style.md.)
 Mat3 expRotation(const Vec3& phi) {
   const double theta2 = phi.squaredNorm();
   double a, b;

@@ -32,10 +32,64 @@ TEST(EstimateCli, RefusesAStrutTestBedScenario) {
 }
 
 TEST(EstimateCli, RefusesASingleAxisSensor) {
-  const auto r = test::runCommand(kExe + " estimate --sensor " + kConfig + "/sensors/kistler-8304b2.yaml");
+  const auto r = test::runCommand(kExe + " estimate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml --sensor " +
+                                  kConfig + "/sensors/kistler-8304b2.yaml");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("kistler-8304b2.yaml: key 'kind': --sensor needs a six-axis-imu"), std::string::npos)
       << r.output;
+}
+
+class EstimateFromFiles : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = test::scratchDir("estimate-files");
+    const auto r =
+        test::runCommand(kExe + " simulate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml --out " + dir_);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  static std::string filesArgs(const std::string& encoders = "") {
+    const std::string run = dir_ + "/run-01/";
+    return " --imu " + run + "imu.csv --encoders " + (encoders.empty() ? run + "encoders.csv" : encoders) +
+           " --commanded " + run + "commanded.csv --sensor " + dir_ + "/sensor.yaml --geometry " + dir_ +
+           "/geometry.yaml";
+  }
+  static std::string tableOf(const std::string& output) { return output.substr(output.find("TCP error")); }
+  static inline std::string dir_;
+};
+
+TEST_F(EstimateFromFiles, RecordedFilesGiveTheSameTableAsTheSimulation) {
+  const auto simulated = test::runCommand(kExe + " estimate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml");
+  const auto files = test::runCommand(kExe + " estimate" + filesArgs() + " --truth " + dir_ + "/run-01/truth.csv");
+  ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
+  ASSERT_EQ(files.exit_code, 0) << files.output;
+  const std::string a = tableOf(simulated.output), b = tableOf(files.output);
+  EXPECT_EQ(a.substr(0, a.find("corrector statuses")), b.substr(0, b.find("corrector statuses")));
+}
+
+TEST_F(EstimateFromFiles, WithoutTruthItStillCorrects) {
+  const auto r = test::runCommand(kExe + " estimate" + filesArgs() + " --out " + dir_ + "/est");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("TCP error"), std::string::npos);
+  const std::string csv = test::readFile(dir_ + "/est/estimate.csv");
+  EXPECT_NE(csv.find("dl6\n"), std::string::npos) << csv.substr(0, 300);
+}
+
+TEST_F(EstimateFromFiles, MismatchedTimesNameTheFileAndLine) {
+  std::string encoders = test::readFile(dir_ + "/run-01/encoders.csv");
+  const size_t line = encoders.find("\n0.002,");
+  ASSERT_NE(line, std::string::npos);
+  encoders.replace(line, 7, "\n0.0025,");
+  test::writeFile(dir_ + "/shifted.csv", encoders);
+  const auto r = test::runCommand(kExe + " estimate" + filesArgs(dir_ + "/shifted.csv"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("shifted.csv:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("must be sampled at the same times"), std::string::npos) << r.output;
+}
+
+TEST_F(EstimateFromFiles, MissingInputsAreNamed) {
+  const auto r = test::runCommand(kExe + " estimate --imu " + dir_ + "/run-01/imu.csv");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("needs --imu, --encoders, --commanded and --sensor"), std::string::npos) << r.output;
 }
 
 }  // namespace
