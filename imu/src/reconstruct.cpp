@@ -240,7 +240,15 @@ ReduceResult reduceMotion(const ReduceInput& input, const ReduceOptions& options
   bool have_rest = false;
   if (options.window_given) {
     const SeriesCheck wc = windowIndices(t, options.window_t0, options.window_t1, &begin, &end);
-    if (!wc.ok()) return fail(wc.status, wc.index, "window");
+    if (!wc.ok()) {
+      r.status = wc.status;
+      r.index = n;  // no sample to blame
+      r.message = "window [" + std::to_string(options.window_t0) + ", " + std::to_string(options.window_t1) + "] s " +
+                  (wc.status == SeriesStatus::OutsideRecord ? "is not inside the record [" + std::to_string(t.front()) +
+                                                                  ", " + std::to_string(t.back()) + "] s"
+                                                            : "holds fewer than 3 samples");
+      return r;
+    }
     have_rest = true;
   } else if (needs_window) {
     rest = detectMoveWindow(t, r.a, options.rest);

@@ -163,6 +163,8 @@ TEST_F(ReduceCli, BadInputsGiveOneClearError) {
       {"no rest after", moving, "--filter none", "rest"},
       {"no column", "t,b\n0,0\n0.001,0\n0.002,0\n", "", "volts"},
       {"bad flag", "t,a\n0,0\n0.001,0\n0.002,0\n", "--integrator euler", "--integrator"},
+      {"window outside", "t,a\n0,0\n0.001,0\n0.002,0\n", "--filter none --window 5,9", "not inside the record"},
+      {"quadratic without encoder", moving, "--filter none --window 0.1,0.9 --reconstruct quadratic", "encoder"},
   };
   for (const auto& c : cases) {
     test::writeFile(path("a.csv"), c.text);
