@@ -85,7 +85,7 @@ std::string number(double v, const char* format = "%.6g") {
 }
 
 std::string failureText(const fk_peers::BenchResult& r) {
-  if (r.reported_failures + r.other_solutions + r.silent_failures == 0) return "-";
+  if (r.reported_failures + r.inaccurate + r.other_solutions + r.silent_failures == 0) return "-";
   std::string s;
   for (const auto& st : r.failure_statuses) s += (s.empty() ? "" : " ") + st.detail + "=" + std::to_string(st.count);
   return s;
@@ -145,8 +145,9 @@ void writeJson(const std::string& path, const std::vector<fk_peers::BenchResult>
         << ", \"worst_length_residual_m\": " << number(r.worst_length_residual_m)
         << ", \"allocations_per_solve\": " << optionalNumber(r.allocations_per_solve)
         << ", \"ratio_to_hexapose\": " << optionalNumber(r.ratio_to_hexapose)
-        << ", \"reported_failures\": " << r.reported_failures << ", \"other_solutions\": " << r.other_solutions
-        << ", \"silent_failures\": " << r.silent_failures << ", \"failure_statuses\": {";
+        << ", \"reported_failures\": " << r.reported_failures << ", \"inaccurate\": " << r.inaccurate
+        << ", \"other_solutions\": " << r.other_solutions << ", \"silent_failures\": " << r.silent_failures
+        << ", \"failure_statuses\": {";
     for (size_t k = 0; k < r.failure_statuses.size(); ++k) {
       out << (k ? ", " : "") << jsonString(r.failure_statuses[k].detail) << ": " << r.failure_statuses[k].count;
     }
@@ -167,7 +168,7 @@ void writeCsv(const std::string& path, const std::vector<fk_peers::BenchResult>&
       path,
       {"solver", "scenario", "solves", "median_us", "p99_us", "mean_iterations", "max_iterations", "success_rate",
        "worst_position_error_m", "worst_rotation_error_rad", "worst_length_residual_m", "allocations_per_solve",
-       "ratio_to_hexapose", "reported_failures", "other_solutions", "silent_failures"},
+       "ratio_to_hexapose", "reported_failures", "inaccurate", "other_solutions", "silent_failures"},
       {"hexapose fk-bench; allocations_per_solve and ratio_to_hexapose are nan when not measured"});
   const double nan = std::nan("");
   for (const auto& r : results) {
@@ -176,7 +177,7 @@ void writeCsv(const std::string& path, const std::vector<fk_peers::BenchResult>&
                                         << r.worst_position_error_m << r.worst_rotation_error_rad
                                         << r.worst_length_residual_m << r.allocations_per_solve.value_or(nan)
                                         << r.ratio_to_hexapose.value_or(nan) << static_cast<double>(r.reported_failures)
-                                        << static_cast<double>(r.other_solutions)
+                                        << static_cast<double>(r.inaccurate) << static_cast<double>(r.other_solutions)
                                         << static_cast<double>(r.silent_failures);
     out.endRow();
   }
@@ -260,6 +261,10 @@ int runBenchCli(const BenchCli& o) {
       "success: claimed converged, pose within 1e-9 m and 1e-9 rad of the truth, lengths reproduced to "
       "1e-9 m; allocations %s\n",
       allocationCountingEnabled() ? "counted by malloc/new interposition" : "not counted (sanitizer build)");
+  std::printf(
+      "failures: the solver's own status per non-success; 'inaccurate:' lengths fit, pose within 1e-6 of the "
+      "truth (ill-conditioned); 'other_solution:' lengths fit, another assembly mode; 'silent:' claimed "
+      "converged but the lengths are not reproduced\n");
 
   std::vector<fk_peers::BenchResult> all;
   for (const auto scenario : scenarios) {

@@ -54,7 +54,9 @@ TEST_F(FkBenchCli, TinyRunWritesEveryKeyForEverySolverAndScenario) {
   int rows = 0;
   for (std::sregex_iterator it(json.begin(), json.end(), hexapose_row), end; it != end; ++it, ++rows) {
     const std::string alloc = (*it)[1];
-    if (alloc != "null") EXPECT_EQ(std::stod(alloc), 0.0);
+    if (alloc != "null") {
+      EXPECT_EQ(std::stod(alloc), 0.0);
+    }
     EXPECT_EQ(std::stod((*it)[2]), 1.0);
   }
   EXPECT_EQ(rows, 4);

@@ -68,7 +68,7 @@ TEST(FkPeers, StressFailuresAreReportedNeverSilent) {
   const auto results = runBench(g, solvers, Scenario::Stress, cases, o);
   ASSERT_EQ(results.size(), solvers.size());
   for (const auto& r : results) {
-    const int failures = r.reported_failures + r.other_solutions + r.silent_failures;
+    const int failures = r.reported_failures + r.inaccurate + r.other_solutions + r.silent_failures;
     EXPECT_NEAR(r.success_rate * r.solves + failures, r.solves, 1e-9) << r.solver;
     int counted = 0;
     for (const auto& s : r.failure_statuses) {
@@ -78,9 +78,18 @@ TEST(FkPeers, StressFailuresAreReportedNeverSilent) {
     EXPECT_EQ(counted, failures) << r.solver << ": every failure has a native status";
     ASSERT_EQ(static_cast<int>(r.examples.size()), failures) << r.solver;
     for (const auto& e : r.examples) {
-      if (e.outcome == Outcome::ReportedFailure) EXPECT_NE(e.status, SolveStatus::Converged) << r.solver;
-      if (e.outcome == Outcome::OtherSolution) EXPECT_LE(e.length_residual_m, o.length_tolerance) << r.solver;
-      if (e.outcome == Outcome::SilentFailure) EXPECT_GT(e.length_residual_m, o.length_tolerance) << r.solver;
+      if (e.outcome == Outcome::ReportedFailure) {
+        EXPECT_NE(e.status, SolveStatus::Converged) << r.solver;
+      }
+      if (e.outcome == Outcome::OtherSolution || e.outcome == Outcome::Inaccurate) {
+        EXPECT_LE(e.length_residual_m, o.length_tolerance) << r.solver;
+      }
+      if (e.outcome == Outcome::Inaccurate) {
+        EXPECT_LT(e.position_error_m, o.inaccurate_bound) << r.solver;
+      }
+      if (e.outcome == Outcome::SilentFailure) {
+        EXPECT_GT(e.length_residual_m, o.length_tolerance) << r.solver;
+      }
     }
   }
   EXPECT_EQ(results.front().solver, "hexapose");

@@ -57,6 +57,8 @@ const char* toString(Outcome outcome) {
       return "success";
     case Outcome::ReportedFailure:
       return "reported_failure";
+    case Outcome::Inaccurate:
+      return "inaccurate";
     case Outcome::OtherSolution:
       return "other_solution";
     case Outcome::SilentFailure:
@@ -90,7 +92,8 @@ bool BenchOptions::isValid(std::string* why) const {
     return false;
   };
   if (rounds < 1) return fail("rounds must be >= 1");
-  if (!(success_position > 0.0) || !(success_rotation > 0.0) || !(length_tolerance > 0.0)) {
+  if (!(success_position > 0.0) || !(success_rotation > 0.0) || !(length_tolerance > 0.0) ||
+      !(inaccurate_bound > 0.0)) {
     return fail("tolerances must be > 0");
   }
   if (max_examples < 0) return fail("max_examples must be >= 0");
@@ -263,6 +266,8 @@ Judged judge(const Geometry& g, const BenchCase& c, const SolveResult& r, const 
     j.outcome = Outcome::SilentFailure;
   } else if (j.position_error < o.success_position && j.rotation_error < o.success_rotation) {
     j.outcome = Outcome::Success;
+  } else if (j.position_error < o.inaccurate_bound && j.rotation_error < o.inaccurate_bound) {
+    j.outcome = Outcome::Inaccurate;
   } else {
     j.outcome = Outcome::OtherSolution;
   }
@@ -321,6 +326,10 @@ std::vector<BenchResult> runBench(const Geometry& g, std::span<FkSolver* const> 
         case Outcome::ReportedFailure:
           ++r.reported_failures;
           ++statuses[res.detail];
+          break;
+        case Outcome::Inaccurate:
+          ++r.inaccurate;
+          ++statuses[std::string("inaccurate:") + res.detail];
           break;
         case Outcome::OtherSolution:
           ++r.other_solutions;

@@ -70,8 +70,11 @@ double singularValueRatio(const Geometry& geometry, const Pose& T_b_p);
 enum class Outcome {
   Success,          ///< claimed converged, pose within tolerance of the truth, lengths reproduced
   ReportedFailure,  ///< the solver returned a status other than Converged
-  OtherSolution,    ///< claimed converged, lengths reproduced, but not the true pose (another
-                    ///< assembly mode, or lost accuracy near a singularity)
+  Inaccurate,       ///< claimed converged, lengths reproduced, pose within inaccurate_bound of
+                    ///< the truth but not within the success tolerance (ill-conditioned: near a
+                    ///< singularity the lengths fit and the pose is still off)
+  OtherSolution,    ///< claimed converged, lengths reproduced, pose farther from the truth than
+                    ///< inaccurate_bound (another assembly mode)
   SilentFailure,    ///< claimed converged, but the pose does not reproduce the lengths
 };
 const char* toString(Outcome outcome);
@@ -81,6 +84,7 @@ struct BenchOptions {
   double success_position = 1e-9;  ///< [m]
   double success_rotation = 1e-9;  ///< [rad]
   double length_tolerance = 1e-9;  ///< a pose reproduces the lengths when max_k |l_k - l| <= this [m]
+  double inaccurate_bound = 1e-6;  ///< Inaccurate vs OtherSolution [m] and [rad]
   /// Heap allocations so far in the process (the fk-bench executable installs a counting
   /// allocator); nullptr when allocations are not counted.
   std::uint64_t (*allocation_count)() = nullptr;
@@ -114,6 +118,7 @@ struct BenchResult {
   int max_iterations = 0;
   double success_rate = 0.0;  ///< fraction of cases with Outcome::Success
   int reported_failures = 0;
+  int inaccurate = 0;
   int other_solutions = 0;
   int silent_failures = 0;
   std::vector<StatusCount> failure_statuses;  ///< native statuses of the non-successes
