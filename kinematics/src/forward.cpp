@@ -92,18 +92,18 @@ struct Lu6 {
     }
   }
 
-  // 1 / (|J|_1 |J^-1|_1), exact rather than estimated: J^-1 = U^-1 L^-1 P is formed for all
-  // six columns at once (row operations on a 6x6 block, which vectorise), cheaper here than
-  // the iterative estimator's sequence of dependent triangular solves.
+  // 1 / (|J|_1 |J^-1|_1), exact rather than estimated: U^-1 L^-1 is formed for all six
+  // columns at once (row operations on a 6x6 block, which vectorise), cheaper here than the
+  // iterative estimator's sequence of dependent triangular solves.
   double rcond() const noexcept {
-    double x[6][6];
-    for (int i = 0; i < 6; ++i) {
-      for (int j = 0; j < 6; ++j) x[i][j] = (perm[i] == j) ? 1.0 : 0.0;
-    }
-    for (int i = 1; i < 6; ++i) {
-      for (int k = 0; k < i; ++k) {
-        const double f = a[i][k];
-        for (int j = 0; j < 6; ++j) x[i][j] -= f * x[k][j];
+    // |J^-1|_1 = |U^-1 L^-1 P|_1 = |U^-1 L^-1|_1: the permutation only reorders columns.
+    double x[6][6];  // first L^-1 (unit lower triangular), then U^-1 L^-1
+    for (int j = 0; j < 6; ++j) {
+      for (int i = 0; i < 6; ++i) x[i][j] = (i == j) ? 1.0 : 0.0;
+      for (int i = j + 1; i < 6; ++i) {
+        double s = -a[i][j];
+        for (int k = j + 1; k < i; ++k) s -= a[i][k] * x[k][j];
+        x[i][j] = s;
       }
     }
     for (int i = 5; i >= 0; --i) {
