@@ -36,7 +36,9 @@ namespace {
 
 // The 6x6 LU with partial pivoting of the Newton step, written out for the fixed size (row
 // major, in place) and fused with the solve; Eigen's PartialPivLU<Mat66> and its rcond()
-// estimator were the larger part of a solve's time (fk-bench, issue 3).
+// estimator were the larger part of a solve's time (fk-bench, issue 3). The fixed-count loops
+// in this file carry `#pragma GCC unroll 6`: -O2 does not unroll them fully by itself, and
+// unrolled they make a tracking solve ~30 % faster.
 struct Lu6 {
   double a[6][6];          // L (unit, below the diagonal) and U
   double inv_pivot[6];     // 1 / U_ii
@@ -48,20 +50,26 @@ struct Lu6 {
   // Factorises J and overwrites b with the solution x of J x = b.
   void factorSolve(const double (&J)[6][6], double (&b)[6]) noexcept {
     norm1 = 0.0;
+#pragma GCC unroll 6
     for (int j = 0; j < 6; ++j) {
       double s = 0.0;
+#pragma GCC unroll 6
       for (int i = 0; i < 6; ++i) s += std::abs(J[i][j]);
       norm1 = std::max(norm1, s);
     }
+#pragma GCC unroll 6
     for (int i = 0; i < 6; ++i) {
       perm[i] = i;
+#pragma GCC unroll 6
       for (int j = 0; j < 6; ++j) a[i][j] = J[i][j];
     }
     min_pivot = std::numeric_limits<double>::infinity();
     max_pivot = 0.0;
+#pragma GCC unroll 6
     for (int c = 0; c < 6; ++c) {
       int p = c;
       double best = std::abs(a[c][c]);
+#pragma GCC unroll 6
       for (int i = c + 1; i < 6; ++i) {
         const double v = std::abs(a[i][c]);
         if (v > best) {
@@ -70,6 +78,7 @@ struct Lu6 {
         }
       }
       if (p != c) {
+#pragma GCC unroll 6
         for (int j = 0; j < 6; ++j) std::swap(a[c][j], a[p][j]);
         std::swap(perm[c], perm[p]);
         std::swap(b[c], b[p]);
@@ -78,15 +87,19 @@ struct Lu6 {
       max_pivot = std::max(max_pivot, best);
       const double inv = best > 0.0 ? 1.0 / a[c][c] : 0.0;
       inv_pivot[c] = inv;
+#pragma GCC unroll 6
       for (int i = c + 1; i < 6; ++i) {
         const double f = a[i][c] * inv;
         a[i][c] = f;
+#pragma GCC unroll 6
         for (int j = c + 1; j < 6; ++j) a[i][j] -= f * a[c][j];
         b[i] -= f * b[c];
       }
     }
+#pragma GCC unroll 6
     for (int i = 5; i >= 0; --i) {
       double s = b[i];
+#pragma GCC unroll 6
       for (int j = i + 1; j < 6; ++j) s -= a[i][j] * b[j];
       b[i] = s * inv_pivot[i];
     }
@@ -98,24 +111,34 @@ struct Lu6 {
   double rcond() const noexcept {
     // |J^-1|_1 = |U^-1 L^-1 P|_1 = |U^-1 L^-1|_1: the permutation only reorders columns.
     double x[6][6];  // first L^-1 (unit lower triangular), then U^-1 L^-1
+#pragma GCC unroll 6
     for (int j = 0; j < 6; ++j) {
+#pragma GCC unroll 6
       for (int i = 0; i < 6; ++i) x[i][j] = (i == j) ? 1.0 : 0.0;
+#pragma GCC unroll 6
       for (int i = j + 1; i < 6; ++i) {
         double s = -a[i][j];
+#pragma GCC unroll 6
         for (int k = j + 1; k < i; ++k) s -= a[i][k] * x[k][j];
         x[i][j] = s;
       }
     }
+#pragma GCC unroll 6
     for (int i = 5; i >= 0; --i) {
+#pragma GCC unroll 6
       for (int k = i + 1; k < 6; ++k) {
         const double f = a[i][k];
+#pragma GCC unroll 6
         for (int j = 0; j < 6; ++j) x[i][j] -= f * x[k][j];
       }
+#pragma GCC unroll 6
       for (int j = 0; j < 6; ++j) x[i][j] *= inv_pivot[i];
     }
     double inv_norm = 0.0;
+#pragma GCC unroll 6
     for (int j = 0; j < 6; ++j) {
       double s = 0.0;
+#pragma GCC unroll 6
       for (int i = 0; i < 6; ++i) s += std::abs(x[i][j]);
       inv_norm = std::max(inv_norm, s);
     }
@@ -156,6 +179,7 @@ FkSummary forwardKinematics(const Geometry& g, const StrutLengths& lengths, cons
                             const FkOptions& options) noexcept {
   FkSummary summary;
   summary.out_of_stroke = 0;
+#pragma GCC unroll 6
   for (int k = 0; k < 6; ++k) {
     if (!(lengths[k] >= g.strut_min && lengths[k] <= g.strut_max)) summary.out_of_stroke |= 1u << k;
   }
@@ -170,6 +194,7 @@ FkSummary forwardKinematics(const Geometry& g, const StrutLengths& lengths, cons
   const double* B = g.B_b.data();
   double a_b[6][3], s_b[6][3], inv_l[6], r[6], J[6][6];
   auto jacobianRows = [&] {
+#pragma GCC unroll 6
     for (int k = 0; k < 6; ++k) {
       const double nx = s_b[k][0] * inv_l[k], ny = s_b[k][1] * inv_l[k], nz = s_b[k][2] * inv_l[k];
       J[k][0] = nx;
@@ -187,6 +212,7 @@ FkSummary forwardKinematics(const Geometry& g, const StrutLengths& lengths, cons
   for (int iteration = 0;; ++iteration) {
     double residual = 0.0;
     const double* R = T.R.data();  // column-major
+#pragma GCC unroll 6
     for (int k = 0; k < 6; ++k) {
       const double px = P[3 * k], py = P[3 * k + 1], pz = P[3 * k + 2];
       a_b[k][0] = R[0] * px + R[3] * py + R[6] * pz;
