@@ -32,15 +32,17 @@ void BM_HexapodPlant(benchmark::State& state) {
   s.integrator.relative_tolerance = std::pow(10.0, -static_cast<double>(state.range(1)));
   s.integrator.absolute_tolerance = s.integrator.relative_tolerance / 100.0;
   const double simulated = s.duration();
-  long steps = 0;
+  long steps = 0, rhs = 0;
   for (auto _ : state) {
     const sim::HexapodRunResult r = sim::runHexapod(s, 1, 0);
     steps = r.summary.integrator_steps;
+    rhs = r.summary.rhs_evaluations;
     benchmark::DoNotOptimize(r.T_b_p.back());
   }
   state.counters["realtime_x"] =
       benchmark::Counter(simulated * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["cvode_steps"] = static_cast<double>(steps);
+  state.counters["rhs_evals"] = static_cast<double>(rhs);
 }
 BENCHMARK(BM_HexapodPlant)
     ->Args({0, 8})

@@ -73,4 +73,16 @@ long CvodeIntegrator::steps() const {
   return n;
 }
 
+long CvodeIntegrator::rhsEvaluations() const {
+  long n = 0;
+  if (mem_ != nullptr) CVodeGetNumRhsEvals(mem_, &n);
+  return n;
+}
+
+long CvodeIntegrator::errorTestFailures() const {
+  long n = 0;
+  if (mem_ != nullptr) CVodeGetNumErrTestFails(mem_, &n);
+  return n;
+}
+
 }  // namespace hexapose::sim::detail

@@ -31,6 +31,8 @@ class CvodeIntegrator {
   bool advance(double t_out);
   const double* y() const { return N_VGetArrayPointer(y_); }
   long steps() const;
+  long rhsEvaluations() const;
+  long errorTestFailures() const;
   const std::string& error() const { return error_; }
 
  private:

@@ -318,6 +318,8 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
     r.imu.push_back(sensor.sample(exact));
   }
   r.summary.integrator_steps = cvode.steps();
+  r.summary.rhs_evaluations = cvode.rhsEvaluations();
+  r.summary.error_test_failures = cvode.errorTestFailures();
   return r;
 }
 

@@ -139,6 +139,8 @@ StrutRunResult runStrutTestBed(const StrutBedScenario& s, uint64_t seed, int run
     if (s.accelerometer.voltage.enabled) r.volts.push_back(sensor.lastVolts(0));
   }
   r.summary.integrator_steps = cvode.steps();
+  r.summary.rhs_evaluations = cvode.rhsEvaluations();
+  r.summary.error_test_failures = cvode.errorTestFailures();
   return r;
 }
 

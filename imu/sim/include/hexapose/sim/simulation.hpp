@@ -25,7 +25,9 @@ const char* toString(SimStatus status);
 struct SimSummary {
   SimStatus status = SimStatus::Ok;
   long integrator_steps = 0;
-  std::string message;  ///< empty when Ok
+  std::string message;       ///< empty when Ok
+  long rhs_evaluations = 0;  ///< right-hand-side calls by the integrator
+  long error_test_failures = 0;
   bool ok() const { return status == SimStatus::Ok; }
 };
 
