@@ -26,4 +26,4 @@ encoder: {resolution_m: 1.0e-6, backlash_m: 5.0e-6}
 power_on_s: 7200
 run_interval_s: 60
 zero_input: {duration_s: 7200, rate_hz: 1}
-integrator: {method: adams, relative_tolerance: 1.0e-8, absolute_tolerance: 1.0e-10}   # non-stiff: Adams with fixed-point iteration is the fastest here
+integrator: {method: adams, relative_tolerance: 1.0e-7, absolute_tolerance: 1.0e-9}   # non-stiff: Adams with fixed-point iteration is the fastest here

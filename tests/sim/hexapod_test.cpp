@@ -76,24 +76,28 @@ TEST(HexapodPlant, DominantStructuralModeIsTheConfiguredOne) {
 }
 
 TEST(HexapodPlant, HalvingTheTolerancesChangesTheTrajectoryLittle) {
-  // Stated bound: halving both CVODE tolerances (rtol 1e-8, atol 1e-10) moves the platform
-  // trajectory by less than 10 nm and 10 nrad anywhere, and the IMU by < 1e-4 m/s^2
-  // (measured: about 0.2 nm, 0.1 nrad and 1e-5 m/s^2), for both integration methods.
-  for (const IntegratorMethod method : {IntegratorMethod::Bdf, IntegratorMethod::Adams}) {
-    HexapodScenario a = move100mm();
-    a.integrator.method = method;
-    HexapodScenario b = a;
-    b.integrator.relative_tolerance *= 0.5;
-    b.integrator.absolute_tolerance *= 0.5;
-    const HexapodRunResult ra = runHexapod(a, 1), rb = runHexapod(b, 1);
-    ASSERT_TRUE(ra.summary.ok() && rb.summary.ok());
-    double rot = 0.0;
-    EXPECT_LT(maxPoseError(ra.T_b_p, rb.T_b_p, &rot), 1e-8);
-    EXPECT_LT(rot, 1e-8);
-    double df = 0.0;
-    for (size_t i = 0; i < ra.t.size(); ++i) df = std::max(df, (ra.imu_exact[i].f_i - rb.imu_exact[i].f_i).norm());
-    EXPECT_LT(df, 1e-4);
-  }
+  // Stated bound: halving both CVODE tolerances (rtol 1e-8 or the shipped 1e-7, atol =
+  // rtol / 100) moves the platform trajectory by less than 10 nm and 10 nrad anywhere, and the
+  // IMU by < 1e-4 m/s^2 (measured at 1e-8: about 0.2 nm, 0.1 nrad and 1e-5 m/s^2), for both
+  // integration methods.
+  for (const double rtol : {1e-8, 1e-7})
+    for (const IntegratorMethod method : {IntegratorMethod::Bdf, IntegratorMethod::Adams}) {
+      HexapodScenario a = move100mm();
+      a.integrator.method = method;
+      a.integrator.relative_tolerance = rtol;
+      a.integrator.absolute_tolerance = rtol / 100.0;
+      HexapodScenario b = a;
+      b.integrator.relative_tolerance *= 0.5;
+      b.integrator.absolute_tolerance *= 0.5;
+      const HexapodRunResult ra = runHexapod(a, 1), rb = runHexapod(b, 1);
+      ASSERT_TRUE(ra.summary.ok() && rb.summary.ok());
+      double rot = 0.0;
+      EXPECT_LT(maxPoseError(ra.T_b_p, rb.T_b_p, &rot), 1e-8) << "rtol " << rtol;
+      EXPECT_LT(rot, 1e-8) << "rtol " << rtol;
+      double df = 0.0;
+      for (size_t i = 0; i < ra.t.size(); ++i) df = std::max(df, (ra.imu_exact[i].f_i - rb.imu_exact[i].f_i).norm());
+      EXPECT_LT(df, 1e-4);
+    }
 }
 
 TEST(HexapodPlant, TcpMoveArrivesAndIdealImuIsExact) {
