@@ -30,6 +30,9 @@ struct EstimateOptions {
   long long seed = -1;
   double rate_hz = 0.0;
   double strut_sigma = fusion::CorrectorOptions{}.strut_length_sigma;
+  double platform_mass = 0.0;
+  double strut_stiffness = 0.0;
+  bool no_compliance = false;
 };
 
 /// One experiment, from a simulation or from files.
@@ -42,6 +45,7 @@ struct Experiment {
   std::vector<StrutLengths> encoders;
   std::vector<Pose> commanded;
   std::optional<std::vector<Pose>> truth;
+  fusion::StrutCompliance compliance;  ///< known mass and strut stiffness, when given
 };
 
 Experiment simulated(const EstimateOptions& o) {
@@ -72,6 +76,8 @@ Experiment simulated(const EstimateOptions& o) {
   e.encoders = std::move(run.encoders);
   e.commanded = std::move(run.T_b_p_commanded);
   e.truth = std::move(run.T_b_p);
+  e.compliance.platform_mass = scenario.platform_mass;
+  e.compliance.strut_stiffness = sim::strutProperties(scenario).stiffness;
   return e;
 }
 
@@ -113,6 +119,8 @@ Experiment recorded(const EstimateOptions& o) {
   e.imu = std::move(imu.samples);
   e.encoders = encoders.lengths;
   e.description = "recorded files " + o.imu + ", " + o.encoders + ", IMU " + o.sensor;
+  e.compliance.platform_mass = o.platform_mass;
+  e.compliance.strut_stiffness = o.strut_stiffness;
   return e;
 }
 
@@ -159,24 +167,50 @@ void printTable(const std::vector<fusion::ErrorRow>& table) {
 }
 
 int runEstimate(const EstimateOptions& o) {
-  const Experiment e = o.scenario.empty() ? recorded(o) : simulated(o);
+  if (o.platform_mass < 0.0 || o.strut_stiffness < 0.0) {
+    throw io::InputError("--platform-mass and --strut-stiffness must be >= 0");
+  }
+  Experiment e = o.scenario.empty() ? recorded(o) : simulated(o);
+  if (o.no_compliance) e.compliance = {};
   fusion::CorrectorOptions options;
   options.ekf = fusion::ekfOptionsFromImuModel(e.imu_model, e.rate_hz);
   options.strut_length_sigma = o.strut_sigma;
+  options.imu_delay = fusion::imuGroupDelay(e.imu_model, e.rate_hz);
   std::string why;
   if (!options.isValid(&why)) throw io::InputError("--strut-sigma: " + why);
 
   const fusion::ExperimentData data{e.imu, e.encoders, e.commanded};
   const auto start = std::chrono::steady_clock::now();
-  const fusion::PipelineResult result = fusion::runPipeline(e.geometry, options, data);
+  fusion::PipelineResult result = fusion::runPipeline(e.geometry, options, data);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!result.ok()) {
     std::fprintf(stderr, "hexapose estimate: %s\n", result.message.c_str());
     return 1;
   }
+  std::vector<fusion::ErrorRow> table;
+  if (e.truth) table = fusion::errorTable(e.geometry, result, *e.truth, e.commanded);
+  if (e.compliance.enabled()) {
+    // Same data, encoders corrected by the strut flex the IMU's acceleration implies; this
+    // run's corrections and statuses are the ones reported and written.
+    options.compliance = e.compliance;
+    result = fusion::runPipeline(e.geometry, options, data);
+    if (!result.ok()) {
+      std::fprintf(stderr, "hexapose estimate: %s\n", result.message.c_str());
+      return 1;
+    }
+    if (e.truth) {
+      fusion::ErrorRow row = fusion::errorTable(e.geometry, result, *e.truth, e.commanded).back();
+      row.estimate = "hexapose + strut compliance model";
+      table.push_back(row);
+    }
+  }
   std::printf("hexapose estimate: %s; %zu samples at %.0f Hz, geometry %s\n", e.description.c_str(), e.imu.size(),
               e.rate_hz, e.geometry.name.c_str());
-  if (e.truth) printTable(fusion::errorTable(e.geometry, result, *e.truth, e.commanded));
+  if (e.compliance.enabled()) {
+    std::printf("strut compliance model: platform mass %.1f kg, strut stiffness %.3g N/m\n", e.compliance.platform_mass,
+                e.compliance.strut_stiffness);
+  }
+  if (e.truth) printTable(table);
   double max_correction = 0.0;
   for (const auto& s : result.samples) {
     max_correction = std::max(max_correction, s.output.strut_corrections.cwiseAbs().maxCoeff());
@@ -211,6 +245,11 @@ Runner setup(CLI::App& sub) {
                  "six-axis IMU YAML: the noise model of the recorded IMU, or a replacement for the scenario's");
   sub.add_option("--seed", o->seed, "random seed of the simulated sensors (default: the scenario's)");
   sub.add_option("--out", o->out, "folder for estimate.csv (fused pose, strut corrections, TCP error)");
+  sub.add_option("--platform-mass", o->platform_mass,
+                 "with recorded files: moving mass on the struts [kg], for the strut compliance model");
+  sub.add_option("--strut-stiffness", o->strut_stiffness,
+                 "with recorded files: axial stiffness of one strut [N/m], for the strut compliance model");
+  sub.add_flag("--no-compliance", o->no_compliance, "do not correct the encoders by the modelled strut flex");
   sub.add_option("--strut-sigma", o->strut_sigma,
                  "1-sigma of a measured strut length as a measure of the true strut [m] (encoder + unseen compliance)")
       ->capture_default_str();

@@ -11,6 +11,14 @@ namespace hexapose::fusion {
 
 bool CorrectorOptions::isValid(std::string* why) const {
   if (!ekf.isValid(why) || !fk.isValid(why)) return false;
+  if (!(compliance.platform_mass >= 0.0) || !(compliance.strut_stiffness >= 0.0)) {
+    if (why != nullptr) *why = "compliance platform_mass and strut_stiffness must be >= 0";
+    return false;
+  }
+  if (!(imu_delay >= 0.0 && imu_delay < 0.1)) {
+    if (why != nullptr) *why = "imu_delay must be in [0, 0.1) s";
+    return false;
+  }
   if (!(strut_length_sigma > 0.0) || !(max_strut_correction > 0.0)) {
     if (why != nullptr) *why = "strut_length_sigma and max_strut_correction must be > 0";
     return false;
@@ -44,6 +52,17 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
                               geometry.site.gravity)),
       ekf_(options.ekf) {}
 
+imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const {
+  if (options_.imu_delay <= 0.0) return sample;
+  const double dt = sample.t - last_raw_.t;
+  if (!(dt > 0.0)) return sample;  // the EKF reports the bad time step
+  const double k = options_.imu_delay / dt;
+  imu::ImuSample s = sample;
+  s.f_i += k * (sample.f_i - last_raw_.f_i);
+  s.w_i += k * (sample.w_i - last_raw_.w_i);
+  return s;
+}
+
 Pose PoseCorrector::platformFromImu(const imu::NavState& x) const { return Pose{x.R_b_i, x.p_b_i} * T_i_p_; }
 
 CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLengths& lengths, const Pose& T_b_p_seed,
@@ -60,21 +79,36 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   x.R_b_i = T_b_i.R;
   x.p_b_i = T_b_i.p;
   ekf_.reset(x, sample, bias);
+  last_raw_ = sample;
   last_T_b_p_ = T_b_p;
   initialised_ = true;
   return CorrectorStatus::Ok;
 }
 
-CorrectorStatus PoseCorrector::step(const imu::ImuSample& sample, const StrutLengths& measured_lengths,
+CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const StrutLengths& measured_lengths,
                                     const Pose& T_b_p_commanded, CorrectorOutput* out) noexcept {
   if (!initialised_) return CorrectorStatus::NotInitialised;
   if (!T_b_p_commanded.allFinite()) return CorrectorStatus::NonFinite;
-  out->t = sample.t;
+  out->t = raw_sample.t;
+  const imu::ImuSample sample = leadCompensated(raw_sample);
   if (ekf_.propagate(sample, g_b_) != EkfStatus::Ok) return CorrectorStatus::NonFinite;
+  last_raw_ = raw_sample;
   out->T_b_p_predicted = platformFromImu(ekf_.state());
 
-  const SeededFkResult fk = seededForwardKinematics(geometry_, measured_lengths, out->T_b_p_predicted, last_T_b_p_,
-                                                    &out->T_b_p_fk, options_.fk);
+  StrutLengths lengths = measured_lengths;
+  out->strut_flex.setZero();
+  if (options_.compliance.enabled()) {
+    const Pose& T = out->T_b_p_predicted;
+    const Vec3 a_b = ekf_.state().R_b_i * (sample.f_i - ekf_.bias().b_a) + g_b_;
+    Mat66 J;
+    inverseKinematics(geometry_, T, nullptr, &J);
+    Vec6 wrench;
+    wrench << options_.compliance.platform_mass * (T.R.transpose() * a_b), Vec3::Zero();
+    out->strut_flex = J.transpose().partialPivLu().solve(wrench) / options_.compliance.strut_stiffness;
+    lengths -= out->strut_flex;
+  }
+  const SeededFkResult fk =
+      seededForwardKinematics(geometry_, lengths, out->T_b_p_predicted, last_T_b_p_, &out->T_b_p_fk, options_.fk);
   out->fk = fk.summary;
   out->fk_used_fallback = fk.used_fallback;
   CorrectorStatus status = CorrectorStatus::Ok;

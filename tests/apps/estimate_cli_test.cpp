@@ -58,7 +58,8 @@ class EstimateFromFiles : public ::testing::Test {
 };
 
 TEST_F(EstimateFromFiles, RecordedFilesGiveTheSameTableAsTheSimulation) {
-  const auto simulated = test::runCommand(kExe + " estimate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml");
+  const auto simulated =
+      test::runCommand(kExe + " estimate --no-compliance --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml");
   const auto files = test::runCommand(kExe + " estimate" + filesArgs() + " --truth " + dir_ + "/run-01/truth.csv");
   ASSERT_EQ(simulated.exit_code, 0) << simulated.output;
   ASSERT_EQ(files.exit_code, 0) << files.output;

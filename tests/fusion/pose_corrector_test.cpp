@@ -131,7 +131,10 @@ TEST(PoseCorrector, StepAllocatesNothing) {
   test::AnalyticTrajectory traj;
   traj.T0 = g.T_b_p_home;
   const imu::ImuMount mount{g.T_p_i.R, g.T_p_i.p};
-  fusion::PoseCorrector corrector(g);
+  fusion::CorrectorOptions options;  // every optional stage on
+  options.compliance = {60.0, 1.5e7};
+  options.imu_delay = 1e-3;
+  fusion::PoseCorrector corrector(g, options);
   const double t0 = 0.25;
   ASSERT_EQ(corrector.reset(imu::exactImuSample(t0, traj.motion(t0), mount, g_b), inverseKinematics(g, traj.pose(t0)),
                             g.T_b_p_home),
@@ -179,6 +182,43 @@ TEST(Ekf, OptionsAreChecked) {
   o.accel_noise_density = -1.0;
   EXPECT_FALSE(o.isValid(&why));
   EXPECT_FALSE(why.empty());
+  fusion::CorrectorOptions c;
+  EXPECT_TRUE(c.isValid(&why));
+  c.imu_delay = -1e-3;
+  EXPECT_FALSE(c.isValid(&why));
+  EXPECT_NE(why.find("imu_delay"), std::string::npos);
+  c = {};
+  c.compliance.strut_stiffness = -1.0;
+  EXPECT_FALSE(c.isValid(&why));
+}
+
+TEST(PoseCorrector, ComplianceModelSubtractsTheInertialFlex) {
+  // At rest the flex is zero; under a known acceleration the subtracted deflection is
+  // J^-T (m R^T a, 0) / k, so FK of the encoder lengths minus it recovers the true pose.
+  const Geometry g = defaultMachineToolGeometry();
+  const Vec3 g_b = imu::gravityInBase(g.site.latitude_rad, g.site.height_m);
+  fusion::CorrectorOptions options;
+  options.compliance = {60.0, 1.5e7};
+  fusion::PoseCorrector corrector(g, options);
+  const imu::ImuMount mount{g.T_p_i.R, g.T_p_i.p};
+  const imu::RigidMotion rest{g.T_b_p_home.R, Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  const StrutLengths l = inverseKinematics(g, g.T_b_p_home);
+  ASSERT_EQ(corrector.reset(imu::exactImuSample(0.0, rest, mount, g_b), l, g.T_b_p_home), fusion::CorrectorStatus::Ok);
+  fusion::CorrectorOutput out;
+  ASSERT_EQ(corrector.step(imu::exactImuSample(1e-3, rest, mount, g_b), l, g.T_b_p_home, &out),
+            fusion::CorrectorStatus::Ok);
+  EXPECT_LT(out.strut_flex.cwiseAbs().maxCoeff(), 1e-9);
+  imu::RigidMotion accelerating = rest;
+  accelerating.a_b_p = Vec3(3.0, 0.0, 0.0);
+  ASSERT_EQ(corrector.step(imu::exactImuSample(2e-3, accelerating, mount, g_b), l, g.T_b_p_home, &out),
+            fusion::CorrectorStatus::Ok);
+  Mat66 J;
+  inverseKinematics(g, out.T_b_p_predicted, nullptr, &J);
+  Vec6 wrench;
+  wrench << 60.0 * (out.T_b_p_predicted.R.transpose() * Vec3(3.0, 0.0, 0.0)), Vec3::Zero();
+  const StrutLengths expected = J.transpose().partialPivLu().solve(wrench) / 1.5e7;
+  EXPECT_LT((out.strut_flex - expected).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(out.strut_flex.cwiseAbs().maxCoeff(), 1e-6);  // micrometres of flex at 3 m/s^2
 }
 
 }  // namespace

@@ -18,9 +18,31 @@
 
 namespace hexapose::fusion {
 
+/// Axial strut compliance, for correcting the encoder lengths by the elastic deflection the
+/// encoders cannot see. The struts carry the platform's inertial load: with J the
+/// right-perturbation Jacobian (inverse.hpp), the strut forces F solve
+///   J^T F = (m R_b_p^T (a_b - g_b), I dw + w x I w)
+/// and each strut shortens by F_k / k against its drive. The static part (gravity) is the
+/// controller's sag feed-forward, already in the reported lengths, so the correction is
+///   l_true = l_encoder - J^-T (m R_b_p^T a_b, 0) / k,
+/// with a_b the platform acceleration from the IMU's specific force (bias-corrected by the
+/// EKF). The torque term is left out: it needs the gyro differentiated, whose noise would
+/// exceed the flex it explains; strut damping is left out too (a few % of critical).
+struct StrutCompliance {
+  double platform_mass = 0.0;    ///< moving mass carried by the struts [kg]; 0 disables
+  double strut_stiffness = 0.0;  ///< axial stiffness of one strut [N/m]; 0 disables
+  bool enabled() const { return platform_mass > 0.0 && strut_stiffness > 0.0; }
+};
+
 struct CorrectorOptions {
   EkfOptions ekf;
   FkOptions fk;
+  StrutCompliance compliance;  ///< off by default
+  /// Group delay of the IMU's own low-pass (band limit) [s]: each sample is advanced by a
+  /// first-order lead, x + delay * dx/dt (dx/dt from the previous sample), so the strapdown
+  /// and the compliance model see the motion of now, not of `delay` ago. A 2nd-order
+  /// Butterworth at f_c delays by sqrt(2) / (2 pi f_c) (fusion::imuGroupDelay). 0 = off.
+  double imu_delay = 0.0;
   /// 1-sigma uncertainty of each measured strut length as a measurement of the true strut
   /// [m]: encoder accuracy plus the strut compliance the encoder cannot see.
   double strut_length_sigma = 20e-6;
@@ -42,9 +64,10 @@ const char* toString(CorrectorStatus status);
 
 struct CorrectorOutput {
   double t = 0.0;
-  Pose T_b_p_predicted;  ///< strapdown prediction (the FK seed)
-  Pose T_b_p_fk;         ///< FK of the measured lengths
-  FkSummary fk;          ///< its summary
+  Pose T_b_p_predicted;                            ///< strapdown prediction (the FK seed)
+  Pose T_b_p_fk;                                   ///< FK of the measured lengths (compliance-corrected when enabled)
+  StrutLengths strut_flex = StrutLengths::Zero();  ///< deflection subtracted from the encoders [m]
+  FkSummary fk;                                    ///< its summary
   bool fk_used_fallback = false;
   Pose T_b_p_fused;                                       ///< fused platform pose
   Vec3 p_b_tcp = Vec3::Zero();                            ///< fused TCP position in b [m]
@@ -78,7 +101,10 @@ class PoseCorrector {
   Pose T_i_p_;  ///< inverse of the IMU mount
   Vec3 g_b_;
   PoseEkf ekf_;
+  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const;
+
   Pose last_T_b_p_;
+  imu::ImuSample last_raw_;
   bool initialised_ = false;
 };
 
