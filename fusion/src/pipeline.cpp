@@ -132,14 +132,7 @@ EkfOptions ekfOptionsFromImuModel(const imu::ImuModel& model, double rate_hz) {
 }
 
 double imuGroupDelay(const imu::ImuModel& model, double rate_hz) {
-  const double f_c = model.accelerometer.band_limit_hz;
-  if (!(f_c > 0.0) || !(rate_hz > 0.0)) return 0.0;
-  const double K = std::tan(3.14159265358979323846 * std::min(f_c / rate_hz, 0.5 - 1e-9));
-  const double norm = 1.0 / (1.0 + std::sqrt(2.0) * K + K * K);
-  const double a1 = 2.0 * (K * K - 1.0) * norm;
-  const double a2 = (1.0 - std::sqrt(2.0) * K + K * K) * norm;
-  const double samples = 1.0 - (a1 + 2.0 * a2) / (1.0 + a1 + a2);
-  return std::max(0.0, samples) / rate_hz;
+  return imu::bandLimitGroupDelay(model.accelerometer, rate_hz);
 }
 
 }  // namespace hexapose::fusion

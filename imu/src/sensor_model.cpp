@@ -8,6 +8,19 @@
 namespace hexapose::imu {
 namespace {
 
+struct Biquad {
+  double b0, b1, b2, a1, a2;
+};
+
+// Bilinear transform of the 2nd-order Butterworth, pre-warped at the cut-off f_c < rate / 2.
+Biquad butterworthBiquad(double f_c, double rate_hz) {
+  const double K = std::tan(std::numbers::pi * f_c / rate_hz);
+  const double q = std::numbers::sqrt2;
+  const double norm = 1.0 / (1.0 + q * K + K * K);
+  const double b0 = K * K * norm;
+  return {b0, 2.0 * b0, b0, 2.0 * (K * K - 1.0) * norm, (1.0 - q * K + K * K) * norm};
+}
+
 bool fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
   return false;
@@ -74,15 +87,12 @@ Sensor::Sensor(const SensorModel& model, double rate_hz, uint64_t seed, double t
     if (model_.axis[k].bias_instability > 0.0) gm_[k] = model_.axis[k].bias_instability * normal_(rng_);
   }
   if (model_.band_limit_hz > 0.0) {
-    // Bilinear transform of the 2nd-order Butterworth, pre-warped at the cut-off.
-    const double K = std::tan(std::numbers::pi * model_.band_limit_hz / rate_hz);
-    const double q = std::numbers::sqrt2;
-    const double norm = 1.0 / (1.0 + q * K + K * K);
-    b0_ = K * K * norm;
-    b1_ = 2.0 * b0_;
-    b2_ = b0_;
-    a1_ = 2.0 * (K * K - 1.0) * norm;
-    a2_ = (1.0 - q * K + K * K) * norm;
+    const Biquad f = butterworthBiquad(model_.band_limit_hz, rate_hz);
+    b0_ = f.b0;
+    b1_ = f.b1;
+    b2_ = f.b2;
+    a1_ = f.a1;
+    a2_ = f.a2;
   }
 }
 
@@ -153,6 +163,15 @@ ImuSample ImuSensor::sample(const ImuSample& exact) {
   s.f_i = accel_.sample(exact.t, exact.f_i);
   s.w_i = gyro_.sample(exact.t, exact.w_i);
   return s;
+}
+
+double bandLimitGroupDelay(const SensorModel& model, double rate_hz) {
+  if (!(model.band_limit_hz > 0.0) || !(rate_hz > 0.0)) return 0.0;
+  // At f_c = rate / 2 the pre-warp is infinite; the limit is a delay of 0.
+  const Biquad f = butterworthBiquad(std::min(model.band_limit_hz, rate_hz * (0.5 - 1e-9)), rate_hz);
+  // DC group delay of (b0 + b1 z^-1 + b2 z^-2) / (1 + a1 z^-1 + a2 z^-2), in samples.
+  const double samples = (f.b1 + 2.0 * f.b2) / (f.b0 + f.b1 + f.b2) - (f.a1 + 2.0 * f.a2) / (1.0 + f.a1 + f.a2);
+  return std::max(0.0, samples) / rate_hz;
 }
 
 }  // namespace hexapose::imu

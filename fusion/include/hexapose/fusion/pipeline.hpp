@@ -61,11 +61,8 @@ namespace hexapose::fusion {
 /// walk of sigma_b sqrt(2 / tau)), and initial bias sigmas of twice the largest residual bias.
 EkfOptions ekfOptionsFromImuModel(const imu::ImuModel& model, double rate_hz);
 
-/// Group delay [s] at low frequency of the accelerometer's band limit as the sensor model
-/// samples it: the bilinear-transform 2nd-order Butterworth at f_c (imu/sensor_model.hpp),
-/// H(z) = b0 (1 + 2 z^-1 + z^-2) / (1 + a1 z^-1 + a2 z^-2), whose DC group delay is
-/// 1 - (a1 + 2 a2) / (1 + a1 + a2) samples (sqrt(2) / (2 pi f_c) for f_c << rate; 0 at
-/// f_c = rate / 2). 0 without a band limit.
+/// Group delay [s] of the accelerometer's band limit as the sensor model samples it
+/// (imu::bandLimitGroupDelay), the value for CorrectorOptions::imu_delay.
 double imuGroupDelay(const imu::ImuModel& model, double rate_hz);
 
 }  // namespace hexapose::fusion

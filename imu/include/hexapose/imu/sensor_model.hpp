@@ -77,6 +77,11 @@ struct SensorModel {
 /// The all-off model of `axes` axes: output == input.
 SensorModel idealSensor(int axes = 3);
 
+/// Low-frequency group delay [s] of the model's band limit as Sensor samples it at rate_hz
+/// (the bilinear 2nd-order Butterworth): sqrt(2) / (2 pi f_c) for f_c << rate, 0 at
+/// f_c = rate / 2 and without a band limit. A filter can undo it with a lead.
+double bandLimitGroupDelay(const SensorModel& model, double rate_hz);
+
 /// A running sensor: the model plus its state (random generator, slow biases, filter).
 /// sample() allocates nothing and throws nothing.
 class Sensor {
