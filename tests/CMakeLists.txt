@@ -12,14 +12,26 @@ target_compile_definitions(hexapose_test_common PUBLIC
   HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HEXAPOSE_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 
 if(HEXAPOSE_BUILD_TESTS)
-  foreach(module kinematics imu sim fusion apps)
+  # Every folder tests/<name>/ with *_test.cpp files is one test program (new folders are
+  # picked up on configure); libraries that exist in this configuration are linked.
+  file(GLOB _test_dirs LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
+  set(_optional_libs)
+  foreach(_lib hexapose::commission hexapose::experiments hexapose::capi)
+    if(TARGET ${_lib})
+      list(APPEND _optional_libs ${_lib})
+    endif()
+  endforeach()
+  foreach(module ${_test_dirs})
+    if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${module}" OR module STREQUAL "common")
+      continue()
+    endif()
     file(GLOB _tests CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp")
     if(NOT _tests)
       continue()
     endif()
     add_executable(hexapose_${module}_tests ${_tests})
     target_link_libraries(hexapose_${module}_tests PRIVATE GTest::gtest GTest::gtest_main hexapose_test_common
-      hexapose::kinematics hexapose::imu hexapose::sim hexapose::fusion hexapose::io Ceres::ceres)
+      hexapose::kinematics hexapose::imu hexapose::sim hexapose::fusion hexapose::io Ceres::ceres ${_optional_libs})
     if(module STREQUAL "apps")
       add_dependencies(hexapose_apps_tests hexapose)
       target_compile_definitions(hexapose_apps_tests PRIVATE HEXAPOSE_EXE="$<TARGET_FILE:hexapose>")
