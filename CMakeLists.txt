@@ -44,7 +44,21 @@ include(cmake/HexaposeModule.cmake)
 add_subdirectory(kinematics)
 add_subdirectory(imu)
 add_subdirectory(fusion)
+# Modules added by later issues, each in a folder of its own (present or not yet):
+#   commission   identification of the machine model (Ceres)          hexapose::commission
+#   experiments  simulated experiments joining sim and fusion          hexapose::experiments
+#   capi         the C API (hexapose/c_api.h)                          hexapose::capi
+foreach(_module commission experiments)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_module}/CMakeLists.txt")
+    add_subdirectory(${_module})
+  endif()
+endforeach()
 add_subdirectory(apps)
+foreach(_module capi python integrations/linuxcnc)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${_module}/CMakeLists.txt")
+    add_subdirectory(${_module})
+  endif()
+endforeach()
 
 if(HEXAPOSE_BUILD_TESTS OR HEXAPOSE_BUILD_BENCHMARKS)
   enable_testing()

@@ -6,7 +6,8 @@ packages=(
   build-essential cmake ninja-build pkg-config git ca-certificates
   libeigen3-dev libceres-dev libsundials-dev libgeographiclib-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-dev python3-pytest pybind11-dev nlohmann-json3-dev
+  clang libclang-rt-14-dev libfuzzer-14-dev linuxcnc-uspace-dev
 )
 missing=()
 for p in "${packages[@]}"; do
