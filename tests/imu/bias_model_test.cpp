@@ -74,10 +74,11 @@ TEST(BiasModel, ConstantRecordIsDegenerateNotSilent) {
   std::vector<double> t(100), y(100, 1.5);
   for (int k = 0; k < 100; ++k) t[k] = k;
   const BiasFitSummary s = fitBiasModel(t, y);
-  EXPECT_TRUE(s.status == BiasFitStatus::Degenerate || s.status == BiasFitStatus::Converged);
-  if (s.status == BiasFitStatus::Degenerate) {
-    EXPECT_TRUE(std::isinf(s.sigma_c1));
-  }
+  // No drift at all: C1 = 0 leaves T undetermined, which the fit must say rather than
+  // report an uncertainty it does not have.
+  EXPECT_EQ(s.status, BiasFitStatus::Degenerate) << toString(s.status);
+  EXPECT_TRUE(std::isinf(s.sigma_c1));
+  EXPECT_TRUE(std::isinf(s.sigma_time_constant));
   EXPECT_NEAR(s.model.evaluate(50.0), 1.5, 1e-9);
 }
 

@@ -36,7 +36,10 @@ void expectAllSolve(const Geometry& g, Scenario scenario, int poses) {
       const Vec6 xi = poseError(cases[i].T_b_p_true, r.T_b_p);
       EXPECT_LT(xi.head<3>().norm(), 1e-9) << name << " case " << i;
       EXPECT_LT(xi.tail<3>().norm(), 1e-9) << name << " case " << i;
-      EXPECT_GE(r.iterations, 0);
+      // Every seed is off the solution, so a solver that converged took at least one step,
+      // and none may need more than its configured limit.
+      EXPECT_GE(r.iterations, 1) << name << " case " << i;
+      EXPECT_LE(r.iterations, 100) << name << " case " << i;
     }
   }
 }
