@@ -67,6 +67,12 @@ bool CvodeIntegrator::advance(double t_out) {
   return true;
 }
 
+bool CvodeIntegrator::setStopTime(double t_stop) {
+  if (!initialised_) return error_ = "integrator not initialised", false;
+  if (CVodeSetStopTime(mem_, t_stop) != CV_SUCCESS) return error_ = "CVodeSetStopTime failed", false;
+  return true;
+}
+
 long CvodeIntegrator::steps() const {
   long n = 0;
   if (mem_ != nullptr) CVodeGetNumSteps(mem_, &n);

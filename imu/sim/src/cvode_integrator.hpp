@@ -29,6 +29,9 @@ class CvodeIntegrator {
   bool init(double t0, const double* y0);
   /// Integrates to t_out; on success returns true and y() holds the state at t_out.
   bool advance(double t_out);
+  /// Makes the next advance() stop exactly at t_stop instead of stepping past it and
+  /// interpolating (one call per advance; CVODE drops the stop time once reached).
+  bool setStopTime(double t_stop);
   const double* y() const { return N_VGetArrayPointer(y_); }
   long steps() const;
   long rhsEvaluations() const;

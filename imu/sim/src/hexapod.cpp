@@ -67,6 +67,9 @@ struct PlantModel {
 
   // CVODE evaluates the right-hand side several times at one t (Newton iterations,
   // difference Jacobians): the command depends on t only, so keep the last one.
+  bool closed_loop = false;
+  StrutLengths correction = StrutLengths::Zero();  // active set-point correction [m]
+
   mutable double cached_t = std::numeric_limits<double>::quiet_NaN();
   mutable StrutLengths cached_l_c, cached_dl_c, cached_sag;
 
@@ -86,7 +89,10 @@ struct PlantModel {
     Vec6 xi_dot;
     xi_dot << T.R.transpose() * v, w;
     const StrutLengths dl = J * xi_dot;
-    const StrutLengths dl_m = dl_c + w_servo * (l_c + sag - l_m);
+    // Closed loop: the controller's correction, piecewise constant per cycle, joins the
+    // servo's set-point (no feed-forward of its rate: the servo follows a step with w_servo).
+    const StrutLengths dl_m = closed_loop ? StrutLengths(dl_c + w_servo * (l_c + sag + correction - l_m))
+                                          : StrutLengths(dl_c + w_servo * (l_c + sag - l_m));
     const StrutLengths F = k * (l_m - l) + c * (dl_m - dl);
     const Vec6 Q = J.transpose() * F;
     Eigen::Map<Vec3> dp_out(dy);
@@ -234,7 +240,7 @@ void structuralModes(const HexapodScenario& s, Vec6* frequencies_hz, Mat66* shap
   if (shapes != nullptr) *shapes = m_inv_sqrt.asDiagonal() * eig.eigenvectors();
 }
 
-HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
+HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, ServoController* controller) {
   HexapodRunResult r;
   const uint64_t run_seed = runSeed(seed, run);
   PlantModel model(s);
@@ -252,6 +258,7 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
   r.encoders.reserve(n);
   r.imu.reserve(n);
   r.imu_exact.reserve(n);
+  r.corrections.reserve(n);
 
   // Initial state: the commanded pose (perturbed for ring-down tests), at rest, motor sides
   // at their commanded lengths plus the gravity feed-forward.
@@ -283,13 +290,20 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
   const imu::ImuMount mount{s.geometry.T_p_i.R, s.geometry.T_p_i.p};
   const Pose T_p_tcp{Mat3::Identity(), s.geometry.p_p_tcp};
   double dy[kStates];
+  model.closed_loop = controller != nullptr;
+  StrutLengths pending = StrutLengths::Zero();  // returned at the last cycle, active from this one
   for (size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) * dt;
+    if (model.closed_loop && t > 0.0 && !cvode.setStopTime(t)) {
+      r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
+      return r;
+    }
     if (!cvode.advance(t)) {
       r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
       return r;
     }
     const double* y = cvode.y();
+    model.correction = pending;  // the IMU sees the acceleration right after t (new set-point)
     model.derivative(t, y, dy);
     bool finite = true;
     for (int j = 0; j < kStates; ++j) finite = finite && std::isfinite(y[j]) && std::isfinite(dy[j]);
@@ -311,11 +325,29 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run) {
     r.T_b_p.push_back(T);
     r.T_b_tcp.push_back(T * T_p_tcp);
     r.T_b_p_commanded.push_back(T_c);
-    r.commanded.push_back(l_c);
+    r.commanded.push_back(model.closed_loop ? StrutLengths(l_c + model.correction) : l_c);
     r.lengths.push_back(inverseKinematics(s.geometry, T));
     r.encoders.push_back(enc);
     r.imu_exact.push_back(exact);
     r.imu.push_back(sensor.sample(exact));
+    r.corrections.push_back(model.correction);
+    if (model.closed_loop) {
+      ServoCycle in;
+      in.index = i;
+      in.t = t;
+      in.imu = &r.imu.back();
+      in.encoders = &r.encoders.back();
+      in.T_b_p_commanded = &r.T_b_p_commanded.back();
+      in.commanded_lengths = &l_c;
+      in.applied_correction = &r.corrections.back();
+      pending.setZero();
+      controller->cycle(in, &pending);
+      if (!pending.allFinite()) {
+        r.summary = {SimStatus::NonFinite, cvode.steps(),
+                     "the controller returned a non-finite correction at t = " + std::to_string(t) + " s"};
+        return r;
+      }
+    }
   }
   r.summary.integrator_steps = cvode.steps();
   r.summary.rhs_evaluations = cvode.rhsEvaluations();

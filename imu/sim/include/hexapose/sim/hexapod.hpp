@@ -96,6 +96,32 @@ class CommandedTrajectory {
   double duration_ = 0.0;
 };
 
+/// What a servo controller sees at one 1 kHz cycle t_i = i / sample_rate_hz: the IMU and
+/// encoder samples of that instant (as the run records them), the commanded platform pose
+/// and its IK lengths l_c(t_i) (without any correction), and the correction the struts
+/// track during this cycle (the one returned at cycle i - 1). Pointers valid during the call.
+struct ServoCycle {
+  size_t index = 0;                                  ///< i
+  double t = 0.0;                                    ///< [s]
+  const imu::ImuSample* imu = nullptr;               ///< measured sample stamped t
+  const StrutLengths* encoders = nullptr;            ///< encoder readings [m]
+  const Pose* T_b_p_commanded = nullptr;             ///< commanded platform pose
+  const StrutLengths* commanded_lengths = nullptr;   ///< l_c(t) [m], uncorrected
+  const StrutLengths* applied_correction = nullptr;  ///< active during [t_i, t_i+1) [m]
+};
+
+/// A controller inside the plant's servo cycle (issue 10). cycle() returns the strut-length
+/// correction [m] computed from cycle i's samples; the plant adds it to the struts' commanded
+/// lengths from cycle i + 1 on (one-sample delay: it is held constant over [t_i+1, t_i+2) and
+/// the servo follows it with its own bandwidth). `correction` is zero on entry. Called in the
+/// 1 kHz path: must not allocate, throw or log. A non-finite correction stops the run with
+/// SimStatus::NonFinite.
+class ServoController {
+ public:
+  virtual ~ServoController() = default;
+  virtual void cycle(const ServoCycle& in, StrutLengths* correction) noexcept = 0;
+};
+
 /// One run sampled at sample_rate_hz from t = 0. All vectors have the same length.
 struct HexapodRunResult {
   SimSummary summary;
@@ -103,13 +129,16 @@ struct HexapodRunResult {
   std::vector<Pose> T_b_p;                ///< truth platform pose
   std::vector<Pose> T_b_tcp;              ///< truth TCP pose (attitude of p)
   std::vector<Pose> T_b_p_commanded;      ///< commanded platform pose
-  std::vector<StrutLengths> commanded;    ///< commanded lengths l_c [m]
+  std::vector<StrutLengths> commanded;    ///< lengths the servos track: l_c + corrections [m]
   std::vector<StrutLengths> lengths;      ///< true strut lengths (IK of the truth pose) [m]
   std::vector<StrutLengths> encoders;     ///< encoder readings [m]
   std::vector<imu::ImuSample> imu;        ///< measured six-axis samples
   std::vector<imu::ImuSample> imu_exact;  ///< the exact ones (sensor input)
-  imu::Vec3 g_b = imu::Vec3::Zero();      ///< gravity used [m/s^2]
-  double time_since_power_on = 0.0;       ///< at t = 0 [s]
+  /// The controller's correction active at sample i (returned at cycle i - 1; zero at i = 0
+  /// and in open loop) [m].
+  std::vector<StrutLengths> corrections;
+  imu::Vec3 g_b = imu::Vec3::Zero();  ///< gravity used [m/s^2]
+  double time_since_power_on = 0.0;   ///< at t = 0 [s]
 };
 
 /// Strut stiffness k [N/m] and damping c [N s/m] the scenario's mode implies.
@@ -123,7 +152,11 @@ void structuralModes(const HexapodScenario& scenario, Vec6* frequencies_hz, Mat6
 
 /// Runs the plant once. `run` (0-based) sets the power-on time and, with `seed`, the random
 /// streams. Deterministic for (scenario, seed, run). Precondition: scenario.isValid().
-HexapodRunResult runHexapod(const HexapodScenario& scenario, uint64_t seed, int run = 0);
+/// With a `controller` (closed loop) the integrator stops at every sample time (CVODE stop
+/// time), so a correction that starts at t_i+1 never reaches back into an interval already
+/// integrated; without one (nullptr) the plant runs open loop exactly as before the hook.
+HexapodRunResult runHexapod(const HexapodScenario& scenario, uint64_t seed, int run = 0,
+                            ServoController* controller = nullptr);
 
 /// The static six-axis record at the home pose from power-on (1-s samples, see
 /// simulateZeroInput in strut_bed.hpp).
