@@ -61,6 +61,7 @@ bool CorrectionLawOptions::isValid(std::string* why) const {
   if (!finitePositive(sample_period)) return fail(why, "sample_period must be > 0 s");
   if (!finitePositive(servo_bandwidth_hz)) return fail(why, "servo_bandwidth_hz must be > 0 Hz");
   if (!finiteNonNegative(integral_gain)) return fail(why, "integral_gain must be finite and >= 0 1/s");
+  if (!finiteNonNegative(integral_deadband)) return fail(why, "integral_deadband must be finite and >= 0 m");
   if (!finiteNonNegative(damping_gain)) return fail(why, "damping_gain must be finite and >= 0 s");
   if (!finitePositive(damping_highpass_hz)) return fail(why, "damping_highpass_hz must be > 0 Hz");
   if (!finitePositive(max_correction)) return fail(why, "max_correction must be > 0 m");
@@ -131,11 +132,16 @@ CorrectionStatus CorrectionLaw::step(const CorrectionInput& in, CorrectionOutput
     const Vec3 dw_p = (phi_12 - phi_01) / T;
     Mat66 J;
     inverseKinematics(geometry_, T1, nullptr, &J);
-    const Vec3 f_p = T1.R.transpose() * (a_b - g_b_);
+    const Vec3 f_p = T1.R.transpose() * (options_.static_sag_correction ? Vec3(a_b - g_b_) : a_b);
     const PlatformLoad load = platformLoadFromImu(f_p, w_p, dw_p, Vec3::Zero(), model_.flex.p_p_cg);
     StrutLengths flex, sag;
     const bool ok_flex = strutFlex(model_.flex, J, load, &flex);
-    const bool ok_sag = sagFeedForward(model_.sag, T1, J, g_b_, &sag);
+    bool ok_sag = true;
+    if (options_.static_sag_correction) {
+      ok_sag = sagFeedForward(model_.sag, T1, J, g_b_, &sag);
+    } else {
+      sag.setZero();
+    }
     if (!ok_flex || !ok_sag) {
       status = CorrectionStatus::Singular;
     } else {
@@ -155,7 +161,9 @@ CorrectionStatus CorrectionLaw::step(const CorrectionInput& in, CorrectionOutput
   inverseKinematics(geometry_, in.T_b_p_commanded, nullptr, &J_now);
   out->strut_error = J_now * in.xi_error;
   if (in.estimate_valid) {
-    integral_ -= options_.integral_gain * T * out->strut_error;
+    const StrutLengths excess =
+        (out->strut_error.cwiseAbs().array() - options_.integral_deadband).cwiseMax(0.0).matrix();
+    integral_ -= options_.integral_gain * T * out->strut_error.cwiseSign().cwiseProduct(excess);
     integral_ = integral_.cwiseMax(-options_.max_correction).cwiseMin(options_.max_correction);
     const StrutLengths rate_error = J_now * in.xi_error_rate;
     const double tau_h = 1.0 / (kTwoPi * options_.damping_highpass_hz);

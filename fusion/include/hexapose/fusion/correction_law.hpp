@@ -9,8 +9,10 @@
 ///    be at l_c the motor side must be at l_c + flex(commanded motion), so
 ///      u_ff = flex(T_c, a_c, w_c, dw_c) - d(T_c),
 ///    flex from strutFlex() with the specific force of the *commanded* motion
-///    f_cg = R_c^T (a_c - g_b) (gravity included: where the machine model's compliance and
-///    the controller's sag configuration disagree the static part is corrected too), minus
+///    f_cg = R_c^T (a_c - g_b) (static_sag_correction: where an identified compliance and
+///    the controller's sag configuration disagree the static part is corrected too), or with
+///    the inertial part f_cg = R_c^T a_c alone and d = 0 (default: the sag the controller is
+///    configured with is trusted, the same form as the plant's sag feed-forward), minus
 ///    the strut damping lag tau_c d(flex)/dt (the spring-damper x + tau_c x' = F / k).
 ///    a_c, w_c, dw_c come from the commanded platform poses by backward finite differences
 ///    (three samples: the acceleration is that of one sample ago). The term then reaches the
@@ -20,9 +22,9 @@
 ///    The feed-forward is open loop: it cannot destabilise, it only needs the model.
 /// 2. Integral action on the fused pose error xi (T_fused = T_c Exp(xi), right perturbation):
 ///    the strut-length error e = J(T_c) xi, and u_I[k+1] = u_I[k] - K_i T e[k], clamped to
-///    +-max_correction (anti-windup). K_i [1/s] sets the time constant 1 / K_i with which a
-///    constant error the estimator sees (a sag or feed-forward model error) is removed. It is
-///    held (not updated) in a cycle whose estimate is not valid.
+///    +-max_correction (anti-windup), e reduced by a dead band first. K_i [1/s] sets the time constant 1 / K_i with
+///    which a constant error the estimator sees (a sag or feed-forward model error) is removed. It is held (not
+///    updated) in a cycle whose estimate is not valid.
 /// 3. Optional active damping of the structural mode: u_D = -K_d HP(e'), e' the strut-rate
 ///    error J (xi_dot) from the IMU-driven estimate, HP a first-order high-pass at
 ///    damping_highpass_hz (removes the velocity drift), K_d [s].
@@ -45,10 +47,18 @@
 namespace hexapose::fusion {
 
 struct CorrectionLawOptions {
-  double sample_period = 1e-3;        ///< servo cycle T [s]
-  bool feed_forward = true;           ///< inertial flex feed-forward (term 1)
-  double servo_bandwidth_hz = 30.0;   ///< the controller's own servo bandwidth, for the lead [Hz]
-  double integral_gain = 4.0;         ///< K_i [1/s]; 0 = off; time constant 1 / K_i
+  double sample_period = 1e-3;  ///< servo cycle T [s]
+  bool feed_forward = true;     ///< inertial flex feed-forward (term 1)
+  /// Include gravity in the feed-forward's specific force and subtract the controller's sag
+  /// feed-forward (corrects a mis-configured sag with an identified compliance). Off: the
+  /// inertial part only, f_cg = R_c^T a_c, and the configured sag is trusted (right for the
+  /// nominal model, whose compliance error would otherwise become a static offset).
+  bool static_sag_correction = false;
+  double servo_bandwidth_hz = 30.0;  ///< the controller's own servo bandwidth, for the lead [Hz]
+  double integral_gain = 0.5;        ///< K_i [1/s]; 0 = off; time constant 1 / K_i
+  /// Dead band of the integral [m]: each strut integrates sign(e) max(|e| - band, 0), so an
+  /// error the estimator cannot resolve (the encoders' backlash, b / 2) is not chased.
+  double integral_deadband = 10e-6;
   double damping_gain = 0.0;          ///< K_d [s]; 0 = off
   double damping_highpass_hz = 2.0;   ///< high-pass of the strut-rate error [Hz]
   double max_correction = 1e-3;       ///< clamp of each strut's total correction [m]
