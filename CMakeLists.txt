@@ -1,10 +1,12 @@
-cmake_minimum_required(VERSION 3.22)
-project(hexapose VERSION 0.1.0 LANGUAGES CXX)
+cmake_minimum_required(VERSION 3.24)  # find_package(... GLOBAL)
+project(hexapose VERSION 0.2.0 LANGUAGES CXX)
+include(GNUInstallDirs)
 
 # hexapose: TCP pose of a Gough-Stewart hexapod from a platform IMU and strut encoders.
-# One library per concern (see ../shared/house-style.md):
+# One library per concern (one CMake package component each, cmake/HexaposeModule.cmake):
 #   hexapose::kinematics  Eigen only
-#   hexapose::imu         Eigen, GeographicLib (private), Ceres (private, bias fit)
+#   hexapose::imu         Eigen, GeographicLib (private)
+#   hexapose::imu_fit     imu/fit: the paper's bias-drift fit (Ceres, private)
 #   hexapose::sim         imu/sim: plant simulation (CVODE), scenarios; uses kinematics + imu
 #   hexapose::fusion      joins kinematics and imu
 #   hexapose::io          CSV / YAML at the edges, used by apps only
@@ -12,32 +14,47 @@ project(hexapose VERSION 0.1.0 LANGUAGES CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
-endif()
-# -O2 -DNDEBUG is the configuration every figure in the README was measured with.
-set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
 
-option(HEXAPOSE_BUILD_TESTS "Build the GoogleTest suites" ON)
-option(HEXAPOSE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Tests, benchmarks, warnings and the build type are hexapose's own business: a project that
+# adds hexapose with add_subdirectory/FetchContent keeps its own flags and builds no tests.
+option(HEXAPOSE_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
+option(HEXAPOSE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(HEXAPOSE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(BUILD_SHARED_LIBS "Build the hexapose libraries as shared libraries" OFF)
 
-add_compile_options(-Wall -Wextra -Wpedantic)
+if(PROJECT_IS_TOP_LEVEL)
+  set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  # -O2 -DNDEBUG is the configuration every figure in the README was measured with.
+  set(CMAKE_CXX_FLAGS_RELEASE "-O2 -DNDEBUG")
+  add_compile_options(-Wall -Wextra -Wpedantic)
+  # The installed binary and tests find the shared libraries beside them.
+  if(BUILD_SHARED_LIBS AND NOT DEFINED CMAKE_INSTALL_RPATH)
+    set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  endif()
+endif()
 if(HEXAPOSE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# The allocation-free tests wrap a control cycle in Eigen::internal::set_is_malloc_allowed(false),
+# which exists only where EIGEN_RUNTIME_NO_MALLOC is defined, and Eigen checks only the code
+# compiled with it: so it is defined for every translation unit of this build when tests are
+# built, and never in the exported interface (a consumer's Eigen stays untouched).
+if(PROJECT_IS_TOP_LEVEL AND HEXAPOSE_BUILD_TESTS)
+  add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
+endif()
 
-list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake" /usr/share/cmake/geographiclib)
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 
+# Only Eigen is needed by everything; each module looks for the rest itself (GLOBAL, so that
+# targets added later, tests and the apps see the imported targets too):
+#   imu: GeographicLib   imu/fit, kinematics/peers: Ceres   imu/sim, kinematics/peers: SUNDIALS
+#   apps: yaml-cpp, CLI11
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(Ceres 2.1 REQUIRED)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS cvode kinsol nvecserial sunmatrixdense sunlinsoldense)
-find_package(GeographicLib REQUIRED)
-find_package(yaml-cpp REQUIRED)
-find_package(CLI11 2.1 REQUIRED)
-find_package(Threads REQUIRED)
+find_package(Threads REQUIRED)  # for test and tool programs; no library links it
 
 include(cmake/HexaposeModule.cmake)
 
@@ -64,3 +81,11 @@ if(HEXAPOSE_BUILD_TESTS OR HEXAPOSE_BUILD_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# The package: hexaposeConfig.cmake with one component per installed module, pkg-config
+# files, the shipped config/ and the plot scripts under share/hexapose/.
+hexapose_install_package()
+add_subdirectory(cmake/pkgconfig)
+install(DIRECTORY config/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hexapose/config)
+install(DIRECTORY apps/plots/ DESTINATION ${CMAKE_INSTALL_DATADIR}/hexapose/plots FILES_MATCHING PATTERN "*.py")
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/hexapose OPTIONAL)

@@ -1,17 +1,30 @@
+find_package(yaml-cpp REQUIRED GLOBAL)
+find_package(CLI11 2.1 REQUIRED GLOBAL)
+
 # io: CSV and YAML at the edges (used by apps and app tests, never by the math).
 file(GLOB _io_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/io/src/*.cpp")
-add_library(hexapose_io STATIC ${_io_sources})
+add_library(hexapose_io ${_io_sources})
 add_library(hexapose::io ALIAS hexapose_io)
-target_include_directories(hexapose_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/io/include)
+target_include_directories(hexapose_io PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/io/include>)
 target_link_libraries(hexapose_io PUBLIC hexapose::kinematics hexapose::imu hexapose::sim hexapose::fusion yaml-cpp)
+target_compile_features(hexapose_io PUBLIC cxx_std_20)
+set_target_properties(hexapose_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
+hexapose_install_module(io DEPENDS kinematics imu sim fusion PACKAGES "yaml-cpp" INCLUDE_DIRS io/include)
 
 # The one `hexapose` command: each apps/commands/*.cpp registers one subcommand.
 file(GLOB _command_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp")
 add_executable(hexapose hexapose.cpp ${_command_sources})
 target_include_directories(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hexapose PRIVATE hexapose::io CLI11::CLI11 Ceres::ceres
+target_link_libraries(hexapose PRIVATE hexapose::io hexapose::imu_fit CLI11::CLI11 Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
-target_compile_definitions(hexapose PRIVATE HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(hexapose PRIVATE HEXAPOSE_VERSION="${PROJECT_VERSION}")
+install(TARGETS hexapose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# Where the binary finds the shipped config/ and plot scripts (apps/commands/common.cpp):
+# installed, <exe>/../share/hexapose/{config,plots}; in the build tree, the source tree named
+# by this marker beside the binary (never installed, so an installed binary cannot reach
+# back into the sources).
+file(GENERATE OUTPUT "$<TARGET_FILE_DIR:hexapose>/hexapose-source-dir.txt" CONTENT "${PROJECT_SOURCE_DIR}\n")
 
 # fk-bench (issue 3): the counting allocator, the peer solvers, and the build flags it prints.
 target_sources(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/alloc_count.cpp)

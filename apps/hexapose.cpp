@@ -1,7 +1,6 @@
 // The `hexapose` command: a table of subcommands (see subcommand.hpp), one file each.
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
 #include <map>
 
 #include "hexapose/io/errors.hpp"
@@ -27,21 +26,15 @@ std::vector<SubcommandSpec> registeredSubcommands() {
   return specs;
 }
 
-std::string configPath(const std::string& relative) {
-  const std::filesystem::path local = std::filesystem::path("config") / relative;
-  if (std::filesystem::exists(local)) return local.string();
-  return (std::filesystem::path(HEXAPOSE_SOURCE_DIR) / "config" / relative).string();
-}
-
 }  // namespace hexapose::apps
 
 int main(int argc, char** argv) {
   using namespace hexapose::apps;
   CLI::App app{
       "hexapose: tool-centre-point pose of a Gough-Stewart hexapod from a platform IMU and the six strut "
-      "encoders. SI units everywhere (m, s, rad, m/s^2, rad/s); file formats in conventions.md."};
+      "encoders. SI units everywhere (m, s, rad, m/s^2, rad/s); file formats in docs/formats.md."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "hexapose 0.1.0");
+  app.set_version_flag("--version", "hexapose " HEXAPOSE_VERSION);
   std::map<CLI::App*, std::pair<std::string, Runner>> runners;
   for (const auto& spec : registeredSubcommands()) {
     CLI::App* sub = app.add_subcommand(spec.name, spec.description);

@@ -9,6 +9,9 @@ bash scripts/install-deps.sh
 echo "== format check (.clang-format)"
 git ls-files '*.cpp' '*.hpp' | xargs clang-format --dry-run --Werror
 
+# The release pass includes the installed-package tests (ctest label `package`: cmake --install
+# into build/release/tests/package/prefix, consumers, the README's C++ example, the installed
+# binary); the sanitizer build does not define them.
 echo "== release build (-O2 -DNDEBUG), tests and brief benchmarks"
 bash scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release
 ctest --test-dir build/release -j 2 --output-on-failure

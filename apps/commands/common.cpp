@@ -2,11 +2,40 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
+#include <system_error>
 
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 
 namespace hexapose::apps {
+
+std::filesystem::path shippedDir(ShippedData what) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path bin = exe.parent_path();
+  // Build tree: the marker names the source tree.
+  std::ifstream marker(bin / "hexapose-source-dir.txt");
+  std::string source;
+  if (marker && std::getline(marker, source) && !source.empty()) {
+    const fs::path dir =
+        what == ShippedData::Config ? fs::path(source) / "config" : fs::path(source) / "apps" / "plots";
+    if (fs::is_directory(dir, ec)) return dir;
+  }
+  const fs::path dir = bin.parent_path() / "share" / "hexapose" / (what == ShippedData::Config ? "config" : "plots");
+  if (fs::is_directory(dir, ec)) return dir;
+  return {};
+}
+
+std::string configPath(const std::string& relative) {
+  const std::filesystem::path local = std::filesystem::path("config") / relative;
+  if (std::filesystem::exists(local)) return local.string();
+  const std::filesystem::path shipped = shippedDir(ShippedData::Config);
+  // Not found anywhere: the local path, so that the reader's error names what was looked for.
+  return shipped.empty() ? local.string() : (shipped / relative).string();
+}
 
 std::vector<std::string> poseColumns() { return {"t", "x", "y", "z", "qw", "qx", "qy", "qz"}; }
 std::vector<std::string> lengthColumns() { return {"t", "l1", "l2", "l3", "l4", "l5", "l6"}; }

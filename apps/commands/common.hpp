@@ -1,5 +1,6 @@
 #pragma once
 /// Small pieces the subcommands share: reading the conventions' pose and length files.
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,18 @@ TimedImu readImuCsv(const std::string& path);
 /// (|t_a - t_b| > 1e-9 s) or their row counts differ.
 void requireSameTimes(const std::vector<double>& t_a, const std::string& path_a, const std::vector<double>& t_b,
                       const std::vector<long>& lines_b, const std::string& path_b);
+
+/// The data shipped with hexapose that the binary reads.
+enum class ShippedData {
+  Config,  ///< config/: hexapods/, sensors/, scenarios/, examples/
+  Plots,   ///< the plot scripts (apps/plots/*.py in the sources)
+};
+
+/// Folder of shipped data, found from the running executable (/proc/self/exe), never from a
+/// path compiled in: installed, <exe dir>/../share/hexapose/{config,plots}; in the build tree,
+/// the source tree's config/ or apps/plots/, named by the file hexapose-source-dir.txt that the
+/// build writes beside the binary (and does not install). Empty when neither exists.
+std::filesystem::path shippedDir(ShippedData what);
 
 /// Column names of the pose trajectory file.
 std::vector<std::string> poseColumns();

@@ -16,6 +16,7 @@
 #include <optional>
 #include <sstream>
 
+#include "common.hpp"
 #include "hexapose/imu/bias_model.hpp"
 #include "hexapose/imu/fir.hpp"
 #include "hexapose/imu/reconstruct.hpp"
@@ -302,7 +303,7 @@ int runPaper(const PaperOptions& o) {
       }
       w.close();
     }
-    const std::string script = (fs::path(HEXAPOSE_SOURCE_DIR) / "apps" / "plots" / "paper_plots.py").string();
+    const std::string script = (shippedDir(ShippedData::Plots) / "paper_plots.py").string();
     const std::string cmd = "/usr/bin/python3 '" + script + "' '" + o.plots + "'";
     if (std::system(cmd.c_str()) != 0) {
       std::fprintf(stderr, "hexapose paper: the plot script failed: %s\n", cmd.c_str());

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <random>
 #include <sstream>
 
@@ -41,6 +42,9 @@ double rmsDiff(const std::vector<double>& a, const std::vector<double>& b) {
 double rmsOf(const std::vector<double>& a) { return rmsDiff(a, std::vector<double>(a.size(), 0.0)); }
 
 TEST_F(ReduceCli, TrapezoidWithoutCorrectionReproducesPublishedStrongMotionRecords) {
+  // The PEER NGA records are third-party data kept outside the repository (HEXAPOSE_SHARED_DIR).
+  if (!std::filesystem::is_directory(kPeer))
+    GTEST_SKIP() << "PEER NGA records not found in " << kPeer << " (configure with -DHEXAPOSE_SHARED_DIR=DIR)";
   for (const std::string name : {"RSN1633_MANJIL_ABBAR--L", "RSN1616_DUZCE_362-E"}) {
     const io::PeerRecord at2 = io::loadPeerRecord(kPeer + name + ".AT2");
     const io::PeerRecord vt2 = io::loadPeerRecord(kPeer + name + ".VT2");

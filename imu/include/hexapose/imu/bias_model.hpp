@@ -1,6 +1,6 @@
 #pragma once
 /// Zero-input bias drift model, paper eq. (2): y(t) = C0 + C1 exp(-t/T), fitted to a
-/// zero-input record by Levenberg-Marquardt (Ceres, kept private to this module), and the
+/// zero-input record by Levenberg-Marquardt (Ceres, in the separate target hexapose::imu_fit), and the
 /// residual checks of eq. (3): e(t) = a_out(t) - y(t) should be stationary with negligible
 /// autocorrelation beyond lag 1.
 ///
@@ -86,6 +86,7 @@ struct BiasFitSummary {
 };
 
 /// Fits eq. (2) to the zero-input record (t [s], y); the model's origin t0 is t[0]. Never throws.
+/// Defined in hexapose::imu_fit (CMake component imu_fit, needs Ceres): link that to call it.
 BiasFitSummary fitBiasModel(std::span<const double> t, std::span<const double> y, const BiasFitOptions& options = {});
 
 }  // namespace hexapose::imu

@@ -1,5 +1,5 @@
 #pragma once
-/// Rigid poses and the rotation group, per ../shared/conventions.md.
+/// Rigid poses and the rotation group, per docs/formats.md.
 ///
 /// Pose error and small rotations use the right perturbation:
 ///   T = T_ref * Exp(xi),  xi = (rho, phi) in R^6, rotation vector phi [rad], rho [m].

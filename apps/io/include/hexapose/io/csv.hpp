@@ -1,5 +1,5 @@
 #pragma once
-/// CSV reading and writing per ../shared/conventions.md: one header line naming the
+/// CSV reading and writing per docs/formats.md: one header line naming the
 /// columns, `#` comment lines allowed before it, columns found by name, extra columns
 /// ignored. Numbers are parsed with std::from_chars (no stream extraction), so a
 /// 1 GB record streams at disk speed. Every error names the file and line.
