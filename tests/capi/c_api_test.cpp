@@ -1,0 +1,133 @@
+// The C API from C++: step() allocates nothing, statuses and names follow the library, and
+// the wrapper gives exactly what fusion::PoseCorrector gives.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "alloc_counter.hpp"
+#include "hexapose/c_api.h"
+#include "hexapose/fusion/pose_corrector.hpp"
+#include "hexapose/kinematics/forward.hpp"
+#include "hexapose/kinematics/inverse.hpp"
+
+namespace {
+
+using namespace hexapose;
+
+/// A small excursion of the home pose at time t [s] (a few mm, a few mrad).
+Pose movingPose(const Pose& home, double t) {
+  return Pose::fromRpy(Vec3(2e-3 * std::sin(9.0 * t), -1e-3 * t, 3e-3 * std::sin(5.0 * t)),
+                       home.p + Vec3(0.004 * std::sin(7.0 * t), 0.002 * t, -0.003 * std::sin(4.0 * t)));
+}
+
+void toArray(const Pose& T, double pose[7]) {
+  const Eigen::Quaterniond q = T.quaternion();
+  const double values[7] = {T.p.x(), T.p.y(), T.p.z(), q.w(), q.x(), q.y(), q.z()};
+  for (int k = 0; k < 7; ++k) pose[k] = values[k];
+}
+
+TEST(CApi, StepAllocatesNothingAndMatchesThePoseCorrector) {
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  hexapose_corrector* c = nullptr;
+  ASSERT_EQ(hexapose_corrector_create(g, nullptr, &c), HEXAPOSE_OK) << hexapose_last_error_message();
+  const Geometry geometry = defaultMachineToolGeometry();
+  fusion::PoseCorrector reference(geometry, fusion::CorrectorOptions{});
+
+  hexapose_imu_sample imu = {0.0, {0.01, -0.02, 9.81}, {1e-4, 0.0, -2e-4}};
+  imu::ImuSample s;
+  s.f_i = Vec3(imu.f[0], imu.f[1], imu.f[2]);
+  s.w_i = Vec3(imu.w[0], imu.w[1], imu.w[2]);
+  const StrutLengths l0 = inverseKinematics(geometry, geometry.T_b_p_home);
+  double lengths[6], commanded[7];
+  for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
+  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr), HEXAPOSE_CORRECTOR_OK);
+  ASSERT_EQ(reference.reset(s, l0, geometry.T_b_p_home), fusion::CorrectorStatus::Ok);
+
+  hexapose_corrector_output out;
+  fusion::CorrectorOutput expected;
+  for (int step = 1; step <= 200; ++step) {
+    const double t = step * 1e-3;
+    const Pose T = movingPose(geometry.T_b_p_home, t);
+    const StrutLengths l = inverseKinematics(geometry, T);
+    for (int k = 0; k < 6; ++k) lengths[k] = l[k] + 1e-6 * std::sin(step + k);
+    toArray(movingPose(geometry.T_b_p_home, t - 1e-3), commanded);
+    imu.t = s.t = t;
+    imu.f[0] = s.f_i.x() = 0.01 + 0.3 * std::sin(30.0 * t);
+
+    const std::size_t before = test::allocationCount();
+    Eigen::internal::set_is_malloc_allowed(false);
+    const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
+    Eigen::internal::set_is_malloc_allowed(true);
+    ASSERT_EQ(test::allocationCount() - before, 0u) << "step " << step;
+
+    StrutLengths l_measured;
+    for (int k = 0; k < 6; ++k) l_measured[k] = lengths[k];
+    const fusion::CorrectorStatus want =
+        reference.step(s, l_measured,
+                       Pose::fromQuaternion(Eigen::Quaterniond(commanded[3], commanded[4], commanded[5], commanded[6]),
+                                            Vec3(commanded[0], commanded[1], commanded[2])),
+                       &expected);
+    ASSERT_EQ(status, static_cast<int>(want)) << "step " << step;
+    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
+    for (int a = 0; a < 3; ++a) ASSERT_EQ(out.pose_fused[a], expected.T_b_p_fused.p[a]);
+    ASSERT_EQ(out.fk.iterations, expected.fk.iterations);
+  }
+  EXPECT_GT(std::abs(out.corrections[0]) + std::abs(out.corrections[3]), 0.0) << "a test that cannot see a mismatch";
+  hexapose_corrector_free(c);
+  hexapose_geometry_free(g);
+}
+
+TEST(CApi, StatusNamesAreTheLibrarys) {
+  for (int s = 0; s <= HEXAPOSE_CORRECTOR_COMMAND_NON_FINITE; ++s) {
+    EXPECT_STREQ(hexapose_corrector_status_string(s), fusion::toString(static_cast<fusion::CorrectorStatus>(s)));
+  }
+  EXPECT_STREQ(hexapose_corrector_status_string(HEXAPOSE_CORRECTOR_COMMAND_NON_FINITE + 1), "unknown");
+  EXPECT_STREQ(hexapose_corrector_status_string(static_cast<int>(fusion::CorrectorStatus::CommandNonFinite)),
+               fusion::toString(fusion::CorrectorStatus::CommandNonFinite));
+  for (int s = 0; s <= HEXAPOSE_FK_NON_FINITE; ++s) {
+    EXPECT_STREQ(hexapose_fk_status_string(s), toString(static_cast<FkStatus>(s)));
+  }
+}
+
+TEST(CApi, FkMatchesTheLibraryAndAllocatesNothing) {
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  const Geometry geometry = defaultMachineToolGeometry();
+  const Pose T = movingPose(geometry.T_b_p_home, 0.3);
+  const StrutLengths l = inverseKinematics(geometry, T);
+  double lengths[6], pose[7], ik[6];
+  for (int k = 0; k < 6; ++k) lengths[k] = l[k];
+  hexapose_fk_summary summary;
+  const std::size_t before = test::allocationCount();
+  ASSERT_EQ(hexapose_fk(g, lengths, nullptr, nullptr, pose, &summary), HEXAPOSE_OK);
+  ASSERT_EQ(hexapose_ik(g, pose, ik, nullptr), HEXAPOSE_OK);
+  EXPECT_EQ(test::allocationCount() - before, 0u);
+  Pose T_fk;
+  const FkSummary want = forwardKinematics(geometry, l, geometry.T_b_p_home, &T_fk);
+  EXPECT_EQ(summary.status, static_cast<int>(want.status));
+  EXPECT_EQ(summary.iterations, want.iterations);
+  for (int a = 0; a < 3; ++a) EXPECT_EQ(pose[a], T_fk.p[a]);
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(ik[k], l[k], 1e-12);
+  hexapose_geometry_free(g);
+}
+
+TEST(CApi, BadOptionsAndMachineFilesAreErrorsWithAMessage) {
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  hexapose_corrector_options options;
+  hexapose_corrector_options_default(&options);
+  options.strut_length_sigma = -1.0;
+  hexapose_corrector* c = reinterpret_cast<hexapose_corrector*>(&options);
+  EXPECT_EQ(hexapose_corrector_create(g, &options, &c), HEXAPOSE_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(c, nullptr);
+  EXPECT_NE(std::string(hexapose_last_error_message()).find("corrector options"), std::string::npos)
+      << hexapose_last_error_message();
+  EXPECT_EQ(hexapose_corrector_create_with_machine(g, "missing-machine.yaml", nullptr, &c), HEXAPOSE_ERROR_INPUT);
+  EXPECT_NE(std::string(hexapose_last_error_message()).find("missing-machine.yaml"), std::string::npos)
+      << hexapose_last_error_message();
+  hexapose_geometry_free(g);
+}
+
+}  // namespace
