@@ -1,0 +1,125 @@
+// The closed loop of issue 10: the plant with hexapose's corrections in its servo cycle.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "hexapose/experiments/closed_loop.hpp"
+#include "hexapose/io/scenario_yaml.hpp"
+#include "hexapose/kinematics/inverse.hpp"
+
+using namespace hexapose;
+
+namespace {
+
+/// hexapod-100mm with shorter rests (the move itself is unchanged): about 1.1 s.
+sim::HexapodScenario shortMove() {
+  const io::ScenarioConfig config =
+      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml");
+  sim::HexapodScenario s = *config.hexapod;
+  s.rest_before = 0.2;
+  s.moves.at(0).dwell = 0.3;
+  return s;
+}
+
+/// The nominal machine model with every compliance parameter scaled by `factor`.
+fusion::MachineModel scaledModel(const sim::HexapodScenario& s, double factor) {
+  const sim::StrutProperties props = sim::strutProperties(s);
+  fusion::MachineModel m = fusion::nominalMachineModel(s.platform_mass, s.platform_inertia, props.stiffness,
+                                                       props.damping, s.encoder.backlash, s.geometry.T_p_i.p);
+  m.flex.mass_over_stiffness *= factor;
+  m.flex.inertia_over_mass *= factor;
+  m.flex.damping_time *= factor;
+  m.source = "scaled";
+  return m;
+}
+
+}  // namespace
+
+TEST(ClosedLoop, CorrectionsOffReproducesTheOpenLoopPlant) {
+  const sim::HexapodScenario s = shortMove();
+  experiments::ClosedLoopOptions o;
+  o.apply_corrections = false;
+  const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 11, o);
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.open_loop.t.size(), r.closed_loop.t.size());
+  double max_dp = 0.0, max_dl = 0.0;
+  for (size_t i = 0; i < r.open_loop.t.size(); ++i) {
+    ASSERT_EQ(r.open_loop.t[i], r.closed_loop.t[i]);
+    max_dp = std::max(max_dp, (r.open_loop.T_b_p[i].p - r.closed_loop.T_b_p[i].p).norm());
+    max_dl = std::max(max_dl, (r.open_loop.encoders[i] - r.closed_loop.encoders[i]).cwiseAbs().maxCoeff());
+    ASSERT_EQ(r.closed_loop.corrections[i], StrutLengths::Zero());
+    ASSERT_EQ(r.open_loop.T_b_p_commanded[i].p, r.closed_loop.T_b_p_commanded[i].p);
+  }
+  std::printf("controller in the loop, corrections off: max |dp| %.3g m, max |d encoder| %.3g m\n", max_dp, max_dl);
+  // Bit for bit needs no controller at all (tests/sim/servo_hook_test.cpp). A controller makes
+  // CVODE stop at every sample, which moves the trajectory by the integrator's own accuracy
+  // (halving the tolerances moves it < 10 nm, tests/sim); the encoders, quantised, agree exactly.
+  EXPECT_LT(max_dp, 10e-9);
+  EXPECT_EQ(max_dl, 0.0);
+  EXPECT_EQ(r.table.size(), 2u);
+  EXPECT_NEAR(r.table[0].pos_rms_m, r.table[1].pos_rms_m, 1e-10);
+  // The open-loop run is the plain plant, bit for bit.
+  const sim::HexapodRunResult plain = sim::runHexapod(s, 11, 0);
+  ASSERT_EQ(plain.t.size(), r.open_loop.t.size());
+  for (size_t i = 0; i < plain.t.size(); ++i) {
+    ASSERT_EQ(plain.T_b_p[i].p, r.open_loop.T_b_p[i].p);
+    ASSERT_EQ(plain.encoders[i], r.open_loop.encoders[i]);
+  }
+}
+
+TEST(ClosedLoop, CorrectedMoveBeatsTheUncorrectedOne) {
+  const sim::HexapodScenario s = shortMove();
+  const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 2003, {});
+  ASSERT_TRUE(r.ok()) << r.message;
+  ASSERT_EQ(r.table.size(), 2u);
+  const auto& u = r.table[0];
+  const auto& c = r.table[1];
+  EXPECT_EQ(u.name, "tcp_uncorrected");
+  EXPECT_EQ(c.name, "tcp_corrected");
+  EXPECT_LT(c.pos_rms_m, 0.4 * u.pos_rms_m);
+  EXPECT_LT(c.pos_max_m, 0.3 * u.pos_max_m);
+  EXPECT_LE(c.rot_rms_rad, u.rot_rms_rad);
+  EXPECT_GT(r.margins.gain_margin_db, 6.0);
+  EXPECT_GT(r.margins.phase_margin_deg, 45.0);
+}
+
+TEST(ClosedLoop, WrongComplianceStaysStableAndNoWorse) {
+  const sim::HexapodScenario s = shortMove();
+  for (const double factor : {0.7, 1.3}) {
+    experiments::ClosedLoopOptions o;
+    o.machine = scaledModel(s, factor);
+    const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 5, o);
+    ASSERT_TRUE(r.ok()) << r.message;
+    const auto& u = r.table[0];
+    const auto& c = r.table[1];
+    EXPECT_LT(c.pos_rms_m, u.pos_rms_m) << "compliance x" << factor;
+    EXPECT_LT(c.pos_max_m, u.pos_max_m) << "compliance x" << factor;
+    EXPECT_LT(c.rot_max_rad, u.rot_max_rad) << "compliance x" << factor;
+    // Settled at the end: the last 0.1 s stays within 10 um of the command.
+    const size_t n = r.closed_loop.t.size();
+    for (size_t i = n - 100; i < n; ++i) {
+      const Vec3 e = r.closed_loop.T_b_tcp[i].p - r.closed_loop.T_b_p_commanded[i].act(s.geometry.p_p_tcp);
+      ASSERT_LT(e.norm(), 10e-6) << "compliance x" << factor << " at t = " << r.closed_loop.t[i];
+    }
+  }
+}
+
+TEST(ClosedLoop, RefusesALoopBelowTheMargins) {
+  const sim::HexapodScenario s = shortMove();
+  experiments::ClosedLoopOptions o;
+  o.law.integral_gain = 40.0;
+  const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 1, o);
+  EXPECT_EQ(r.status, experiments::ClosedLoopStatus::MarginsRefused);
+  EXPECT_NE(r.message.find("integral_gain 40"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("gain margin"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.closed_loop.t.empty()) << "a refused loop must not run";
+}
+
+TEST(ClosedLoop, MachineModelWithoutComplianceIsAnError) {
+  const sim::HexapodScenario s = shortMove();
+  experiments::ClosedLoopOptions o;
+  o.machine = scaledModel(s, 0.0);
+  const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 1, o);
+  EXPECT_EQ(r.status, experiments::ClosedLoopStatus::NoPlatformModel);
+  EXPECT_NE(r.message.find("no strut compliance"), std::string::npos) << r.message;
+}
