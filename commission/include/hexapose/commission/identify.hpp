@@ -1,0 +1,142 @@
+#pragma once
+/// Commissioning (issue 9): identify the machine model (fusion/machine_model.hpp) from one
+/// recorded excitation move, as one batch least-squares problem over the whole record.
+///
+/// Trajectory. The true platform pose is the commanded one (FK of the commanded lengths,
+/// smooth, its velocity and acceleration by central differences) times a small deviation
+///   T_b_p(t) = T_c(t) * Exp(delta(t)),  delta = (rho, phi) a uniform cubic B-spline in R^6
+/// with knots every `knot_spacing` (servo lag, flex ringing: tens of um, tens of urad).
+/// To first order in delta (|delta|^2 / strut length < 10 nm):
+///   l(T) = l_c + J_c delta,
+///   f_p  = (I - [phi]x) (R_c^T (a_c - g_b) + rho'' + 2 w_c x rho' + dw_c x rho + w_c x (w_c x rho)),
+///   w_p  = (I - [phi]x) w_c + phi',   dw_p = (I - [phi]x) dw_c - phi' x w_c + phi''.
+/// Encoder residual of strut k at sample t (machine_model.hpp; J_c, sag at the commanded pose):
+///   z_k + sag_k - l_c,k - [J_c delta]_k - flex_k + tau_k d/dt(flex_k) - (b_k / 2) s_k(t),
+///   flex_k = (m/k)_k [ J_c^-T (f_cg, p_cg x f_cg + G dw + w x G w) ]_k   (strut spring-damper:
+///   the spring shortens by F/k low-passed with tau = c/k, so to first order F/k - tau d(F/k)/dt;
+///   d/dt of the load from the measured IMU, a second-order term), s_k the side of the play:
+///   the backlash hysteresis run on the commanded motor-side length l_c + sag (+1 pushing
+///   out, -1 pulling in, 0 before the first move).
+/// IMU residual at sample t (the motion at t - time_offset - filter_delay, filter_delay the
+/// sensor file's band-limit group delay, known):
+///   f_meas - (I + S_a) Exp(theta)^T R_p_i^T (f_p + dw x r + w x (w x r)) - b_a,
+///   w_meas - (I + S_g) Exp(theta)^T R_p_i^T w_p - b_g,   r the lever arm.
+/// Each residual is divided by its 1-sigma (encoder resolution / sqrt(12), IMU white noise
+/// over its bandwidth); Huber loss; every parameter has a Gaussian prior (the nominal model's
+/// sigma). The covariance of the parameters comes from ceres::Covariance; a parameter whose
+/// posterior sigma is not below `unobservable_ratio` times its prior sigma is flagged
+/// unobservable and reported at its prior (value and sigma), not as a fit.
+/// Gauge: each sensor sees only S - [theta]x (to first order), so a common rotation of both
+/// sensors' axes is indistinguishable from the mount rotation. The fit keeps S_a symmetric
+/// (the accelerometer's axes are non-orthogonal, not rotated) and gives every rotation to
+/// theta; S_g is free. commission::toIdentifiedGauge maps any (S_a, S_g, theta) there.
+#include <string>
+#include <vector>
+
+#include "hexapose/fusion/machine_model.hpp"
+#include "hexapose/imu/imu_types.hpp"
+#include "hexapose/kinematics/geometry.hpp"
+
+namespace hexapose::commission {
+
+/// One recorded excitation: every vector has one entry per sample, on one clock t [s],
+/// uniformly sampled. Encoders are what the controller reports (sag already subtracted).
+struct CommissioningRecord {
+  Geometry geometry;
+  Vec3 g_b = Vec3::Zero();              ///< gravity in b [m/s^2]
+  std::vector<double> t;                ///< [s]
+  std::vector<StrutLengths> encoders;   ///< z [m]
+  std::vector<StrutLengths> commanded;  ///< l_c [m]
+  std::vector<imu::ImuSample> imu;      ///< measured, stamped on the same clock
+};
+
+/// Checks a record: same lengths and the same clock in every series, uniform sampling, at
+/// least 1 s, finite values, commanded lengths inside the stroke, the encoders within
+/// `max_encoder_gap` of the commanded lengths (a record of another machine does not match
+/// its geometry). On failure returns false and names the series, the sample and the strut.
+bool checkRecord(const CommissioningRecord& record, double max_encoder_gap, std::string* why);
+
+/// The deviation spline delta(t) = sum_m B_m(u) c_{j+m}, u = (t - t0) / h - j.
+struct DeviationSpline {
+  double t0 = 0.0;
+  double h = 0.002;
+  std::vector<Vec6> control;  ///< (rho [m], phi [rad])
+  /// The knots for a record spanning [t_first, t_last], all control points 0.
+  static DeviationSpline covering(double t_first, double t_last, double h);
+  Vec6 value(double t) const;
+};
+
+struct IdentifyOptions {
+  double knot_spacing = 0.002;                       ///< [s] of the deviation spline
+  int imu_decimation = 2;                            ///< use every n-th IMU sample (its noise is band-limited)
+  double encoder_sigma = 1e-6 / 3.4641016151377544;  ///< [m]: resolution / sqrt(12)
+  Vec3 accel_sigma = Vec3::Constant(1e-2);           ///< per sample [m/s^2]
+  Vec3 gyro_sigma = Vec3::Constant(1e-4);            ///< per sample [rad/s]
+  double filter_delay = 0.0;                         ///< the IMU's known band-limit group delay [s]
+  double huber = 4.0;                                ///< Huber threshold in sigmas
+  int max_iterations = 20;
+  int backlash_passes = 2;  ///< recompute the play's sides with the new backlash
+  int threads = 2;
+  double unobservable_ratio = 0.7;  ///< posterior / prior sigma above which a parameter is unobservable
+  bool covariance = true;
+  bool isValid(std::string* why) const;
+};
+
+enum class IdentifyStatus {
+  Converged,         ///< the solver converged and the covariance is available
+  NoConvergence,     ///< the iteration limit was reached (the result is the last iterate)
+  CovarianceFailed,  ///< converged, but the information matrix is rank deficient
+  SolverFailed,      ///< Ceres failed (the message says why)
+};
+const char* toString(IdentifyStatus status);
+
+/// One scalar parameter, named as the issue names them (`backlash[3]`, SI units).
+struct ParameterReport {
+  std::string name;
+  std::string unit;
+  double nominal = 0.0;  ///< prior value
+  double prior_sigma = 0.0;
+  double estimate = 0.0;  ///< the prior value when unobservable
+  double sigma = 0.0;     ///< the prior sigma when unobservable
+  double fitted = 0.0;    ///< what the solver returned (also for unobservable ones)
+  double fitted_sigma = 0.0;
+  bool observable = true;
+};
+
+struct IdentifyResult {
+  IdentifyStatus status = IdentifyStatus::SolverFailed;
+  fusion::MachineModel model;  ///< identified values and 1-sigmas (unobservable ones at the prior)
+  std::vector<ParameterReport> parameters;
+  DeviationSpline deviation;
+  int iterations = 0;
+  double initial_cost = 0.0, final_cost = 0.0;
+  double encoder_rms = 0.0;  ///< [m] final encoder residual RMS
+  Vec3 accel_rms = Vec3::Zero(), gyro_rms = Vec3::Zero();
+  double solve_seconds = 0.0, covariance_seconds = 0.0;
+  std::string message;
+  std::string solver_report;  ///< Ceres' full report of the last pass
+  bool usable() const { return status == IdentifyStatus::Converged || status == IdentifyStatus::CovarianceFailed; }
+};
+
+/// Identifies the machine from `record`, starting from and regularised by `prior` (its
+/// values and sigmas; a sigma of 0 holds that parameter fixed). Precondition:
+/// checkRecord(record) and options.isValid().
+IdentifyResult identifyMachine(const CommissioningRecord& record, const fusion::MachineModel& prior,
+                               const IdentifyOptions& options);
+
+/// The same IMU errors in the gauge the fit uses (S_a symmetric): theta' with
+/// S_a - [theta]x = S_a' - [theta']x, S_a' = sym(S_a - [theta]x), S_g' = S_g - [theta]x + [theta']x
+/// (first order in S and theta, as the model).
+fusion::ImuCalibration toIdentifiedGauge(const fusion::ImuCalibration& calibration);
+
+/// The flat parameter list of a model (values, sigmas; names as in ParameterReport).
+std::vector<ParameterReport> flattenModel(const fusion::MachineModel& model);
+
+/// The forward model of identifyMachine: replaces record->imu and record->encoders by what
+/// the machine `truth` would measure along T_c * Exp(deviation) (no noise, no quantisation).
+/// For tests of the identification (exact data) and for residual checks. record->t and
+/// record->commanded must be set.
+void synthesizeRecord(CommissioningRecord* record, const fusion::MachineModel& truth, const DeviationSpline& deviation,
+                      const IdentifyOptions& options);
+
+}  // namespace hexapose::commission

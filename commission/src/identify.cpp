@@ -1,0 +1,638 @@
+#include "hexapose/commission/identify.hpp"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/LU>
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+
+#include "hexapose/kinematics/forward.hpp"
+#include "hexapose/kinematics/inverse.hpp"
+#include "residuals.hpp"
+
+namespace hexapose::commission {
+namespace {
+
+using detail::Sample;
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string at(const char* series, size_t i) { return std::string(series) + " sample " + std::to_string(i + 1); }
+
+/// Side of the play s_k in [-1, 1] along the motor-side lengths (the sim's encoder: the
+/// reading stays put until the motor pushes one flank).
+void playSides(std::vector<Sample>* samples, const Vec6& backlash) {
+  Vec6 play = samples->front().motor;
+  for (Sample& s : *samples) {
+    for (int k = 0; k < 6; ++k) {
+      const double half = 0.5 * std::max(backlash[k], 1e-9);
+      play[k] = std::clamp(play[k], s.motor[k] - half, s.motor[k] + half);
+      s.side[k] = (play[k] - s.motor[k]) / half;
+    }
+  }
+}
+
+/// The commanded motion, Jacobians, sag and play sides of every sample; the encoder
+/// observation and the load rate when the record has encoders and IMU samples.
+bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, std::vector<Sample>* out,
+             std::string* why) {
+  const size_t n = rec.t.size();
+  std::vector<Sample>& samples = *out;
+  samples.assign(n, Sample{});
+  std::vector<Pose> T(n);
+  Pose seed = rec.geometry.T_b_p_home;
+  for (size_t i = 0; i < n; ++i) {
+    const FkSummary fk = forwardKinematics(rec.geometry, rec.commanded[i], seed, &T[i]);
+    if (!fk.converged()) {
+      if (why != nullptr)
+        *why = "the forward kinematics of " + at("commanded", i) + " does not converge (" + toString(fk.status) + ")";
+      return false;
+    }
+    seed = T[i];
+  }
+  const double dt = (rec.t.back() - rec.t.front()) / static_cast<double>(n - 1);
+  std::vector<Vec3> w(n);
+  for (size_t i = 0; i < n; ++i) {
+    const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+    const double span = static_cast<double>(b - a) * dt;
+    w[i] = logSO3(T[a].R.transpose() * T[b].R) / span;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    Sample& s = samples[i];
+    s.t = rec.t[i];
+    const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
+    // Central second difference; one-sided ends (a record starts and ends at rest).
+    const Vec3 acc = (i == 0 || i + 1 == n) ? Vec3::Zero() : Vec3((T[b].p - 2.0 * T[i].p + T[a].p) / (dt * dt));
+    s.f_c = T[i].R.transpose() * (acc - rec.g_b);
+    s.w_c = w[i];
+    s.dw_c = (w[b] - w[a]) / (static_cast<double>(b - a) * dt);
+    const StrutLengths l_c = inverseKinematics(rec.geometry, T[i], nullptr, &s.J);
+    const Eigen::PartialPivLU<Mat66> lu(s.J.transpose());
+    s.A = lu.inverse();
+    StrutLengths sag;
+    fusion::sagFeedForward(model.sag, T[i], s.J, rec.g_b, &sag);
+    s.motor = rec.commanded[i] + sag;
+    if (!rec.encoders.empty()) s.observed = rec.encoders[i] + sag - l_c;
+  }
+  if (rec.imu.size() == n) {
+    const Mat3 R_p_i = rec.geometry.T_p_i.R;
+    for (size_t i = 0; i < n; ++i) {
+      const size_t a = i < 2 ? 0 : i - 2, b = std::min(n - 1, i + 2);
+      Vec6 dload = Vec6::Zero();
+      dload.head<3>() = R_p_i * (rec.imu[b].f_i - rec.imu[a].f_i) / (static_cast<double>(b - a) * dt);
+      samples[i].load_rate = samples[i].A * dload;
+    }
+  }
+  playSides(&samples, model.backlash);
+  return true;
+}
+
+/// Parameter blocks of the machine model (copied in and out of MachineModel).
+struct Blocks {
+  std::array<double, 6> mk{}, tau{}, backlash{};
+  std::array<double, 3> G{}, cg{}, ba{}, bg{}, mount{}, lever{};
+  std::array<double, 9> Sa{}, Sg{};
+  std::array<double, 1> offset{};
+};
+
+/// One block's view: its data in Blocks, its value and sigma in a MachineModel.
+struct BlockRef {
+  const char* name;
+  const char* unit;
+  double* x;
+  int size;
+  double* value;  // in the model
+  double* sigma;  // in the model's sigma
+};
+
+std::vector<BlockRef> blockRefs(Blocks& b, fusion::MachineModel& m) {
+  fusion::MachineModelSigma& s = m.sigma;
+  return {
+      {"mass_over_stiffness", "s^2", b.mk.data(), 6, m.flex.mass_over_stiffness.data(), s.mass_over_stiffness.data()},
+      {"inertia_over_mass", "m^2", b.G.data(), 3, m.flex.inertia_over_mass.data(), s.inertia_over_mass.data()},
+      {"center_of_mass", "m", b.cg.data(), 3, m.flex.p_p_cg.data(), s.p_p_cg.data()},
+      {"strut_damping", "s", b.tau.data(), 6, m.flex.damping_time.data(), s.damping_time.data()},
+      {"backlash", "m", b.backlash.data(), 6, m.backlash.data(), s.backlash.data()},
+      {"accel_bias", "m/s^2", b.ba.data(), 3, m.imu.accel_bias.data(), s.accel_bias.data()},
+      {"accel_scale_misalignment", "1", b.Sa.data(), 9, m.imu.accel_scale_misalignment.data(),
+       s.accel_scale_misalignment.data()},
+      {"gyro_bias", "rad/s", b.bg.data(), 3, m.imu.gyro_bias.data(), s.gyro_bias.data()},
+      {"gyro_scale_misalignment", "1", b.Sg.data(), 9, m.imu.gyro_scale_misalignment.data(),
+       s.gyro_scale_misalignment.data()},
+      {"imu_mount_rotation", "rad", b.mount.data(), 3, m.imu.mount_rotation.data(), s.mount_rotation.data()},
+      {"imu_lever_arm", "m", b.lever.data(), 3, m.imu.lever_arm.data(), s.lever_arm.data()},
+      {"time_offset", "s", b.offset.data(), 1, &m.imu.time_offset, &s.time_offset},
+  };
+}
+
+/// The scalar name of entry i of a block: `[k]` per component; S matrices split into the
+/// issue's scale factor (diagonal, `[k]`) and misalignment (`[row][col]`, row = sensing axis).
+std::string scalarName(const BlockRef& b, int i, std::string* unit) {
+  *unit = b.unit;
+  const std::string name = b.name;
+  if (b.size == 1) return name;
+  if (b.size == 9) {
+    const int row = i % 3, col = i / 3;  // column-major storage
+    const std::string sensor = name.substr(0, name.find('_'));
+    if (row == col) return sensor + "_scale_factor[" + std::to_string(row) + "]";
+    return sensor + "_misalignment[" + std::to_string(row) + "][" + std::to_string(col) + "]";
+  }
+  return name + "[" + std::to_string(i) + "]";
+}
+
+/// (x - x0) / sigma on the entries of one block with sigma > 0.
+class PriorCost : public ceres::CostFunction {
+ public:
+  PriorCost(const double* x0, const double* sigma, int size) : x0_(x0, x0 + size), inv_(size) {
+    for (int i = 0; i < size; ++i) inv_[i] = sigma[i] > 0.0 ? 1.0 / sigma[i] : 0.0;
+    set_num_residuals(size);
+    mutable_parameter_block_sizes()->push_back(size);
+  }
+  bool Evaluate(double const* const* x, double* r, double** J) const override {
+    const int n = static_cast<int>(x0_.size());
+    for (int i = 0; i < n; ++i) r[i] = (x[0][i] - x0_[i]) * inv_[i];
+    if (J != nullptr && J[0] != nullptr) {
+      std::fill(J[0], J[0] + n * n, 0.0);
+      for (int i = 0; i < n; ++i) J[0][i * n + i] = inv_[i];
+    }
+    return true;
+  }
+
+ private:
+  std::vector<double> x0_, inv_;
+};
+
+/// S_a restricted to symmetric matrices (column-major 3x3 ambient, tangent: the diagonal,
+/// then the (1,0), (2,0), (2,1) pairs): the gauge that gives the common rotation of the
+/// accelerometer's and the gyro's axes to the mount rotation (identify.hpp).
+class SymmetricManifold : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 9; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* d, double* y) const override {
+    std::copy(x, x + 9, y);
+    for (int k = 0; k < 6; ++k)
+      for (int e : kEntries[k])
+        if (e >= 0) y[e] += d[k];
+    return true;
+  }
+  bool PlusJacobian(const double*, double* J) const override {
+    std::fill(J, J + 54, 0.0);
+    for (int k = 0; k < 6; ++k)
+      for (int e : kEntries[k])
+        if (e >= 0) J[e * 6 + k] = 1.0;
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* d) const override {
+    for (int k = 0; k < 6; ++k) {
+      const int a = kEntries[k][0], b = kEntries[k][1];
+      d[k] = b < 0 ? y[a] - x[a] : 0.5 * ((y[a] - x[a]) + (y[b] - x[b]));
+    }
+    return true;
+  }
+  bool MinusJacobian(const double*, double* J) const override {
+    std::fill(J, J + 54, 0.0);
+    for (int k = 0; k < 6; ++k) {
+      const int a = kEntries[k][0], b = kEntries[k][1];
+      if (b < 0) {
+        J[k * 9 + a] = 1.0;
+      } else {
+        J[k * 9 + a] = J[k * 9 + b] = 0.5;
+      }
+    }
+    return true;
+  }
+
+ private:
+  static constexpr int kEntries[6][2] = {{0, -1}, {4, -1}, {8, -1}, {1, 3}, {2, 6}, {5, 7}};
+};
+
+}  // namespace
+
+const char* toString(IdentifyStatus status) {
+  switch (status) {
+    case IdentifyStatus::Converged:
+      return "converged";
+    case IdentifyStatus::NoConvergence:
+      return "no-convergence";
+    case IdentifyStatus::CovarianceFailed:
+      return "covariance-failed";
+    case IdentifyStatus::SolverFailed:
+      return "solver-failed";
+  }
+  return "unknown";
+}
+
+bool IdentifyOptions::isValid(std::string* why) const {
+  auto fail = [&](const char* m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!(knot_spacing > 0.0 && knot_spacing < 0.1)) return fail("knot_spacing must be in (0, 0.1) s");
+  if (imu_decimation < 1) return fail("imu_decimation must be >= 1");
+  if (!(encoder_sigma > 0.0)) return fail("encoder_sigma must be > 0 m");
+  if (!(accel_sigma.array() > 0.0).all() || !(gyro_sigma.array() > 0.0).all()) return fail("IMU sigmas must be > 0");
+  if (!std::isfinite(filter_delay) || std::abs(filter_delay) > 0.05) return fail("filter_delay must be within 50 ms");
+  if (!(huber > 0.0)) return fail("huber must be > 0 sigmas");
+  if (max_iterations < 1 || backlash_passes < 1 || threads < 1) return fail("iterations, passes, threads >= 1");
+  if (!(unobservable_ratio > 0.0 && unobservable_ratio <= 1.0)) return fail("unobservable_ratio must be in (0, 1]");
+  return true;
+}
+
+bool checkRecord(const CommissioningRecord& rec, double max_encoder_gap, std::string* why) {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  const size_t n = rec.t.size();
+  if (n < 3) return fail("the record has fewer than 3 samples");
+  if (rec.encoders.size() != n) {
+    return fail("the encoder record has " + std::to_string(rec.encoders.size()) + " samples, the commanded " +
+                std::to_string(rec.commanded.size()) + ", the clock " + std::to_string(n) + ": they must match");
+  }
+  if (rec.commanded.size() != n) {
+    return fail("the commanded record has " + std::to_string(rec.commanded.size()) + " samples, the encoders " +
+                std::to_string(n) + ": they must match");
+  }
+  if (rec.imu.size() != n) {
+    return fail("the IMU record has " + std::to_string(rec.imu.size()) + " samples, the encoders " + std::to_string(n) +
+                ": they must match");
+  }
+  const double dt = (rec.t.back() - rec.t.front()) / static_cast<double>(n - 1);
+  if (!(dt > 0.0)) return fail("the clock does not advance");
+  if (rec.t.back() - rec.t.front() < 1.0) return fail("the record is shorter than 1 s");
+  for (size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(rec.t[i]) || std::abs(rec.t[i] - (rec.t.front() + dt * static_cast<double>(i))) > 0.01 * dt) {
+      return fail(at("encoder clock", i) + " at t = " + std::to_string(rec.t[i]) + " s is not on the uniform " +
+                  std::to_string(dt) + " s grid");
+    }
+    if (std::abs(rec.imu[i].t - rec.t[i]) > 0.01 * dt) {
+      return fail(at("IMU", i) + " is stamped t = " + std::to_string(rec.imu[i].t) + " s, the encoders " +
+                  std::to_string(rec.t[i]) + " s: the records must share one clock");
+    }
+    if (!rec.encoders[i].allFinite()) return fail(at("encoder", i) + " is not finite");
+    if (!rec.commanded[i].allFinite()) return fail(at("commanded", i) + " is not finite");
+    if (!rec.imu[i].f_i.allFinite() || !rec.imu[i].w_i.allFinite()) return fail(at("IMU", i) + " is not finite");
+    if (const unsigned bad = strokeViolations(rec.geometry, rec.commanded[i])) {
+      int k = 0;
+      while (!(bad & (1u << k))) ++k;
+      return fail(at("commanded", i) + " puts strut " + std::to_string(k + 1) + " at " +
+                  std::to_string(rec.commanded[i][k]) + " m, outside the geometry's stroke [" +
+                  std::to_string(rec.geometry.strut_min) + ", " + std::to_string(rec.geometry.strut_max) + "] m");
+    }
+    for (int k = 0; k < 6; ++k) {
+      const double gap = std::abs(rec.encoders[i][k] - rec.commanded[i][k]);
+      if (!(gap <= max_encoder_gap)) {
+        return fail(at("encoder", i) + " of strut " + std::to_string(k + 1) + " is " + std::to_string(gap * 1e3) +
+                    " mm from its commanded length (more than " + std::to_string(max_encoder_gap * 1e3) +
+                    " mm): the records and the geometry do not belong together");
+      }
+    }
+  }
+  return true;
+}
+
+DeviationSpline DeviationSpline::covering(double t_first, double t_last, double h) {
+  DeviationSpline s;
+  s.h = h;
+  s.t0 = t_first - 2.0 * h;
+  const size_t n = static_cast<size_t>(std::ceil((t_last - s.t0) / h)) + 4;
+  s.control.assign(n, Vec6::Zero());
+  return s;
+}
+
+Vec6 DeviationSpline::value(double t) const {
+  const double x = (t - t0) / h;
+  const long last = static_cast<long>(control.size()) - 4;
+  const long j = std::clamp(static_cast<long>(std::floor(x)), 0L, last);
+  double b[4], db[4], ddb[4];
+  detail::basis(x - static_cast<double>(j), b, db, ddb);
+  Vec6 v = Vec6::Zero();
+  for (int m = 0; m < 4; ++m) v += b[m] * control[static_cast<size_t>(j + m)];
+  return v;
+}
+
+std::vector<ParameterReport> flattenModel(const fusion::MachineModel& model) {
+  fusion::MachineModel m = model;
+  Blocks b;
+  std::vector<ParameterReport> out;
+  for (const BlockRef& r : blockRefs(b, m)) {
+    for (int i = 0; i < r.size; ++i) {
+      ParameterReport p;
+      p.name = scalarName(r, i, &p.unit);
+      p.nominal = p.estimate = p.fitted = r.value[i];
+      p.prior_sigma = p.sigma = p.fitted_sigma = r.sigma[i];
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+namespace {
+
+struct Problem {
+  std::vector<Sample> samples;
+  DeviationSpline spline;
+  std::vector<std::array<double, 6>> control;
+  Blocks blocks;
+};
+
+size_t encoderSegment(const DeviationSpline& s, double t, double* u) {
+  const double x = (t - s.t0) / s.h;
+  const long j = std::clamp(static_cast<long>(std::floor(x)), 0L, static_cast<long>(s.control.size()) - 4);
+  *u = x - static_cast<double>(j);
+  return static_cast<size_t>(j);
+}
+
+size_t imuWindow(const DeviationSpline& s, double t_motion) {
+  const long j = static_cast<long>(std::floor((t_motion - s.t0) / s.h - 0.5));
+  return static_cast<size_t>(std::clamp(j, 0L, static_cast<long>(s.control.size()) - 5));
+}
+
+detail::ImuResidual imuResidual(const std::vector<Sample>& samples, const CommissioningRecord& rec, size_t i,
+                                const DeviationSpline& s, size_t window, const IdentifyOptions& o) {
+  detail::ImuResidual r;
+  r.cmd = samples.data();
+  r.n = samples.size();
+  r.t_first = rec.t.front();
+  r.dt = (rec.t.back() - rec.t.front()) / static_cast<double>(rec.t.size() - 1);
+  r.t = rec.t[i];
+  r.filter_delay = o.filter_delay;
+  r.window_start = s.t0 + static_cast<double>(window) * s.h;
+  r.h = s.h;
+  r.f_meas = rec.imu[i].f_i;
+  r.w_meas = rec.imu[i].w_i;
+  r.R_i_p = rec.geometry.T_p_i.R.transpose();
+  r.inv_sigma_f = o.accel_sigma.cwiseInverse();
+  r.inv_sigma_w = o.gyro_sigma.cwiseInverse();
+  return r;
+}
+
+void toBlocks(const fusion::MachineModel& model, Blocks* b) {
+  fusion::MachineModel m = model;
+  for (const BlockRef& r : blockRefs(*b, m)) std::copy(r.value, r.value + r.size, r.x);
+}
+
+}  // namespace
+
+void synthesizeRecord(CommissioningRecord* rec, const fusion::MachineModel& truth, const DeviationSpline& deviation,
+                      const IdentifyOptions& options) {
+  const size_t n = rec->t.size();
+  std::vector<Sample> samples;
+  rec->encoders.clear();
+  rec->imu.assign(n, imu::ImuSample{});
+  for (size_t i = 0; i < n; ++i) rec->imu[i].t = rec->t[i];
+  std::string why;
+  prepare(*rec, truth, &samples, &why);
+  Blocks b;
+  toBlocks(truth, &b);
+  std::vector<std::array<double, 6>> control(deviation.control.size());
+  for (size_t j = 0; j < control.size(); ++j) Eigen::Map<Vec6>(control[j].data()) = deviation.control[j];
+  IdentifyOptions unit = options;
+  unit.accel_sigma.setOnes();
+  unit.gyro_sigma.setOnes();
+  for (size_t i = 0; i < n; ++i) {
+    const size_t w = imuWindow(deviation, rec->t[i] - options.filter_delay - truth.imu.time_offset);
+    detail::ImuResidual r = imuResidual(samples, *rec, i, deviation, w, unit);
+    r.f_meas.setZero();
+    r.w_meas.setZero();
+    double out[6];
+    r(control[w].data(), control[w + 1].data(), control[w + 2].data(), control[w + 3].data(), control[w + 4].data(),
+      b.ba.data(), b.Sa.data(), b.bg.data(), b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data(), out);
+    for (int k = 0; k < 3; ++k) {
+      rec->imu[i].f_i[k] = -out[k];
+      rec->imu[i].w_i[k] = -out[3 + k];
+    }
+  }
+  // The encoders: the load rate needs the IMU just made.
+  prepare(*rec, truth, &samples, &why);
+  rec->encoders.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    double u;
+    const size_t j = encoderSegment(deviation, rec->t[i], &u);
+    const detail::EncoderResidual e{&samples[i], deviation.h, u, 1.0};
+    double out[6];
+    e(control[j].data(), control[j + 1].data(), control[j + 2].data(), control[j + 3].data(), b.mk.data(), b.G.data(),
+      b.cg.data(), b.tau.data(), b.backlash.data(), out);
+    // out = observed - prediction with observed = 0 + sag - l_c; z = l_c - sag + prediction.
+    const Vec6 prediction = -Eigen::Map<const Vec6>(out);
+    const Vec6 sag = samples[i].motor - rec->commanded[i];
+    rec->encoders[i] = rec->commanded[i] - sag + prediction;
+  }
+}
+
+IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::MachineModel& prior,
+                               const IdentifyOptions& options) {
+  const auto start = Clock::now();
+  IdentifyResult result;
+  result.model = prior;
+  Problem P;
+  if (!prepare(rec, prior, &P.samples, &result.message)) return result;
+  P.spline = DeviationSpline::covering(rec.t.front(), rec.t.back(), options.knot_spacing);
+  P.control.assign(P.spline.control.size(), std::array<double, 6>{});
+  toBlocks(prior, &P.blocks);
+  {
+    Eigen::Map<Mat3> S_a(P.blocks.Sa.data());
+    S_a = (0.5 * (S_a + S_a.transpose())).eval();
+  }
+  Blocks prior_blocks;
+  toBlocks(prior, &prior_blocks);
+  fusion::MachineModel prior_copy = prior;
+  const std::vector<BlockRef> refs = blockRefs(P.blocks, prior_copy);
+  fusion::MachineModel prior_copy2 = prior;
+  const std::vector<BlockRef> prior_refs = blockRefs(prior_blocks, prior_copy2);
+
+  ceres::Problem::Options popt;
+  popt.enable_fast_removal = false;
+  ceres::Problem problem(popt);
+  const size_t n = rec.t.size();
+  ceres::LossFunction* loss = new ceres::HuberLoss(options.huber);
+  const double inv_enc = 1.0 / options.encoder_sigma;
+  Blocks& b = P.blocks;
+  for (size_t i = 0; i < n; ++i) {
+    double u;
+    const size_t j = encoderSegment(P.spline, rec.t[i], &u);
+    auto* cost = new ceres::AutoDiffCostFunction<detail::EncoderResidual, 6, 6, 6, 6, 6, 6, 3, 3, 6, 6>(
+        new detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc});
+    problem.AddResidualBlock(cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(),
+                             P.control[j + 3].data(), b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(),
+                             b.backlash.data());
+  }
+  for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
+    const size_t w = imuWindow(P.spline, rec.t[i] - options.filter_delay - prior.imu.time_offset);
+    auto* cost = new ceres::AutoDiffCostFunction<detail::ImuResidual, 6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3, 3, 1>(
+        new detail::ImuResidual(imuResidual(P.samples, rec, i, P.spline, w, options)));
+    problem.AddResidualBlock(cost, loss, P.control[w].data(), P.control[w + 1].data(), P.control[w + 2].data(),
+                             P.control[w + 3].data(), P.control[w + 4].data(), b.ba.data(), b.Sa.data(), b.bg.data(),
+                             b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data());
+  }
+  // Priors; entries with sigma 0 are held.
+  std::vector<const double*> covariance_blocks;
+  for (size_t r = 0; r < refs.size(); ++r) {
+    const BlockRef& ref = refs[r];
+    if (!problem.HasParameterBlock(ref.x)) continue;
+    std::vector<int> held;
+    for (int i = 0; i < ref.size; ++i)
+      if (!(ref.sigma[i] > 0.0)) held.push_back(i);
+    problem.AddResidualBlock(new PriorCost(prior_refs[r].x, ref.sigma, ref.size), nullptr, ref.x);
+    if (static_cast<int>(held.size()) == ref.size || (ref.x == b.Sa.data() && !held.empty())) {
+      problem.SetParameterBlockConstant(ref.x);
+    } else if (ref.x == b.Sa.data()) {
+      problem.SetManifold(ref.x, new SymmetricManifold);
+      covariance_blocks.push_back(ref.x);
+    } else {
+      if (!held.empty()) problem.SetManifold(ref.x, new ceres::SubsetManifold(ref.size, held));
+      covariance_blocks.push_back(ref.x);
+    }
+  }
+  // Non-negative physical parameters.
+  for (double* x : {b.mk.data(), b.tau.data(), b.backlash.data()})
+    for (int i = 0; i < 6; ++i)
+      if (!problem.IsParameterBlockConstant(x)) problem.SetParameterLowerBound(x, i, 0.0);
+  for (int i = 0; i < 3; ++i) problem.SetParameterLowerBound(b.G.data(), i, 0.0);
+
+  ceres::Solver::Options sopt;
+  sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  sopt.max_num_iterations = options.max_iterations;
+  sopt.num_threads = options.threads;
+  sopt.function_tolerance = 1e-10;
+  sopt.gradient_tolerance = 1e-14;
+  sopt.parameter_tolerance = 1e-10;
+  sopt.logging_type = ceres::SILENT;
+  // Nearly linear (small deviations): start with Gauss-Newton-sized steps.
+  sopt.initial_trust_region_radius = 1e12;
+  sopt.max_trust_region_radius = 1e16;
+  ceres::Solver::Summary summary;
+  for (int pass = 0; pass < options.backlash_passes; ++pass) {
+    if (pass > 0) {
+      Vec6 bl = Eigen::Map<const Vec6>(b.backlash.data());
+      playSides(&P.samples, bl);
+    }
+    ceres::Solve(sopt, &problem, &summary);
+    result.iterations += static_cast<int>(summary.iterations.size()) - 1;
+    if (pass == 0) result.initial_cost = summary.initial_cost;
+  }
+  result.final_cost = summary.final_cost;
+  result.solver_report = summary.FullReport();
+  result.solve_seconds = secondsSince(start);
+  if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable()) {
+    result.status = IdentifyStatus::SolverFailed;
+    result.message = summary.message;
+    return result;
+  }
+  result.status =
+      summary.termination_type == ceres::CONVERGENCE ? IdentifyStatus::Converged : IdentifyStatus::NoConvergence;
+
+  // Residual statistics (unweighted).
+  {
+    double enc2 = 0.0;
+    Vec3 f2 = Vec3::Zero(), w2 = Vec3::Zero();
+    size_t n_imu = 0;
+    for (size_t i = 0; i < n; ++i) {
+      double u;
+      const size_t j = encoderSegment(P.spline, rec.t[i], &u);
+      const detail::EncoderResidual e{&P.samples[i], P.spline.h, u, 1.0};
+      double out[6];
+      e(P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(), P.control[j + 3].data(), b.mk.data(),
+        b.G.data(), b.cg.data(), b.tau.data(), b.backlash.data(), out);
+      for (double v : out) enc2 += v * v;
+    }
+    IdentifyOptions unit = options;
+    unit.accel_sigma.setOnes();
+    unit.gyro_sigma.setOnes();
+    for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
+      const size_t w = imuWindow(P.spline, rec.t[i] - options.filter_delay - prior.imu.time_offset);
+      const detail::ImuResidual r = imuResidual(P.samples, rec, i, P.spline, w, unit);
+      double out[6];
+      r(P.control[w].data(), P.control[w + 1].data(), P.control[w + 2].data(), P.control[w + 3].data(),
+        P.control[w + 4].data(), b.ba.data(), b.Sa.data(), b.bg.data(), b.Sg.data(), b.mount.data(), b.lever.data(),
+        b.offset.data(), out);
+      for (int k = 0; k < 3; ++k) {
+        f2[k] += out[k] * out[k];
+        w2[k] += out[3 + k] * out[3 + k];
+      }
+      ++n_imu;
+    }
+    result.encoder_rms = std::sqrt(enc2 / (6.0 * static_cast<double>(n)));
+    result.accel_rms = (f2 / static_cast<double>(n_imu)).cwiseSqrt();
+    result.gyro_rms = (w2 / static_cast<double>(n_imu)).cwiseSqrt();
+  }
+
+  // Write the fit into the model and the reports.
+  fusion::MachineModel& model = result.model;
+  fusion::MachineModel prior_model = prior;
+  Blocks prior_view;
+  const std::vector<BlockRef> out_refs = blockRefs(P.blocks, model);
+  const std::vector<BlockRef> prior_out = blockRefs(prior_view, prior_model);
+  std::vector<std::vector<double>> sig(out_refs.size());
+  bool have_cov = false;
+  if (options.covariance && !covariance_blocks.empty()) {
+    const auto cov_start = Clock::now();
+    ceres::Covariance::Options copt;
+    copt.algorithm_type = ceres::SPARSE_QR;
+    copt.num_threads = options.threads;
+    copt.apply_loss_function = true;
+    ceres::Covariance cov(copt);
+    std::vector<std::pair<const double*, const double*>> pairs;
+    for (const double* x : covariance_blocks) pairs.emplace_back(x, x);
+    if (cov.Compute(pairs, &problem)) {
+      have_cov = true;
+      for (size_t r = 0; r < out_refs.size(); ++r) {
+        const BlockRef& ref = out_refs[r];
+        sig[r].assign(static_cast<size_t>(ref.size), 0.0);
+        if (std::find(covariance_blocks.begin(), covariance_blocks.end(), ref.x) == covariance_blocks.end()) continue;
+        std::vector<double> c(static_cast<size_t>(ref.size * ref.size));
+        cov.GetCovarianceBlock(ref.x, ref.x, c.data());
+        for (int i = 0; i < ref.size; ++i)
+          sig[r][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c[i * ref.size + i]));
+      }
+    } else {
+      result.status = IdentifyStatus::CovarianceFailed;
+      result.message = "the covariance could not be computed (rank-deficient information matrix)";
+    }
+    result.covariance_seconds = secondsSince(cov_start);
+  }
+  for (size_t r = 0; r < out_refs.size(); ++r) {
+    const BlockRef& ref = out_refs[r];
+    for (int i = 0; i < ref.size; ++i) {
+      ParameterReport p;
+      p.name = scalarName(ref, i, &p.unit);
+      p.nominal = prior_out[r].value[i];
+      p.prior_sigma = prior_out[r].sigma[i];
+      p.fitted = ref.x[i];
+      p.fitted_sigma = have_cov ? sig[r][static_cast<size_t>(i)] : p.prior_sigma;
+      p.observable = p.prior_sigma > 0.0 && have_cov && p.fitted_sigma < options.unobservable_ratio * p.prior_sigma;
+      p.estimate = p.observable ? p.fitted : p.nominal;
+      p.sigma = p.observable ? p.fitted_sigma : p.prior_sigma;
+      ref.value[i] = p.estimate;
+      ref.sigma[i] = p.sigma;
+      result.parameters.push_back(p);
+    }
+  }
+  result.deviation = P.spline;
+  for (size_t j = 0; j < P.control.size(); ++j)
+    result.deviation.control[j] = Eigen::Map<const Vec6>(P.control[j].data());
+  model.source = "identified";
+  result.solve_seconds = secondsSince(start) - result.covariance_seconds;
+  return result;
+}
+
+}  // namespace hexapose::commission
+
+namespace hexapose::commission {
+
+fusion::ImuCalibration toIdentifiedGauge(const fusion::ImuCalibration& c) {
+  fusion::ImuCalibration out = c;
+  const Mat3 C_a = c.accel_scale_misalignment - hat(c.mount_rotation);
+  const Mat3 antisym = 0.5 * (C_a - C_a.transpose());  // = -[theta']x
+  out.mount_rotation = -Vec3(antisym(2, 1), antisym(0, 2), antisym(1, 0));
+  out.accel_scale_misalignment = 0.5 * (C_a + C_a.transpose());
+  out.gyro_scale_misalignment = c.gyro_scale_misalignment - hat(c.mount_rotation) + hat(out.mount_rotation);
+  return out;
+}
+
+}  // namespace hexapose::commission

@@ -1,0 +1,184 @@
+#pragma once
+/// The residuals of identify.hpp, templated on the scalar for Ceres autodiff and evaluated
+/// with double by synthesizeRecord (so the forward model and the fit are one code).
+#include <ceres/jet.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Core>
+#include <cmath>
+
+#include "hexapose/kinematics/types.hpp"
+
+namespace hexapose::commission::detail {
+
+/// What the residuals need of one sample, precomputed from the commanded motion.
+struct Sample {
+  double t = 0.0;
+  Vec6 observed = Vec6::Zero();   ///< z + sag - l_c [m]
+  Mat66 J = Mat66::Zero();        ///< d l / d xi at the commanded pose
+  Mat66 A = Mat66::Zero();        ///< J^-T
+  Vec3 f_c = Vec3::Zero();        ///< R_c^T (a_c - g_b), commanded specific force at the origin of p [m/s^2]
+  Vec3 w_c = Vec3::Zero();        ///< commanded rate in p [rad/s]
+  Vec3 dw_c = Vec3::Zero();       ///< [rad/s^2]
+  Vec6 side = Vec6::Zero();       ///< side of the play s_k in [-1, 1]
+  Vec6 load_rate = Vec6::Zero();  ///< d/dt of J^-T (load / m), from the measured IMU [m/s^3]
+  Vec6 motor = Vec6::Zero();      ///< l_c + sag, where the play runs [m]
+};
+
+inline double scalarOf(double x) { return x; }
+template <typename T, int N>
+double scalarOf(const ceres::Jet<T, N>& x) {
+  return x.a;
+}
+
+template <typename T>
+using V3 = Eigen::Matrix<T, 3, 1>;
+template <typename T>
+using V6 = Eigen::Matrix<T, 6, 1>;
+
+/// A constant (double) matrix times a scalar-T vector, without lifting the constants to T.
+template <typename T, int R, int C>
+Eigen::Matrix<T, R, 1> mulConst(const Eigen::Matrix<double, R, C>& M, const Eigen::Matrix<T, C, 1>& x) {
+  Eigen::Matrix<T, R, 1> y;
+  for (int r = 0; r < R; ++r) {
+    y[r] = M(r, 0) * x[0];
+    for (int c = 1; c < C; ++c) y[r] += M(r, c) * x[c];
+  }
+  return y;
+}
+
+/// Uniform cubic B-spline basis at u in [0, 1] and its first two derivatives (per unit u).
+template <typename T>
+void basis(const T& u, T b[4], T db[4], T ddb[4]) {
+  const T u2 = u * u, u3 = u2 * u, v = T(1.0) - u;
+  b[0] = v * v * v / 6.0;
+  b[1] = (3.0 * u3 - 6.0 * u2 + 4.0) / 6.0;
+  b[2] = (-3.0 * u3 + 3.0 * u2 + 3.0 * u + 1.0) / 6.0;
+  b[3] = u3 / 6.0;
+  db[0] = -0.5 * v * v;
+  db[1] = 0.5 * (3.0 * u2 - 4.0 * u);
+  db[2] = 0.5 * (-3.0 * u2 + 2.0 * u + 1.0);
+  db[3] = 0.5 * u2;
+  ddb[0] = v;
+  ddb[1] = 3.0 * u - 2.0;
+  ddb[2] = -3.0 * u + 1.0;
+  ddb[3] = u;
+}
+
+/// The true motion in p from the commanded one and the deviation (identify.hpp, first order).
+template <typename T>
+struct Motion {
+  V3<T> f_p, w_p, dw_p;  ///< specific force at the origin of p, rate, angular acceleration (in p)
+  V6<T> delta;           ///< (rho, phi)
+};
+
+/// delta, delta', delta'' from four control points at u, spacing h; the motion with the
+/// commanded f_c, w_c, dw_c (already at the right time).
+template <typename T, typename U>
+Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
+  U b[4], db[4], ddb[4];
+  basis(u, b, db, ddb);
+  V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
+  for (int m = 0; m < 4; ++m) {
+    const Eigen::Map<const V6<T>> cm(c[m]);
+    d += b[m] * cm;
+    dd += (db[m] / h) * cm;
+    ddd += (ddb[m] / (h * h)) * cm;
+  }
+  const V3<T> rho = d.template head<3>(), phi = d.template tail<3>();
+  const V3<T> drho = dd.template head<3>(), dphi = dd.template tail<3>();
+  const V3<T> ddrho = ddd.template head<3>(), ddphi = ddd.template tail<3>();
+  const V3<T> a = f_c + ddrho + 2.0 * w_c.cross(drho) + dw_c.cross(rho) + w_c.cross(w_c.cross(rho));
+  Motion<T> m;
+  m.f_p = a - phi.cross(a);
+  m.w_p = w_c - phi.cross(w_c) + dphi;
+  m.dw_p = dw_c - phi.cross(dw_c) - dphi.cross(w_c) + ddphi;
+  m.delta = d;
+  return m;
+}
+
+/// Encoder residual of one sample (6 values, in sigmas).
+struct EncoderResidual {
+  const Sample* s;
+  double h, u, inv_sigma;
+
+  template <typename T>
+  bool operator()(const T* const c0, const T* const c1, const T* const c2, const T* const c3, const T* const mk,
+                  const T* const G, const T* const cg, const T* const tau, const T* const backlash, T* out) const {
+    const T* const c[4] = {c0, c1, c2, c3};
+    const Motion<T> m = motionAt(c, u, h, s->f_c.cast<T>().eval(), s->w_c.cast<T>().eval(), s->dw_c.cast<T>().eval());
+    const V3<T> r(cg[0], cg[1], cg[2]);
+    const V3<T> g(G[0], G[1], G[2]);
+    const V3<T> f_cg = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
+    V6<T> w;
+    w.template head<3>() = f_cg;
+    w.template tail<3>() = r.cross(f_cg) + g.cwiseProduct(m.dw_p) + m.w_p.cross(g.cwiseProduct(m.w_p));
+    const V6<T> f_over_m = mulConst(s->A, w);
+    const V6<T> l_dev = mulConst(s->J, m.delta);
+    for (int k = 0; k < 6; ++k) {
+      const T flex = mk[k] * (f_over_m[k] - tau[k] * s->load_rate[k]);
+      out[k] = (T(s->observed[k]) - l_dev[k] - flex - 0.5 * backlash[k] * s->side[k]) * inv_sigma;
+    }
+    return true;
+  }
+};
+
+/// IMU residual of one sample (3 accelerometer, 3 gyro values, in sigmas). The motion is
+/// taken at t - time_offset - filter_delay: the spline over the window of two segments
+/// c0..c4 starting at knot j (t0 + j h), the commanded motion interpolated linearly between
+/// its samples (`cmd` the whole series, uniform at dt from t_first).
+struct ImuResidual {
+  const Sample* cmd;
+  size_t n;
+  double t_first, dt;
+  double t, filter_delay, window_start, h;
+  Vec3 f_meas, w_meas;
+  Mat3 R_i_p;  ///< nominal R_p_i^T
+  Vec3 inv_sigma_f, inv_sigma_w;
+
+  template <typename T>
+  bool operator()(const T* const c0, const T* const c1, const T* const c2, const T* const c3, const T* const c4,
+                  const T* const ba, const T* const Sa, const T* const bg, const T* const Sg, const T* const mount,
+                  const T* const lever, const T* const offset, T* out) const {
+    const T te = T(t - filter_delay) - offset[0];
+    // Commanded motion at te, linear between samples.
+    const double x = (scalarOf(te) - t_first) / dt;
+    size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
+    if (i + 1 >= n) i = n - 2;
+    const T a = (te - t_first) / dt - static_cast<double>(i);
+    const Sample& s0 = cmd[i];
+    const Sample& s1 = cmd[i + 1];
+    V3<T> f_c, w_c, dw_c;
+    for (int k = 0; k < 3; ++k) {
+      f_c[k] = s0.f_c[k] + a * (s1.f_c[k] - s0.f_c[k]);
+      w_c[k] = s0.w_c[k] + a * (s1.w_c[k] - s0.w_c[k]);
+      dw_c[k] = s0.dw_c[k] + a * (s1.dw_c[k] - s0.dw_c[k]);
+    }
+    // Spline: the segment of the window that holds te (the polynomial is extended past it).
+    const T sw = (te - window_start) / h;
+    const int seg = scalarOf(sw) < 1.0 ? 0 : 1;
+    const T* const all[5] = {c0, c1, c2, c3, c4};
+    const T* const c[4] = {all[seg], all[seg + 1], all[seg + 2], all[seg + 3]};
+    const T u = sw - static_cast<double>(seg);
+    const Motion<T> m = motionAt(c, u, h, f_c, w_c, dw_c);
+    const V3<T> r(lever[0], lever[1], lever[2]);
+    const V3<T> f_r = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
+    const V3<T> f_n = mulConst(R_i_p, f_r);
+    const V3<T> w_n = mulConst(R_i_p, m.w_p);
+    const T minus_theta[3] = {-mount[0], -mount[1], -mount[2]};
+    V3<T> f_m, w_m;
+    ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
+    ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
+    // S stored column-major (Eigen), as MachineModel holds it.
+    const Eigen::Map<const Eigen::Matrix<T, 3, 3>> S_a(Sa), S_g(Sg);
+    const V3<T> f_pred = f_m + S_a * f_m + V3<T>(ba[0], ba[1], ba[2]);
+    const V3<T> w_pred = w_m + S_g * w_m + V3<T>(bg[0], bg[1], bg[2]);
+    for (int k = 0; k < 3; ++k) {
+      out[k] = (T(f_meas[k]) - f_pred[k]) * inv_sigma_f[k];
+      out[3 + k] = (T(w_meas[k]) - w_pred[k]) * inv_sigma_w[k];
+    }
+    return true;
+  }
+};
+
+}  // namespace hexapose::commission::detail
