@@ -16,10 +16,11 @@ ClosedLoopResult failed(ClosedLoopResult r, ClosedLoopStatus status, const std::
   return r;
 }
 
-/// The scenario as the controller's drawing describes it: the nominal values in place of the
-/// as-built ones. Only these may reach the controller.
+/// The scenario as drawn: the nominal machine without the as-built deviations. Only what
+/// follows from it (and the scenario's nominal()) may reach the controller.
 sim::HexapodScenario nominalScenario(const sim::HexapodScenario& s) {
   sim::HexapodScenario n = s;
+  n.as_built = sim::HexapodAsBuilt{};
   return n;
 }
 
@@ -58,10 +59,13 @@ class HexaposeController final : public sim::ServoController {
       return;
     }
     const fusion::CorrectorStatus cs = corrector_.step(*in.imu, *in.encoders, *in.T_b_p_commanded, &out_);
-    ++result_->corrector_status_counts[static_cast<int>(cs)];
+    const int cs_index = static_cast<int>(cs);
+    if (cs_index >= 0 && cs_index < 16) ++result_->corrector_status_counts[cs_index];
     fusion::CorrectionInput law_in;
     law_in.T_b_p_commanded = *in.T_b_p_commanded;
-    law_in.estimate_valid = cs == fusion::CorrectorStatus::Ok || cs == fusion::CorrectorStatus::CorrectionClamped;
+    // The integral uses the fused error only from a cycle whose fused pose is the filter's.
+    law_in.estimate_valid = cs == fusion::CorrectorStatus::Ok || cs == fusion::CorrectorStatus::CorrectionClamped ||
+                            cs == fusion::CorrectorStatus::StrutSkipped;
     law_in.xi_error = out_.xi_error;
     law_in.xi_error_rate = errorRate(in);
     const fusion::CorrectionStatus ls = law_.step(law_in, &law_out_);
@@ -116,8 +120,8 @@ class HexaposeController final : public sim::ServoController {
 bool ClosedLoopOptions::isValid(std::string* why) const {
   if (!law.isValid(why)) return false;
   if (machine && !machine->isValid(why)) return false;
-  if (!(strut_length_sigma > 0.0) || !std::isfinite(strut_length_sigma)) {
-    if (why != nullptr) *why = "strut_length_sigma must be > 0 m";
+  if (!(strut_length_sigma >= 0.0) || !std::isfinite(strut_length_sigma)) {
+    if (why != nullptr) *why = "strut_length_sigma must be >= 0 m (0: the encoder resolution / sqrt(12))";
     return false;
   }
   if (!std::isfinite(min_gain_margin_db) || !std::isfinite(min_phase_margin_deg)) {
@@ -203,30 +207,29 @@ ClosedLoopResult runClosedLoop(const sim::HexapodScenario& scenario, uint64_t se
   std::string why;
   if (!options.isValid(&why))
     return failed(std::move(r), ClosedLoopStatus::InvalidInput, "closed-loop options: " + why);
-  if (!scenario.isValid(&why)) return failed(std::move(r), ClosedLoopStatus::InvalidInput, "scenario: " + why);
-  const sim::HexapodScenario nominal = nominalScenario(scenario);
-  const Geometry& geometry = nominal.geometry;
-
   // The controller's machine model: a machine file's, or the drawing's.
+  const sim::HexapodNominal drawing = scenario.nominal();
   if (options.machine) {
     r.machine = *options.machine;
   } else {
-    if (!(nominal.platform_mass > 0.0) || !(nominal.platform_inertia.array() > 0.0).all()) {
+    if (!(drawing.platform_mass > 0.0) || !(drawing.platform_inertia.array() > 0.0).all() ||
+        !(drawing.strut_stiffness > 0.0)) {
       return failed(std::move(r), ClosedLoopStatus::NoPlatformModel,
                     "scenario '" + scenario.name +
-                        "' has no nominal platform model (mass and inertia) for the correction law's feed-forward: "
-                        "give one in its 'nominal:' block or pass a machine file");
+                        "' has no platform model (mass, inertia and strut stiffness > 0) for the correction law's "
+                        "feed-forward: give its 'platform:' block or pass a machine file (--machine)");
     }
-    const sim::StrutProperties props = sim::strutProperties(nominal);
-    r.machine = fusion::nominalMachineModel(nominal.platform_mass, nominal.platform_inertia, props.stiffness,
-                                            props.damping, scenario.encoder.backlash, geometry.T_p_i.p);
-    r.machine.sag = nominal.gravity_compensation ? fusion::SagFeedForward{nominal.platform_mass, props.stiffness}
-                                                 : fusion::SagFeedForward{};
+    r.machine = fusion::nominalMachineModel(drawing.platform_mass, drawing.platform_inertia, drawing.strut_stiffness,
+                                            drawing.strut_damping, drawing.encoder_backlash, drawing.T_p_i.p);
+    r.machine.sag = {drawing.sag_mass, drawing.sag_stiffness};
   }
   if (!r.machine.flex.enabled()) {
     return failed(std::move(r), ClosedLoopStatus::NoPlatformModel,
                   "machine model '" + r.machine.source + "' has no strut compliance (mass_over_stiffness all 0)");
   }
+  if (!scenario.isValid(&why)) return failed(std::move(r), ClosedLoopStatus::InvalidInput, "scenario: " + why);
+  const sim::HexapodScenario nominal = nominalScenario(scenario);
+  const Geometry& geometry = nominal.geometry;
 
   fusion::CorrectionLawOptions law = options.law;
   law.sample_period = 1.0 / nominal.sample_rate_hz;
@@ -239,11 +242,15 @@ ClosedLoopResult runClosedLoop(const sim::HexapodScenario& scenario, uint64_t se
   fusion::CorrectorOptions corrector;
   corrector.ekf = fusion::ekfOptionsFromImuModel(nominal.imu, nominal.sample_rate_hz);
   corrector.imu_delay = fusion::imuGroupDelay(nominal.imu, nominal.sample_rate_hz);
-  corrector.strut_length_sigma = options.strut_length_sigma;
-  // The estimator's compliance: mass over stiffness of the controller's model (strut 1's
-  // ratio times a unit mass keeps the ratio, which is all the flex depends on).
-  corrector.compliance.platform_mass = nominal.platform_mass;
-  corrector.compliance.strut_stiffness = nominal.platform_mass / r.machine.flex.mass_over_stiffness.mean();
+  corrector.accel_range = nominal.imu.accelerometer.range;
+  corrector.gyro_range = nominal.imu.gyroscope.range;
+  corrector.machine = r.machine;
+  corrector.strut_length_sigma = options.strut_length_sigma > 0.0
+                                     ? options.strut_length_sigma
+                                     : std::max(drawing.encoder_resolution / std::sqrt(12.0), 1e-7);
+  if (!corrector.isValid(&why)) {
+    return failed(std::move(r), ClosedLoopStatus::InvalidInput, "pose corrector options: " + why);
+  }
 
   const double duration = scenario.duration();
   if (options.run_open_loop) {

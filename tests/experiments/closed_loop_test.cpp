@@ -123,3 +123,12 @@ TEST(ClosedLoop, MachineModelWithoutComplianceIsAnError) {
   EXPECT_EQ(r.status, experiments::ClosedLoopStatus::NoPlatformModel);
   EXPECT_NE(r.message.find("no strut compliance"), std::string::npos) << r.message;
 }
+
+TEST(ClosedLoop, ScenarioWithoutPlatformModelIsAnError) {
+  sim::HexapodScenario s = shortMove();
+  s.platform_mass = 0.0;  // the drawing gives no mass: nothing to build the feed-forward from
+  const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 1, {});
+  EXPECT_EQ(r.status, experiments::ClosedLoopStatus::NoPlatformModel);
+  EXPECT_NE(r.message.find("has no platform model"), std::string::npos) << r.message;
+  EXPECT_NE(r.message.find("hexapod-100mm"), std::string::npos) << r.message;
+}

@@ -33,8 +33,8 @@ struct ClosedLoopOptions {
   /// The controller's machine model; empty: nominalMachineModel from the scenario's nominal
   /// platform mass, inertia, strut stiffness and damping.
   std::optional<fusion::MachineModel> machine;
-  double strut_length_sigma = 20e-6;  ///< CorrectorOptions::strut_length_sigma [m]
-  double min_gain_margin_db = 6.0;    ///< refuse a law below this
+  double strut_length_sigma = 0.0;  ///< CorrectorOptions::strut_length_sigma [m]; 0: resolution / sqrt(12)
+  double min_gain_margin_db = 6.0;  ///< refuse a law below this
   double min_phase_margin_deg = 45.0;
   bool apply_corrections = true;  ///< false: the controller runs but hands back zero corrections
   bool run_open_loop = true;      ///< false: only the closed loop (the uncorrected row is then absent)
@@ -69,13 +69,13 @@ struct ClosedLoopResult {
   fusion::MachineModel machine;     ///< the model the controller used
   sim::HexapodRunResult open_loop;  ///< empty when !options.run_open_loop
   sim::HexapodRunResult closed_loop;
-  std::vector<StrutLengths> corrections;                ///< handed back at each cycle [m]
-  std::vector<Pose> T_b_p_fused;                        ///< the controller's fused pose at each cycle
-  std::vector<TcpErrorRow> table;                       ///< tcp_uncorrected (if run), tcp_corrected
-  int corrector_status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< per fusion::CorrectorStatus
-  int law_status_counts[6] = {0, 0, 0, 0, 0, 0};        ///< per fusion::CorrectionStatus
-  double open_loop_speed = 0.0;                         ///< simulated seconds per wall-clock second
-  double closed_loop_speed = 0.0;                       ///< same, with the controller in the loop
+  std::vector<StrutLengths> corrections;          ///< handed back at each cycle [m]
+  std::vector<Pose> T_b_p_fused;                  ///< the controller's fused pose at each cycle
+  std::vector<TcpErrorRow> table;                 ///< tcp_uncorrected (if run), tcp_corrected
+  int corrector_status_counts[16] = {};           ///< per fusion::CorrectorStatus
+  int law_status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< per fusion::CorrectionStatus
+  double open_loop_speed = 0.0;                   ///< simulated seconds per wall-clock second
+  double closed_loop_speed = 0.0;                 ///< same, with the controller in the loop
 };
 
 /// The law's loop plant from the scenario's nominal servo bandwidth, modes and damping.
