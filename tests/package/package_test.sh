@@ -105,7 +105,9 @@ case "$mode" in
       flags=$(pkg-config --cflags --libs "hexapose-$c") || fail "pkg-config hexapose-$c"
       # shellcheck disable=SC2086
       c++ -O1 "$consumer_src/${c}_consumer.cpp" -o "$work/$c" $flags || fail "c++ with pkg-config hexapose-$c: $flags"
-      "$work/$c" || fail "the pkg-config $c consumer exited $?"
+      # (a BUILD_SHARED_LIBS prefix: pkg-config gives no rpath, as usual)
+      LD_LIBRARY_PATH="$prefix/lib${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}" "$work/$c" ||
+        fail "the pkg-config $c consumer exited $?"
     done
     echo "package_test pkgconfig: hexapose-kinematics and hexapose-fusion build and run"
     ;;
