@@ -1,0 +1,45 @@
+/* SPDX-License-Identifier: GPL-2.0-or-later */
+/* Helpers shared by the hexapose RTAPI modules (hexaposekins, hexapose_corrector): module
+ * parameter parsing and the conversion between LinuxCNC's world coordinates (x, y, z in
+ * machine units, a, b, c in degrees, R = Rz(c) Ry(b) Rx(a) as genhexkins) and hexapose's
+ * SI pose[7]. Everything here runs at load time or is allocation-free. */
+#ifndef HEXAPOSE_RTAPI_COMMON_H
+#define HEXAPOSE_RTAPI_COMMON_H
+
+#include <math.h>
+#include <stdlib.h>
+
+#include "emcpos.h"
+#include "hexapose/c_api.h"
+
+/* Parses a positive, finite scale such as "1000" (machine units per metre); 0 on error. */
+static inline double hexapose_parse_scale(const char* text) {
+  char* end = NULL;
+  double value;
+  if (text == NULL || *text == '\0') return 0.0;
+  value = strtod(text, &end);
+  if (end == text || *end != '\0' || !isfinite(value) || !(value > 0.0)) return 0.0;
+  return value;
+}
+
+/* World coordinates (machine units, degrees) to pose[7] [m]. */
+static inline void hexapose_world_to_pose(double x, double y, double z, double a, double b, double c,
+                                          double length_scale, double angle_scale, double pose[7]) {
+  const double xyz_rpy[6] = {x / length_scale, y / length_scale, z / length_scale,
+                             a / angle_scale,  b / angle_scale,  c / angle_scale};
+  hexapose_pose_from_rpy(xyz_rpy, pose);
+}
+
+/* pose[7] [m] to world coordinates (machine units, angle units). */
+static inline void hexapose_pose_to_world(const double pose[7], double length_scale, double angle_scale,
+                                          double world[6]) {
+  double xyz_rpy[6];
+  int k;
+  hexapose_pose_to_rpy(pose, xyz_rpy);
+  for (k = 0; k < 3; ++k) {
+    world[k] = xyz_rpy[k] * length_scale;
+    world[3 + k] = xyz_rpy[3 + k] * angle_scale;
+  }
+}
+
+#endif
