@@ -1,5 +1,5 @@
 // hexapose simulate: run a scenario (config/scenarios/*.yaml) and write its CSV files.
-//   DIR/scenario.yaml, DIR/sensor.yaml, [DIR/geometry.yaml]   copies of what made the data
+//   DIR/scenario.yaml, DIR/sensor.yaml, [DIR/geometry.yaml, DIR/plant.yaml]   copies of what made the data
 //   DIR/zero-input.csv                                       the static record from power-on
 //   DIR/run-01/ ... DIR/run-NN/                              one folder per run
 // Strut test bed runs: accel.csv (t,a,volts), motion-truth.csv (t,a,v,x), encoder.csv (t,x),
@@ -147,6 +147,9 @@ int runSimulate(const SimulateOptions& o) {
   if (!ec) fs::copy_file(c.sensor_path, dir / "sensor.yaml", fs::copy_options::overwrite_existing, ec);
   if (!ec && !c.geometry_path.empty()) {
     fs::copy_file(c.geometry_path, dir / "geometry.yaml", fs::copy_options::overwrite_existing, ec);
+  }
+  if (!ec && !c.plant_path.empty()) {
+    fs::copy_file(c.plant_path, dir / "plant.yaml", fs::copy_options::overwrite_existing, ec);
   }
   if (ec) throw io::InputError(o.out + ": cannot copy the scenario files: " + ec.message());
 

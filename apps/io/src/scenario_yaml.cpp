@@ -158,8 +158,83 @@ sim::StrutBedScenario parseStrutBed(const YamlView& root, const SensorConfig& se
   return s;
 }
 
-sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sensor, const Geometry& geometry) {
-  root.allowKeys({"name", "kind", "description", "runs", "seed", "sensor", "geometry", "sample_rate_hz",
+Vec6 vec6(const YamlView& v) {
+  const std::vector<double> d = v.asDoubles(6);
+  Vec6 out;
+  for (int k = 0; k < 6; ++k) out[k] = d[k];
+  return out;
+}
+
+Vec6 factors(const YamlView& map, const std::string& key, double min_value) {
+  if (!map.has(key)) return Vec6::Ones();
+  const Vec6 f = vec6(map[key]);
+  if (!(f.array() >= min_value).all() || !(f.array() <= 1.0 / min_value).all()) {
+    map[key].fail("factors must lie within [" + std::to_string(min_value) + ", " + std::to_string(1.0 / min_value) +
+                  "] of the nominal");
+  }
+  return f;
+}
+
+/// The shared plant file (config/machines/*.yaml, kind: hexapod-machine): `nominal:` sets
+/// the scenario's nominal machine, `as_built:` its truth (docs/readme-parts/h5.md).
+void parsePlant(const YamlView& root, sim::HexapodScenario* s) {
+  root.allowKeys({"name", "kind", "description", "geometry", "nominal", "as_built"});
+  const std::string kind = root["kind"].asString();
+  if (kind != "hexapod-machine") root["kind"].fail("expected 'hexapod-machine', got '" + kind + "'");
+  const YamlView n = root["nominal"];
+  n.allowKeys(
+      {"mass_kg", "inertia_kg_m2", "mode_hz", "damping_ratio", "servo_bandwidth_hz", "encoder", "sag_feed_forward"});
+  s->platform_mass = n["mass_kg"].asDouble();
+  if (!(s->platform_mass > 0.0)) n["mass_kg"].fail("must be > 0");
+  s->platform_inertia = n["inertia_kg_m2"].asVec3();
+  if (!(s->platform_inertia.array() > 0.0).all()) n["inertia_kg_m2"].fail("principal moments must be > 0");
+  s->mode_hz = n["mode_hz"].asDouble();
+  if (!(s->mode_hz > 0.0)) n["mode_hz"].fail("must be > 0");
+  s->damping_ratio = n["damping_ratio"].asDouble();
+  if (!(s->damping_ratio >= 0.0 && s->damping_ratio < 1.0)) n["damping_ratio"].fail("must be within [0, 1)");
+  s->servo_bandwidth_hz = positive(n, "servo_bandwidth_hz", s->servo_bandwidth_hz);
+  s->encoder = parseEncoder(n["encoder"]);
+  if (auto sag = n.optional("sag_feed_forward")) {
+    sag->allowKeys({"enabled", "mass_kg", "stiffness_n_per_m"});
+    s->gravity_compensation = sag->getBool("enabled", true);
+    s->sag_mass = positive(*sag, "mass_kg", 0.0);
+    s->sag_stiffness = positive(*sag, "stiffness_n_per_m", 0.0);
+  }
+  const YamlView a = root["as_built"];
+  a.allowKeys({"mass_kg", "inertia_kg_m2", "p_p_cg_m", "strut_stiffness_factors", "strut_damping_factors", "backlash_m",
+               "imu_mount_rotation_rad", "imu_lever_arm_error_m", "imu_time_offset_s"});
+  sim::HexapodAsBuilt& b = s->as_built;
+  b.platform_mass = positive(a, "mass_kg", 0.0);
+  if (a.has("inertia_kg_m2")) {
+    b.platform_inertia = a["inertia_kg_m2"].asVec3();
+    if (!(b.platform_inertia.array() > 0.0).all()) a["inertia_kg_m2"].fail("principal moments must be > 0");
+  }
+  if (a.has("p_p_cg_m")) {
+    b.p_p_cg = a["p_p_cg_m"].asVec3();
+    if (b.p_p_cg.norm() > 0.5) a["p_p_cg_m"].fail("the centre of mass must lie within 0.5 m of the platform origin");
+  }
+  b.stiffness_factor = factors(a, "strut_stiffness_factors", 0.5);
+  b.damping_factor = factors(a, "strut_damping_factors", 0.2);
+  if (a.has("backlash_m")) {
+    b.backlash = vec6(a["backlash_m"]);
+    if (!(b.backlash->array() >= 0.0).all()) a["backlash_m"].fail("per-strut backlash must be >= 0 m");
+  }
+  if (a.has("imu_mount_rotation_rad")) {
+    b.imu_mount_rotation = a["imu_mount_rotation_rad"].asVec3();
+    if (b.imu_mount_rotation.norm() > 0.1) a["imu_mount_rotation_rad"].fail("must be below 0.1 rad");
+  }
+  if (a.has("imu_lever_arm_error_m")) {
+    b.imu_lever_arm_error = a["imu_lever_arm_error_m"].asVec3();
+    if (b.imu_lever_arm_error.norm() > 0.1) a["imu_lever_arm_error_m"].fail("must be below 0.1 m");
+  }
+  b.imu_time_offset = nonNegative(a, "imu_time_offset_s", 0.0);
+  std::string why;
+  if (!b.isValid(&why)) a.fail(why);
+}
+
+sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sensor, const Geometry& geometry,
+                                  const std::optional<YamlView>& plant) {
+  root.allowKeys({"name", "kind", "description", "runs", "seed", "sensor", "geometry", "plant", "sample_rate_hz",
                   "rest_before_s", "moves", "platform", "encoder", "power_on_s", "run_interval_s", "zero_input",
                   "integrator"});
   sim::HexapodScenario s;
@@ -186,6 +261,15 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
       s.moves.push_back(m);
     }
   }
+  if (plant) {
+    for (const char* key : {"platform", "encoder", "geometry"}) {
+      if (root.has(key)) {
+        root[key].fail(std::string("give either `plant:` (the shared machine file, which holds the ") + key + ") or `" +
+                       key + ":`, not both");
+      }
+    }
+    parsePlant(*plant, &s);
+  }
   if (auto p = root.optional("platform")) {
     p->allowKeys(
         {"mass_kg", "inertia_kg_m2", "mode_hz", "damping_ratio", "servo_bandwidth_hz", "gravity_compensation"});
@@ -206,7 +290,8 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
   if (auto i = root.optional("integrator")) s.integrator = parseIntegrator(*i);
   std::string why;
   if (!s.isValid(&why)) {
-    const YamlView at = (why.find("stroke") != std::string::npos && root.has("moves")) ? root["moves"] : root;
+    YamlView at = (why.find("stroke") != std::string::npos && root.has("moves")) ? root["moves"] : root;
+    if (plant && why.find("as_built") != std::string::npos) at = (*plant)["as_built"];
     at.fail("invalid scenario: " + why);
   }
   return s;
@@ -236,8 +321,16 @@ ScenarioConfig loadScenario(const std::string& path) {
   if (kind == "strut-test-bed") {
     c.strut_bed = parseStrutBed(root, sensor);
   } else if (kind == "hexapod") {
-    c.geometry_path = resolve(path, root["geometry"]);
-    c.hexapod = parseHexapod(root, sensor, loadGeometry(c.geometry_path));
+    std::optional<YamlView> plant;
+    if (root.has("plant")) {
+      c.plant_path = resolve(path, root["plant"]);
+      plant = YamlView::loadFile(c.plant_path);
+      if (!plant->isMap()) plant->fail("expected a map");
+      c.geometry_path = resolve(c.plant_path, (*plant)["geometry"]);
+    } else {
+      c.geometry_path = resolve(path, root["geometry"]);
+    }
+    c.hexapod = parseHexapod(root, sensor, loadGeometry(c.geometry_path), plant);
   } else {
     root["kind"].fail("expected 'strut-test-bed' or 'hexapod', got '" + kind + "'");
   }

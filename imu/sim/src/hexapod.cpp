@@ -26,21 +26,42 @@ Vec6 massDiagonal(const HexapodScenario& s) {
   return m;
 }
 
+double trueMass(const HexapodScenario& s) {
+  return s.as_built.platform_mass > 0.0 ? s.as_built.platform_mass : s.platform_mass;
+}
+
+Vec3 trueInertia(const HexapodScenario& s) {
+  return (s.as_built.platform_inertia.array() > 0.0).all() ? s.as_built.platform_inertia : s.platform_inertia;
+}
+
 struct PlantModel {
   const HexapodScenario* s = nullptr;
   CommandedTrajectory trajectory;
-  double k = 0.0, c = 0.0, w_servo = 0.0;
+  StrutLengths k = StrutLengths::Zero(), c = StrutLengths::Zero();  // true per-strut [N/m], [N s/m]
+  double w_servo = 0.0;
+  double mass = 0.0;                   // true moving mass [kg]
+  double sag_mass = 0.0, sag_k = 0.0;  // the controller's feed-forward configuration
+  Vec3 r_cg = Vec3::Zero();            // true CoM in p [m]
+  bool cg_offset = false;
   Vec3 g_b = Vec3::Zero();
-  Mat3 I = Mat3::Identity(), I_inv = Mat3::Identity();
+  Mat3 I = Mat3::Identity(), I_inv = Mat3::Identity();  // true, about the CoM
 
   explicit PlantModel(const HexapodScenario& scenario) : s(&scenario), trajectory(scenario) {
-    const StrutProperties props = strutProperties(scenario);
-    k = props.stiffness;
-    c = props.damping;
+    Vec6 k_true, c_true;
+    trueStrutProperties(scenario, &k_true, &c_true);
+    k = k_true;
+    c = c_true;
     w_servo = kTwoPi * scenario.servo_bandwidth_hz;
     g_b = gravityOf(scenario.geometry);
-    I = scenario.platform_inertia.asDiagonal();
-    I_inv = scenario.platform_inertia.cwiseInverse().asDiagonal();
+    mass = trueMass(scenario);
+    const Vec3 inertia = trueInertia(scenario);
+    I = inertia.asDiagonal();
+    I_inv = inertia.cwiseInverse().asDiagonal();
+    r_cg = scenario.as_built.p_p_cg;
+    cg_offset = !r_cg.isZero(0.0);
+    const HexapodNominal nominal = scenario.nominal();
+    sag_mass = nominal.sag_mass;
+    sag_k = nominal.sag_stiffness;
   }
 
   /// Commanded lengths, their rate, and the gravity-sag feed-forward d at time t.
@@ -50,14 +71,25 @@ struct PlantModel {
     Mat66 J;
     *l_c = inverseKinematics(s->geometry, T, nullptr, &J);
     *dl_c = J * xi_dot;
-    if (s->gravity_compensation) {
+    if (sag_mass > 0.0 && sag_k > 0.0) {
       Vec6 wrench;
-      wrench << -s->platform_mass * (T.R.transpose() * g_b), Vec3::Zero();
-      *sag = Eigen::PartialPivLU<Mat66>(J.transpose()).solve(wrench) / k;
+      wrench << -sag_mass * (T.R.transpose() * g_b), Vec3::Zero();
+      *sag = Eigen::PartialPivLU<Mat66>(J.transpose()).solve(wrench) / sag_k;
     } else {
       sag->setZero();
     }
     if (T_c != nullptr) *T_c = T;
+  }
+
+  /// The struts' wrench on p plus the weight's, about p's origin in p, at rest with the
+  /// motor sides at l_m (zero at static equilibrium), and J.
+  Vec6 staticResidual(const Pose& T, const StrutLengths& l_m, Mat66* J) const {
+    const StrutLengths l = inverseKinematics(s->geometry, T, nullptr, J);
+    const StrutLengths F = k.cwiseProduct(l_m - l);
+    const Vec3 f_weight = mass * (T.R.transpose() * g_b);
+    Vec6 W;
+    W << f_weight, r_cg.cross(f_weight);
+    return J->transpose() * F + W;
   }
 
   static Pose poseOf(const double* y) {
@@ -93,7 +125,7 @@ struct PlantModel {
     // servo's set-point (no feed-forward of its rate: the servo follows a step with w_servo).
     const StrutLengths dl_m = closed_loop ? StrutLengths(dl_c + w_servo * (l_c + sag + correction - l_m))
                                           : StrutLengths(dl_c + w_servo * (l_c + sag - l_m));
-    const StrutLengths F = k * (l_m - l) + c * (dl_m - dl);
+    const StrutLengths F = k.cwiseProduct(l_m - l) + c.cwiseProduct(dl_m - dl);
     const Vec6 Q = J.transpose() * F;
     Eigen::Map<Vec3> dp_out(dy);
     dp_out = v;
@@ -103,11 +135,25 @@ struct PlantModel {
     dy[4] = 0.5 * dq.x();
     dy[5] = 0.5 * dq.y();
     dy[6] = 0.5 * dq.z();
-    Eigen::Map<Vec3>(dy + 7) = T.R * Q.head<3>() / s->platform_mass + g_b;
-    Eigen::Map<Vec3>(dy + 10) = I_inv * (Q.tail<3>() - w.cross(I * w));
+    if (cg_offset) {  // Newton-Euler about the CoM (header), p's origin off the CoM
+      const Vec3 dw = I_inv * (Q.tail<3>() - r_cg.cross(Q.head<3>()) - w.cross(I * w));
+      Eigen::Map<Vec3>(dy + 7) = T.R * Q.head<3>() / mass + g_b - T.R * (dw.cross(r_cg) + w.cross(w.cross(r_cg)));
+      Eigen::Map<Vec3>(dy + 10) = dw;
+    } else {
+      Eigen::Map<Vec3>(dy + 7) = T.R * Q.head<3>() / mass + g_b;
+      Eigen::Map<Vec3>(dy + 10) = I_inv * (Q.tail<3>() - w.cross(I * w));
+    }
     Eigen::Map<StrutLengths>(dy + 13) = dl_m;
   }
 };
+
+/// The IMU where it really sits: axes R_p_i Exp(mount rotation error), lever arm + error.
+imu::ImuMount trueImuMount(const HexapodScenario& s) {
+  imu::ImuMount m{s.geometry.T_p_i.R, s.geometry.T_p_i.p};
+  if (!s.as_built.imu_mount_rotation.isZero(0.0)) m.R_p_i = m.R_p_i * expSO3(s.as_built.imu_mount_rotation);
+  m.p_p_i += s.as_built.imu_lever_arm_error;
+  return m;
+}
 
 int plantRhs(double t, const double* y, double* dy, void* user) {
   static_cast<const PlantModel*>(user)->derivative(t, y, dy);
@@ -194,6 +240,12 @@ bool HexapodScenario::isValid(std::string* why) const {
     return fail("mode frequency and servo bandwidth must be > 0 Hz, damping ratio >= 0");
   }
   if (!encoder.isValid(&reason)) return fail(reason);
+  if (!(sag_mass >= 0.0 && sag_stiffness >= 0.0)) return fail("sag feed-forward mass and stiffness must be >= 0");
+  if (!as_built.isValid(&reason)) return fail("as_built: " + reason);
+  if (as_built.imu_time_offset > 1.0 / sample_rate_hz) {
+    return fail("as_built: the IMU time offset must be within one sample period (" +
+                std::to_string(1.0 / sample_rate_hz) + " s)");
+  }
   if (!imu.isValid(sample_rate_hz, &reason)) return fail("imu: " + reason);
   if (!(zero_input_duration >= 0.0 && zero_input_rate_hz > 0.0)) {
     return fail("zero-input record needs duration >= 0 s and rate > 0 Hz");
@@ -214,6 +266,63 @@ bool HexapodScenario::isValid(std::string* why) const {
     if (tt >= trajectory.duration()) break;
   }
   return true;
+}
+
+bool HexapodAsBuilt::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!(platform_mass >= 0.0) || !(platform_inertia.array() >= 0.0).all()) {
+    return fail("platform mass and inertia must be >= 0 (0: the nominal)");
+  }
+  if ((platform_inertia.array() > 0.0).any() && !(platform_inertia.array() > 0.0).all()) {
+    return fail("give all three principal moments of inertia or none");
+  }
+  if (!p_p_cg.allFinite() || p_p_cg.norm() > 0.5) return fail("the CoM must be finite and within 0.5 m of p");
+  if (!(stiffness_factor.array() > 0.0).all() || !stiffness_factor.allFinite()) {
+    return fail("strut stiffness factors must be > 0");
+  }
+  if (!(damping_factor.array() >= 0.0).all() || !damping_factor.allFinite()) {
+    return fail("strut damping factors must be >= 0");
+  }
+  if (backlash && (!(backlash->array() >= 0.0).all() || !backlash->allFinite())) {
+    return fail("per-strut backlash must be >= 0 m");
+  }
+  if (!imu_mount_rotation.allFinite() || imu_mount_rotation.norm() > 0.1) {
+    return fail("the IMU mount rotation error must be finite and below 0.1 rad");
+  }
+  if (!imu_lever_arm_error.allFinite() || imu_lever_arm_error.norm() > 0.1) {
+    return fail("the IMU lever arm error must be finite and below 0.1 m");
+  }
+  if (!(imu_time_offset >= 0.0) || !std::isfinite(imu_time_offset)) return fail("the IMU time offset must be >= 0 s");
+  return true;
+}
+
+HexapodNominal HexapodScenario::nominal() const {
+  HexapodNominal n;
+  n.platform_mass = platform_mass;
+  n.platform_inertia = platform_inertia;
+  n.mode_hz = mode_hz;
+  n.damping_ratio = damping_ratio;
+  const StrutProperties props = strutProperties(*this);
+  n.strut_stiffness = props.stiffness;
+  n.strut_damping = props.damping;
+  n.servo_bandwidth_hz = servo_bandwidth_hz;
+  n.encoder_resolution = encoder.resolution;
+  n.encoder_backlash = encoder.backlash;
+  n.T_p_i = geometry.T_p_i;
+  if (gravity_compensation) {
+    n.sag_mass = sag_mass > 0.0 ? sag_mass : platform_mass;
+    n.sag_stiffness = sag_stiffness > 0.0 ? sag_stiffness : props.stiffness;
+  }
+  return n;
+}
+
+void trueStrutProperties(const HexapodScenario& s, Vec6* stiffness, Vec6* damping) {
+  const StrutProperties props = strutProperties(s);
+  if (stiffness != nullptr) *stiffness = props.stiffness * s.as_built.stiffness_factor;
+  if (damping != nullptr) *damping = props.damping * s.as_built.damping_factor;
 }
 
 StrutProperties strutProperties(const HexapodScenario& s) {
@@ -266,7 +375,22 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
   StrutLengths l_c, dl_c, sag;
   Pose T_c;
   model.command(0.0, &l_c, &dl_c, &sag, &T_c);
-  const Pose T0 = retract(T_c, s.initial_perturbation);
+  Pose T_rest = T_c;
+  {
+    // The true machine (its stiffness, mass and CoM are not what the controller's sag
+    // feed-forward assumes) rests where statics puts it: solve J^T F + W = 0 for the pose
+    // with the motor sides held at l_c + d (Newton with the elastic stiffness J^T K J).
+    // The nominal machine is already there (residual at rounding level): no iteration.
+    const StrutLengths l_m = l_c + sag;
+    Mat66 J;
+    for (int it = 0; it < 50; ++it) {
+      const Vec6 residual = model.staticResidual(T_rest, l_m, &J);
+      if (residual.norm() <= 1e-9 * (1.0 + model.mass * model.g_b.norm())) break;
+      const Mat66 K = J.transpose() * model.k.asDiagonal() * J;
+      T_rest = retract(T_rest, Eigen::PartialPivLU<Mat66>(K).solve(residual));
+    }
+  }
+  const Pose T0 = retract(T_rest, s.initial_perturbation);
   const Eigen::Quaterniond q0 = T0.quaternion();
   Eigen::Map<Vec3> p0_out(y0);
   p0_out = T0.p;
@@ -286,8 +410,14 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
   }
   imu::ImuSensor sensor(s.imu, s.sample_rate_hz, run_seed, r.time_since_power_on);
   std::array<Encoder, 6> encoders;
-  encoders.fill(Encoder(s.encoder));
-  const imu::ImuMount mount{s.geometry.T_p_i.R, s.geometry.T_p_i.p};
+  for (int k = 0; k < 6; ++k) {
+    EncoderModel e = s.encoder;
+    if (s.as_built.backlash) e.backlash = (*s.as_built.backlash)[k];
+    encoders[k] = Encoder(e);
+  }
+  const imu::ImuMount mount = trueImuMount(s);
+  const double imu_lag = s.as_built.imu_time_offset;
+  imu::RigidMotion lagged;  // the motion at t - imu_lag (imu_lag > 0 only)
   const Pose T_p_tcp{Mat3::Identity(), s.geometry.p_p_tcp};
   double dy[kStates];
   model.closed_loop = controller != nullptr;
@@ -297,6 +427,22 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
     if (model.closed_loop && t > 0.0 && !cvode.setStopTime(t)) {
       r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
       return r;
+    }
+    if (imu_lag > 0.0) {
+      // The IMU's instant: CVODE's interpolant (of the method's order) at t - lag inside the
+      // previous cycle, whose set-point correction is still the active one. Before t = 0 the
+      // machine rests in its initial state.
+      const double t_imu = std::max(t - imu_lag, 0.0);
+      if (!cvode.advance(t_imu)) {
+        r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
+        return r;
+      }
+      const double* y = cvode.y();
+      model.derivative(t_imu, y, dy);
+      lagged.R_b_p = PlantModel::poseOf(y).R;
+      lagged.a_b_p = Eigen::Map<const Vec3>(dy + 7);
+      lagged.w_p = Eigen::Map<const Vec3>(y + 10);
+      lagged.dw_p = Eigen::Map<const Vec3>(dy + 10);
     }
     if (!cvode.advance(t)) {
       r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
@@ -318,7 +464,7 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
     motion.a_b_p = Eigen::Map<const Vec3>(dy + 7);
     motion.w_p = Eigen::Map<const Vec3>(y + 10);
     motion.dw_p = Eigen::Map<const Vec3>(dy + 10);
-    const imu::ImuSample exact = imu::exactImuSample(t, motion, mount, model.g_b);
+    const imu::ImuSample exact = imu::exactImuSample(t, imu_lag > 0.0 ? lagged : motion, mount, model.g_b);
     StrutLengths enc;
     for (int k = 0; k < 6; ++k) enc[k] = encoders[k].read(y[13 + k]) - sag[k];
     r.t.push_back(t);
@@ -364,7 +510,7 @@ std::vector<imu::ImuSample> simulateHexapodZeroInput(const HexapodScenario& s, u
   }
   imu::RigidMotion rest;
   rest.R_b_p = s.geometry.T_b_p_home.R;
-  const imu::ImuMount mount{s.geometry.T_p_i.R, s.geometry.T_p_i.p};
+  const imu::ImuMount mount = trueImuMount(s);
   const imu::ImuSample exact = imu::exactImuSample(0.0, rest, mount, gravityOf(s.geometry));
   imu::ImuSensor sensor(m, s.zero_input_rate_hz, seed, 0.0);
   const size_t n = static_cast<size_t>(std::floor(s.zero_input_duration * s.zero_input_rate_hz + 1e-9)) + 1;

@@ -2,7 +2,11 @@
 /// Scenario YAML (config/scenarios/*.yaml): what `hexapose simulate` runs.
 ///   kind: strut-test-bed   -> sim::StrutBedScenario (sim/strut_bed.hpp)
 ///   kind: hexapod          -> sim::HexapodScenario  (sim/hexapod.hpp)
-/// Paths (`sensor`, `geometry`) are relative to the scenario file. Unknown keys, bad
+/// A hexapod scenario names its machine either through `plant:` (the shared plant file,
+/// config/machines/*.yaml, kind: hexapod-machine, with the geometry, the `nominal:` machine
+/// and its `as_built:` truth) or, as before, through `geometry:`, `platform:` and `encoder:`
+/// (then the truth is the nominal machine); not both.
+/// Paths (`sensor`, `geometry`, `plant`) are relative to the file naming them. Unknown keys, bad
 /// values, a sample rate below twice the sensor's band limit and a move outside the
 /// stroke are errors naming the file and key.
 #include <cstdint>
@@ -20,6 +24,7 @@ struct ScenarioConfig {
   std::string name;
   std::string sensor_path;    ///< resolved
   std::string geometry_path;  ///< resolved (hexapod only)
+  std::string plant_path;     ///< resolved shared plant file (hexapod with `plant:` only)
   int runs = 1;               ///< default number of runs
   uint64_t seed = 1;          ///< default seed
   std::optional<sim::StrutBedScenario> strut_bed;

@@ -1,26 +1,49 @@
 #pragma once
-/// The hexapod machine plant: the upper platform a rigid body (mass m, inertia I about its
-/// centre of mass, which sits at the platform origin) held by six elastic struts, each
-/// driven by a servo that follows its commanded length. Integrated with CVODE.
+/// The hexapod machine plant: the upper platform a rigid body (mass m, inertia I_cg about
+/// its centre of mass at p_p_cg in p) held by six elastic struts, each driven by a servo
+/// that follows its commanded length. Integrated with CVODE.
 ///
-/// State: p_b_p, q_b_p (unit quaternion), v_b (velocity of p in b), w_p (rate in p), and
-/// the six motor-side lengths l_m. With l_k, n_k the actual strut lengths and unit vectors
-/// (inverse.hpp) and J the right-perturbation Jacobian (rows [u_k^T, (P_k x u_k)^T]):
-///   l_m' = l_c' + w_s (l_c + d - l_m)                servo with velocity feed-forward
-///   F_k  = k (l_m,k - l_k) + c (l_m,k' - l_k')        strut force (> 0 pushes P_k away from B_k)
-///   m v' = R_b_p (J^T F)_force + m g_b,    I w' + w x I w = (J^T F)_torque
-/// where l_c is the commanded length (IK of the commanded pose) and d = F_static / k the
-/// controller's gravity-sag feed-forward: F_static solves J^T F = -(m R^T g_b, 0) at the
-/// commanded pose, so at rest the platform sits exactly at the commanded pose.
-/// k and c come from the configured lowest structural mode at the home pose (mode_hz,
-/// damping_ratio): K = k J^T J, M = diag(m, m, m, I); k scales K so the lowest generalized
-/// eigenvalue is (2 pi mode_hz)^2; c = 2 zeta k / (2 pi mode_hz) (zeta at that mode).
+/// Two descriptions of one machine (issue 9): the top-level fields of HexapodScenario are
+/// the *nominal* machine, what a user knows from the drawing, the data sheets and the
+/// controller's configuration (nominal() collects them: the only part an estimator may
+/// read); `as_built` holds how the real machine differs (per-strut stiffness and damping,
+/// the CoM off the platform origin, the true mass and inertia, per-strut backlash, the
+/// IMU's true mount and its time offset): the simulator's truth. An empty as_built is the
+/// nominal machine, and then the plant is bit for bit the one before as_built existed.
 ///
-/// Encoders read the motor side through the drive's backlash and quantisation and report
-/// the length the controller infers from it, l_m - d: they never see the elastic deflection.
-/// The IMU (sensor_model.hpp) sits at Geometry::T_p_i; its exact input is exactImuSample of
-/// the integrated rigid motion, gravity g_b from gravity.hpp at the geometry's site.
+/// State: p_b_p (the platform origin), q_b_p (unit quaternion), v_b (velocity of p in b),
+/// w_p (rate in p), and the six motor-side lengths l_m. With l_k, u_k the actual strut
+/// lengths and unit vectors (inverse.hpp) and J the right-perturbation Jacobian (rows
+/// [u_k^T, (P_k x u_k)^T], so Q = J^T F is the struts' wrench on p about p's origin, in p):
+///   l_m' = l_c' + w_s (l_c + d + c_ctl - l_m)            servo with velocity feed-forward
+///   F_k  = k_k (l_m,k - l_k) + c_k (l_m,k' - l_k')        strut force (> 0 pushes P_k away from B_k)
+/// Newton-Euler about the CoM r = p_p_cg (Q = (Q_f, Q_t) in p; gravity acts at the CoM):
+///   CoM:  a_b_cg = a_b_p + R (dw x r + w x (w x r))
+///   m a_b_cg = R Q_f + m g_b                               (Newton)
+///   I_cg dw + w x I_cg w = Q_t - r x Q_f                   (Euler: the struts' moment about the CoM)
+/// so  dw = I_cg^-1 (Q_t - r x Q_f - w x I_cg w),  a_b_p = R Q_f / m + g_b - R (dw x r + w x (w x r)).
+/// At rest this is the statics J^T F = W with W = (-m R^T g_b, -m r x R^T g_b): the moment
+/// of the weight about p's origin, which the off-centre CoM adds.
+/// l_c is the commanded length (IK of the commanded pose), c_ctl a ServoController's
+/// correction (closed loop only) and d the controller's gravity-sag feed-forward,
+/// d = J^-T (-m_ff R^T g_b, 0) / k_ff at the commanded pose with the controller's own
+/// configured mass m_ff and stiffness k_ff (nominal values, not the truth: the true machine
+/// therefore rests a little off the commanded pose).
+/// The nominal strut stiffness k and damping c come from the nominal lowest structural mode
+/// at the home pose (mode_hz, damping_ratio): K = k J^T J, M = diag(m, m, m, I); k scales K
+/// so the lowest generalized eigenvalue is (2 pi mode_hz)^2; c = 2 zeta k / (2 pi mode_hz).
+/// The truth: k_k = k * stiffness_factor_k, c_k = c * damping_factor_k.
+///
+/// Encoders read the motor side through each strut's backlash and quantisation and report
+/// the length the controller infers from it, l_m - d: they never see the elastic deflection,
+/// so at rest z_k = l_k + F_k / k_k - d_k + backlash offset (machine_model.hpp's model).
+/// The IMU (sensor_model.hpp) sits at its true mount: axes R_p_i Exp(imu_mount_rotation),
+/// position T_p_i.p + imu_lever_arm_error; the sample stamped t measures the motion at
+/// t - imu_time_offset (CVODE's dense output at that instant, exact to the integration
+/// tolerance); its exact input is exactImuSample of the integrated rigid motion, gravity g_b
+/// from gravity.hpp at the geometry's site.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -44,19 +67,56 @@ struct TcpMove {
   double dwell = 0.0;
 };
 
+/// How the real machine differs from the nominal one: the simulator's truth. Defaults are
+/// "as drawn" (no deviation).
+struct HexapodAsBuilt {
+  double platform_mass = 0.0;               ///< true moving mass [kg]; 0 = the nominal
+  Vec3 platform_inertia = Vec3::Zero();     ///< true principal inertia about the CoM, in p [kg m^2]; 0 = nominal
+  Vec3 p_p_cg = Vec3::Zero();               ///< true centre of mass in p [m]
+  Vec6 stiffness_factor = Vec6::Ones();     ///< k_k / k (nominal) per strut [-]
+  Vec6 damping_factor = Vec6::Ones();       ///< c_k / c (nominal) per strut [-]
+  std::optional<Vec6> backlash;             ///< per-strut play [m]; none = the nominal encoder's
+  Vec3 imu_mount_rotation = Vec3::Zero();   ///< true IMU axes R_p_i Exp(this) [rad, rotation vector]
+  Vec3 imu_lever_arm_error = Vec3::Zero();  ///< true p_p_i - nominal p_p_i [m]
+  double imu_time_offset = 0.0;             ///< IMU lag: sample stamped t measures t - offset [s], in [0, 1/rate]
+  bool isValid(std::string* why) const;
+};
+
+/// What a user knows about the machine (drawing, data sheets, controller configuration):
+/// the only description an estimator, a commissioning start or a correction law may use.
+struct HexapodNominal {
+  double platform_mass = 0.0;            ///< [kg]
+  Vec3 platform_inertia = Vec3::Zero();  ///< principal moments about the CoM in p [kg m^2]
+  Vec3 p_p_cg = Vec3::Zero();            ///< the drawing's CoM: the platform origin [m]
+  double mode_hz = 0.0;                  ///< lowest structural mode at home [Hz]
+  double damping_ratio = 0.0;            ///< [-]
+  double strut_stiffness = 0.0;          ///< one k for all struts [N/m], from mode_hz
+  double strut_damping = 0.0;            ///< one c [N s/m], from damping_ratio
+  double servo_bandwidth_hz = 0.0;
+  double encoder_resolution = 0.0;  ///< [m]
+  double encoder_backlash = 0.0;    ///< data-sheet play [m]
+  Pose T_p_i;                       ///< the geometry's IMU mount
+  double sag_mass = 0.0;            ///< controller's sag feed-forward mass [kg]; 0: no feed-forward
+  double sag_stiffness = 0.0;       ///< controller's sag feed-forward stiffness [N/m]
+};
+
 struct HexapodScenario {
   std::string name = "hexapod-100mm";
   Geometry geometry = defaultMachineToolGeometry();
   double sample_rate_hz = 1000.0;
-  double rest_before = 0.5;                     ///< [s]
-  std::vector<TcpMove> moves;                   ///< may be empty (the machine stays at home)
+  double rest_before = 0.5;    ///< [s]
+  std::vector<TcpMove> moves;  ///< may be empty (the machine stays at home)
+  // The nominal machine (what the user knows); the truth adds as_built.
   double platform_mass = 60.0;                  ///< [kg]
-  Vec3 platform_inertia = Vec3(2.0, 2.0, 3.5);  ///< principal moments in p [kg m^2]
+  Vec3 platform_inertia = Vec3(2.0, 2.0, 3.5);  ///< principal moments about the CoM in p [kg m^2]
   double mode_hz = 40.0;
   double damping_ratio = 0.03;
   double servo_bandwidth_hz = 30.0;
-  bool gravity_compensation = true;
-  EncoderModel encoder;
+  bool gravity_compensation = true;  ///< the controller's sag feed-forward on
+  double sag_mass = 0.0;             ///< its configured mass [kg]; 0 = platform_mass
+  double sag_stiffness = 0.0;        ///< its configured stiffness [N/m]; 0 = the nominal k
+  EncoderModel encoder;              ///< nominal resolution and backlash (as_built may override the backlash)
+  HexapodAsBuilt as_built;           ///< the truth's deviations (simulator only)
   imu::ImuModel imu;
   double power_on_time = 7200.0;  ///< time since power-on at run 1's t = 0 [s]
   double run_interval = 60.0;     ///< between runs [s]
@@ -68,6 +128,8 @@ struct HexapodScenario {
   Vec6 initial_perturbation = Vec6::Zero();
 
   double duration() const;
+  /// The nominal machine: what an estimator may know (never as_built).
+  HexapodNominal nominal() const;
   /// Checks every parameter and that the commanded struts stay inside the stroke over the
   /// whole trajectory (sampled every 2 ms); on failure returns false and says why.
   bool isValid(std::string* why) const;
@@ -141,12 +203,15 @@ struct HexapodRunResult {
   double time_since_power_on = 0.0;   ///< at t = 0 [s]
 };
 
-/// Strut stiffness k [N/m] and damping c [N s/m] the scenario's mode implies.
+/// The nominal strut stiffness k [N/m] and damping c [N s/m] the scenario's nominal mode
+/// implies (the truth's are k * as_built.stiffness_factor, c * as_built.damping_factor).
 struct StrutProperties {
   double stiffness = 0.0, damping = 0.0;
 };
 StrutProperties strutProperties(const HexapodScenario& scenario);
-/// Undamped natural frequencies [Hz] at the home pose, ascending, with mode shapes
+/// The true per-strut stiffness [N/m] and damping [N s/m] (nominal times as_built factors).
+void trueStrutProperties(const HexapodScenario& scenario, Vec6* stiffness, Vec6* damping);
+/// The nominal machine's undamped natural frequencies [Hz] at the home pose, ascending, with mode shapes
 /// (columns, right-perturbation coordinates (rho, phi)).
 void structuralModes(const HexapodScenario& scenario, Vec6* frequencies_hz, Mat66* shapes);
 
