@@ -27,11 +27,15 @@ std::string at(const char* series, size_t i) { return std::string(series) + " sa
 /// reading stays put until the motor pushes one flank).
 void playSides(std::vector<Sample>* samples, const Vec6& backlash) {
   Vec6 play = samples->front().motor;
+  std::array<bool, 6> touched{};
   for (Sample& s : *samples) {
     for (int k = 0; k < 6; ++k) {
       const double half = 0.5 * std::max(backlash[k], 1e-9);
-      play[k] = std::clamp(play[k], s.motor[k] - half, s.motor[k] + half);
+      const double clamped = std::clamp(play[k], s.motor[k] - half, s.motor[k] + half);
+      touched[k] = touched[k] || clamped != play[k];
+      play[k] = clamped;
       s.side[k] = (play[k] - s.motor[k]) / half;
+      s.untouched[k] = touched[k] ? 0.0 : 1.0;
     }
   }
 }
@@ -97,6 +101,7 @@ struct Blocks {
   std::array<double, 3> G{}, cg{}, ba{}, bg{}, mount{}, lever{};
   std::array<double, 9> Sa{}, Sg{};
   std::array<double, 1> offset{};
+  std::array<double, 6> initial_play{};  ///< offset of the play before each motor first reaches a flank [m]
 };
 
 /// One block's view: its data in Blocks, its value and sigma in a MachineModel.
@@ -417,7 +422,7 @@ void synthesizeRecord(CommissioningRecord* rec, const fusion::MachineModel& trut
     const detail::EncoderResidual e{&samples[i], deviation.h, u, 1.0};
     double out[6];
     e(control[j].data(), control[j + 1].data(), control[j + 2].data(), control[j + 3].data(), b.mk.data(), b.G.data(),
-      b.cg.data(), b.tau.data(), b.backlash.data(), out);
+      b.cg.data(), b.tau.data(), b.backlash.data(), b.initial_play.data(), out);
     // out = observed - prediction with observed = 0 + sag - l_c; z = l_c - sag + prediction.
     const Vec6 prediction = -Eigen::Map<const Vec6>(out);
     const Vec6 sag = samples[i].motor - rec->commanded[i];
@@ -456,11 +461,11 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
   for (size_t i = 0; i < n; ++i) {
     double u;
     const size_t j = encoderSegment(P.spline, rec.t[i], &u);
-    auto* cost = new ceres::AutoDiffCostFunction<detail::EncoderResidual, 6, 6, 6, 6, 6, 6, 3, 3, 6, 6>(
+    auto* cost = new ceres::AutoDiffCostFunction<detail::EncoderResidual, 6, 6, 6, 6, 6, 6, 3, 3, 6, 6, 6>(
         new detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc});
     problem.AddResidualBlock(cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(),
                              P.control[j + 3].data(), b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(),
-                             b.backlash.data());
+                             b.backlash.data(), b.initial_play.data());
   }
   for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
     const size_t w = imuWindow(P.spline, rec.t[i] - options.filter_delay - prior.imu.time_offset);
@@ -469,6 +474,19 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
     problem.AddResidualBlock(cost, loss, P.control[w].data(), P.control[w + 1].data(), P.control[w + 2].data(),
                              P.control[w + 3].data(), P.control[w + 4].data(), b.ba.data(), b.Sa.data(), b.bg.data(),
                              b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data());
+  }
+  // A loose prior on the deviation (1 mm, 10 mrad: far wider than any servo lag or flex)
+  // keeps control points that no sample reaches from making the information singular.
+  static const double kZero[6] = {0, 0, 0, 0, 0, 0};
+  static const double kLoose[6] = {1e-3, 1e-3, 1e-3, 1e-2, 1e-2, 1e-2};
+  for (auto& c : P.control)
+    if (problem.HasParameterBlock(c.data()))
+      problem.AddResidualBlock(new PriorCost(kZero, kLoose, 6), nullptr, c.data());
+  // Where each play starts is unknown (the simulator starts it centred): 0 +- b / 2.
+  std::array<double, 6> initial_sigma{};
+  for (int k = 0; k < 6; ++k) initial_sigma[k] = std::max(0.5 * prior.backlash[k], 1e-8);
+  if (problem.HasParameterBlock(b.initial_play.data())) {
+    problem.AddResidualBlock(new PriorCost(kZero, initial_sigma.data(), 6), nullptr, b.initial_play.data());
   }
   // Priors; entries with sigma 0 are held.
   std::vector<const double*> covariance_blocks;
@@ -538,7 +556,7 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
       const detail::EncoderResidual e{&P.samples[i], P.spline.h, u, 1.0};
       double out[6];
       e(P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(), P.control[j + 3].data(), b.mk.data(),
-        b.G.data(), b.cg.data(), b.tau.data(), b.backlash.data(), out);
+        b.G.data(), b.cg.data(), b.tau.data(), b.backlash.data(), b.initial_play.data(), out);
       for (double v : out) enc2 += v * v;
     }
     IdentifyOptions unit = options;

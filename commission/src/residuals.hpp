@@ -21,6 +21,7 @@ struct Sample {
   Vec3 w_c = Vec3::Zero();        ///< commanded rate in p [rad/s]
   Vec3 dw_c = Vec3::Zero();       ///< [rad/s^2]
   Vec6 side = Vec6::Zero();       ///< side of the play s_k in [-1, 1]
+  Vec6 untouched = Vec6::Zero();  ///< 1 while the motor has not yet reached a flank of the play (unknown start)
   Vec6 load_rate = Vec6::Zero();  ///< d/dt of J^-T (load / m), from the measured IMU [m/s^3]
   Vec6 motor = Vec6::Zero();      ///< l_c + sag, where the play runs [m]
 };
@@ -104,7 +105,8 @@ struct EncoderResidual {
 
   template <typename T>
   bool operator()(const T* const c0, const T* const c1, const T* const c2, const T* const c3, const T* const mk,
-                  const T* const G, const T* const cg, const T* const tau, const T* const backlash, T* out) const {
+                  const T* const G, const T* const cg, const T* const tau, const T* const backlash,
+                  const T* const initial, T* out) const {
     const T* const c[4] = {c0, c1, c2, c3};
     const Motion<T> m = motionAt(c, u, h, s->f_c.cast<T>().eval(), s->w_c.cast<T>().eval(), s->dw_c.cast<T>().eval());
     const V3<T> r(cg[0], cg[1], cg[2]);
@@ -117,7 +119,8 @@ struct EncoderResidual {
     const V6<T> l_dev = mulConst(s->J, m.delta);
     for (int k = 0; k < 6; ++k) {
       const T flex = mk[k] * (f_over_m[k] - tau[k] * s->load_rate[k]);
-      out[k] = (T(s->observed[k]) - l_dev[k] - flex - 0.5 * backlash[k] * s->side[k]) * inv_sigma;
+      const T play = s->untouched[k] > 0.0 ? initial[k] : 0.5 * backlash[k] * s->side[k];
+      out[k] = (T(s->observed[k]) - l_dev[k] - flex - play) * inv_sigma;
     }
     return true;
   }

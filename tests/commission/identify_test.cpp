@@ -48,7 +48,7 @@ const commission::ParameterReport* find(const commission::IdentifyResult& r, con
 }  // namespace
 
 TEST(Identify, ExactDataRecoversEveryParameter) {
-  Case c = exactCase(6, true);
+  Case c = exactCase(3, true);
   const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
   ASSERT_TRUE(r.usable()) << r.message;
   std::printf("exact: %d iterations, cost %.3g -> %.3g, %.2f s solve + %.2f s covariance, encoder rms %.3g m\n",
@@ -64,5 +64,130 @@ TEST(Identify, ExactDataRecoversEveryParameter) {
     std::printf("%-28s truth %+.6e fit %+.6e sigma %.3e prior %.3e %s\n", p.name.c_str(), truth[i].estimate, p.fitted,
                 p.fitted_sigma, p.prior_sigma, p.observable ? "" : "UNOBSERVABLE");
     EXPECT_NEAR(p.fitted, truth[i].estimate, tol) << p.name;
+  }
+}
+
+// One group at a time away from the nominal (the rest at the nominal): the fit moves that
+// group to the truth and leaves the others at the nominal.
+TEST(Identify, EachParameterPerturbedAloneIsRecovered) {
+  const sim::HexapodScenario s = excitationScenario(2, true);
+  const fusion::MachineModel nominal = testPrior(s);
+  const fusion::MachineModel all = perturbedTruth(nominal);
+  const std::vector<commission::ParameterReport> nominal_flat = commission::flattenModel(nominal);
+  for (int group = 0; group < 6; ++group) {
+    fusion::MachineModel truth = nominal;
+    const char* what = "";
+    switch (group) {
+      case 0:
+        truth.flex.mass_over_stiffness = all.flex.mass_over_stiffness, what = "mass_over_stiffness";
+        break;
+      case 1:
+        truth.backlash = all.backlash, what = "backlash";
+        break;
+      case 2:
+        truth.flex.p_p_cg = all.flex.p_p_cg, what = "center_of_mass";
+        break;
+      case 3:
+        truth.imu.accel_bias = all.imu.accel_bias, truth.imu.gyro_bias = all.imu.gyro_bias, what = "bias";
+        break;
+      case 4:
+        truth.imu.time_offset = all.imu.time_offset, what = "time_offset";
+        break;
+      case 5:
+        truth.imu.lever_arm = all.imu.lever_arm, truth.imu.mount_rotation = all.imu.mount_rotation, what = "imu_";
+        break;
+    }
+    Case c = exactCase(2, true, &truth);
+    c.options.covariance = false;
+    c.options.backlash_passes = group == 1 ? 3 : 1;
+    const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
+    ASSERT_TRUE(r.usable()) << what << ": " << r.message;
+    const std::vector<commission::ParameterReport> t = commission::flattenModel(truth);
+    for (size_t i = 0; i < t.size(); ++i) {
+      const double moved = std::abs(t[i].estimate - nominal_flat[i].estimate);
+      const double tol = std::max(1e-4 * moved, 1e-5 * nominal_flat[i].prior_sigma);
+      EXPECT_NEAR(r.parameters[i].fitted, t[i].estimate, tol) << what << " perturbed, " << t[i].name;
+    }
+  }
+}
+
+// Observability comes from the weights and the excitation, not from the noise draw: exact
+// data with the weights of an industrial MEMS IMU and a 1 um encoder. Moves that reverse
+// every strut see every backlash; moves that never come back leave it at its prior.
+TEST(Identify, BacklashWithoutReversalsIsUnobservable) {
+  for (const bool reversals : {true, false}) {
+    Case c = exactCase(reversals ? 2 : 4, reversals);
+    c.options.encoder_sigma = 1e-6 / std::sqrt(12.0);
+    c.options.accel_sigma.setConstant(1.3e-2);
+    c.options.gyro_sigma.setConstant(8e-4);
+    c.options.backlash_passes = 1;
+    const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
+    ASSERT_TRUE(r.usable()) << r.message;
+    for (int k = 0; k < 6; ++k) {
+      const commission::ParameterReport* p = find(r, "backlash[" + std::to_string(k) + "]");
+      ASSERT_NE(p, nullptr);
+      std::printf("reversals %d backlash[%d] sigma %.3g um (prior %.3g um)\n", reversals, k, p->fitted_sigma * 1e6,
+                  p->prior_sigma * 1e6);
+      EXPECT_EQ(p->observable, reversals) << p->name;
+      if (!reversals) {
+        EXPECT_EQ(p->estimate, p->nominal);
+        EXPECT_EQ(p->sigma, p->prior_sigma);
+        EXPECT_EQ(r.model.backlash[k], c.prior.backlash[k]);
+      }
+    }
+  }
+}
+
+namespace {
+std::string recordError(const commission::CommissioningRecord& r) {
+  std::string why;
+  return commission::checkRecord(r, 2e-3, &why) ? "" : why;
+}
+}  // namespace
+
+TEST(Identify, BadRecordsAreRefusedByName) {
+  Case c = exactCase(1, true);
+  EXPECT_EQ(recordError(c.record), "");
+  {
+    auto r = c.record;
+    r.encoders.pop_back();
+    EXPECT_NE(recordError(r).find("the encoder record has"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;
+    r.imu.pop_back();
+    EXPECT_NE(recordError(r).find("the IMU record has"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;
+    for (auto& s : r.imu) s.t += 0.0003;  // another clock
+    EXPECT_NE(recordError(r).find("must share one clock"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;
+    r.t[10] += 0.0004;
+    EXPECT_NE(recordError(r).find("encoder clock sample 11"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;  // a geometry that does not match the lengths: another machine's joints
+    r.geometry.strut_max = r.commanded[0].minCoeff() - 0.01;
+    r.geometry.strut_min = 0.1;
+    EXPECT_NE(recordError(r).find("outside the geometry's stroke"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;  // excitation outside the stroke
+    r.commanded[500][3] = r.geometry.strut_max + 0.001;
+    r.encoders[500][3] = r.commanded[500][3];
+    EXPECT_NE(recordError(r).find("commanded sample 501 puts strut 4"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;  // encoders of another machine
+    for (auto& z : r.encoders) z[2] += 0.01;
+    EXPECT_NE(recordError(r).find("do not belong together"), std::string::npos) << recordError(r);
+  }
+  {
+    auto r = c.record;
+    r.imu[7].f_i.x() = std::nan("");
+    EXPECT_NE(recordError(r).find("IMU sample 8 is not finite"), std::string::npos) << recordError(r);
   }
 }

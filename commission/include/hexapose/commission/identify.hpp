@@ -77,7 +77,7 @@ struct IdentifyOptions {
   int max_iterations = 20;
   int backlash_passes = 2;  ///< recompute the play's sides with the new backlash
   int threads = 2;
-  double unobservable_ratio = 0.7;  ///< posterior / prior sigma above which a parameter is unobservable
+  double unobservable_ratio = 0.5;  ///< posterior / prior sigma above which a parameter is unobservable
   bool covariance = true;
   bool isValid(std::string* why) const;
 };

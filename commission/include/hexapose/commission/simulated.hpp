@@ -1,0 +1,31 @@
+#pragma once
+/// Commissioning on the simulator (issue 9): the record of one simulated run, the prior a
+/// user would start from (the scenario's nominal machine and the sensor file), the options
+/// the sensor file implies, and the as-built truth in MachineModel terms (to score a fit;
+/// never given to the identification).
+#include "hexapose/commission/identify.hpp"
+#include "hexapose/sim/hexapod.hpp"
+
+namespace hexapose::commission {
+
+/// The record of a run (commanded lengths, encoders, measured IMU, one clock).
+CommissioningRecord recordFromRun(const sim::HexapodRunResult& run, const Geometry& geometry);
+
+/// The prior from what a user knows: sim::HexapodNominal (drawing, data sheet, controller
+/// configuration) and the sensor file `sensor`: IMU errors start at 0 with the file's
+/// magnitudes as 1-sigma (per quantity the largest axis: a data-sheet spec, never the
+/// per-axis values the simulator draws from).
+fusion::MachineModel priorFromNominal(const sim::HexapodNominal& nominal, const imu::ImuModel& sensor);
+
+/// Noise sigmas per sample and the band-limit group delay of the sensor file at rate_hz,
+/// the encoder sigma from its resolution; everything else default.
+IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double encoder_resolution);
+
+/// The simulator's truth as a MachineModel: per-strut m/k_k, I/m, CoM, c_k/k_k, backlash,
+/// the IMU's true mount (as_built and the sensor model's own mount rotation), lever arm,
+/// time offset, and the sensor file's deterministic bias (with eq. 2's switch-on drift at
+/// time_since_power_on), scale factor and cross-axis terms, in the fit's gauge
+/// (toIdentifiedGauge). The random bias processes (Gauss-Markov, random walk) are not in it.
+fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, double time_since_power_on);
+
+}  // namespace hexapose::commission

@@ -1,0 +1,123 @@
+#include "hexapose/commission/simulated.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+namespace hexapose::commission {
+namespace {
+
+double largestAbs(const imu::SensorModel& m, double imu::AxisErrors::*field) {
+  double v = 0.0;
+  for (int k = 0; k < 3; ++k) v = std::max(v, std::abs(m.axis[k].*field));
+  return v;
+}
+
+Vec3 deterministicBias(const imu::SensorModel& m, double t_on) {
+  Vec3 b;
+  for (int k = 0; k < 3; ++k) {
+    const imu::AxisErrors& a = m.axis[k];
+    b[k] = a.bias + a.drift_c0 +
+           (a.drift_time_constant > 0.0 ? a.drift_c1 * std::exp(-t_on / a.drift_time_constant) : 0.0);
+  }
+  return b;
+}
+
+/// Per-sample white-noise sigma: density over the bandwidth the samples carry (the band
+/// limit's equivalent noise bandwidth pi/2 f_c, at most Nyquist), with the quantisation.
+Vec3 sampleSigma(const imu::SensorModel& m, double rate_hz) {
+  const double bandwidth =
+      m.band_limit_hz > 0.0 ? std::min(0.5 * rate_hz, 0.5 * std::numbers::pi * m.band_limit_hz) : 0.5 * rate_hz;
+  Vec3 s;
+  for (int k = 0; k < 3; ++k) {
+    const double white = m.axis[k].white_density * std::sqrt(bandwidth);
+    const double q = m.quantisation / std::sqrt(12.0);
+    s[k] = std::max(std::sqrt(white * white + q * q), 1e-12);
+  }
+  return s;
+}
+
+}  // namespace
+
+CommissioningRecord recordFromRun(const sim::HexapodRunResult& run, const Geometry& geometry) {
+  CommissioningRecord r;
+  r.geometry = geometry;
+  r.g_b = run.g_b;
+  r.t = run.t;
+  r.encoders = run.encoders;
+  r.commanded = run.commanded;
+  r.imu = run.imu;
+  return r;
+}
+
+fusion::MachineModel priorFromNominal(const sim::HexapodNominal& n, const imu::ImuModel& sensor) {
+  fusion::MachineModel m = fusion::nominalMachineModel(n.platform_mass, n.platform_inertia, n.strut_stiffness,
+                                                       n.strut_damping, n.encoder_backlash, n.T_p_i.p);
+  m.sag = {n.sag_mass, n.sag_stiffness};
+  if (!(n.encoder_backlash > 0.0)) m.sigma.backlash.setConstant(1e-5);  // no data sheet value: 10 um
+  const imu::SensorModel& a = sensor.accelerometer;
+  const imu::SensorModel& g = sensor.gyroscope;
+  // 1-sigma floors: a sensor file that states no bias still has one.
+  m.sigma.accel_bias.setConstant(std::max(largestAbs(a, &imu::AxisErrors::bias) +
+                                              largestAbs(a, &imu::AxisErrors::drift_c0) +
+                                              largestAbs(a, &imu::AxisErrors::drift_c1),
+                                          1e-3));
+  m.sigma.gyro_bias.setConstant(std::max(largestAbs(g, &imu::AxisErrors::bias) +
+                                             largestAbs(g, &imu::AxisErrors::drift_c0) +
+                                             largestAbs(g, &imu::AxisErrors::drift_c1),
+                                         1e-4));
+  for (auto [S, model] :
+       {std::pair{&m.sigma.accel_scale_misalignment, &a}, std::pair{&m.sigma.gyro_scale_misalignment, &g}}) {
+    const Mat3& file = model->scale_misalignment;
+    const double scale = std::max(file.diagonal().cwiseAbs().maxCoeff(), 1e-3);
+    double cross = 0.0;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c)
+        if (r != c) cross = std::max(cross, std::abs(file(r, c)));
+    cross = std::max(cross, 5e-4);
+    *S = Mat3::Constant(cross);
+    S->diagonal().setConstant(scale);
+  }
+  return m;
+}
+
+IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double encoder_resolution) {
+  IdentifyOptions o;
+  o.accel_sigma = sampleSigma(sensor.accelerometer, rate_hz);
+  o.gyro_sigma = sampleSigma(sensor.gyroscope, rate_hz);
+  o.filter_delay = imu::bandLimitGroupDelay(sensor.accelerometer, rate_hz);
+  o.encoder_sigma = std::max(encoder_resolution, 1e-9) / std::sqrt(12.0);
+  return o;
+}
+
+fusion::MachineModel trueMachineModel(const sim::HexapodScenario& s, double time_since_power_on) {
+  const sim::HexapodNominal n = s.nominal();
+  const sim::HexapodAsBuilt& ab = s.as_built;
+  fusion::MachineModel m = priorFromNominal(n, s.imu);
+  const double mass = ab.platform_mass > 0.0 ? ab.platform_mass : n.platform_mass;
+  const Vec3 inertia = (ab.platform_inertia.array() > 0.0).all() ? ab.platform_inertia : n.platform_inertia;
+  for (int k = 0; k < 6; ++k) {
+    const double k_k = n.strut_stiffness * ab.stiffness_factor[k];
+    m.flex.mass_over_stiffness[k] = mass / k_k;
+    m.flex.damping_time[k] = n.strut_damping * ab.damping_factor[k] / k_k;
+  }
+  m.flex.inertia_over_mass = inertia / mass;
+  m.flex.p_p_cg = ab.p_p_cg;
+  m.backlash = ab.backlash ? *ab.backlash : Vec6::Constant(s.encoder.backlash);
+  // Sensor chain: x_s = Exp(mount_s)^T Exp(as_built)^T x_nominal, y = (I + S) x_s + b: to
+  // first order S - [as_built + mount_s]x per sensor.
+  fusion::ImuCalibration c;
+  c.accel_bias = deterministicBias(s.imu.accelerometer, time_since_power_on);
+  c.gyro_bias = deterministicBias(s.imu.gyroscope, time_since_power_on);
+  c.mount_rotation = ab.imu_mount_rotation + s.imu.accelerometer.mount_rotation;
+  c.accel_scale_misalignment = s.imu.accelerometer.scale_misalignment;
+  c.gyro_scale_misalignment =
+      s.imu.gyroscope.scale_misalignment - hat(s.imu.gyroscope.mount_rotation - s.imu.accelerometer.mount_rotation);
+  c.lever_arm = n.T_p_i.p + ab.imu_lever_arm_error;
+  c.time_offset = ab.imu_time_offset;
+  m.imu = toIdentifiedGauge(c);
+  m.source = "truth";
+  return m;
+}
+
+}  // namespace hexapose::commission
