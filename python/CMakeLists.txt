@@ -66,12 +66,12 @@ if(HEXAPOSE_BUILD_TESTS)
       get_filename_component(_name ${_test} NAME_WE)
       add_test(NAME python.${_name} COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${_test}")
       set_tests_properties(python.${_name} PROPERTIES TIMEOUT 300 ENVIRONMENT
-        "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};HEXAPOSE_EXE=$<TARGET_FILE:hexapose>;HEXAPOSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+        "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1;HEXAPOSE_EXE=$<TARGET_FILE:hexapose>;HEXAPOSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     endforeach()
     # The fk figure's script, briefly (as the C++ benchmarks run in CI), so it cannot rot.
     add_test(NAME python.bench_fk.brief COMMAND "${Python_EXECUTABLE}" "${CMAKE_CURRENT_SOURCE_DIR}/bench_fk.py"
                                                --rows 2000 --repeats 1)
     set_tests_properties(python.bench_fk.brief PROPERTIES TIMEOUT 120 ENVIRONMENT
-      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR}")
+      "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
   endif()
 endif()
