@@ -2,11 +2,21 @@
 # consumers of tests/consumer, the README's C++ example and the installed binary against it.
 # Release pass only: a sanitizer build's libraries need the sanitizer flags the consumer does not
 # have. HEXAPOSE_README_EXAMPLE is the file whose `<!-- readme-example: cpp -->` block is tested.
+# README.md is a configure dependency, so adding the marker re-runs the choice below.
 if(HEXAPOSE_SANITIZE)
   return()
 endif()
-set(HEXAPOSE_README_EXAMPLE "${PROJECT_SOURCE_DIR}/docs/readme-parts/h1.md" CACHE FILEPATH
-    "Markdown file with the <!-- readme-example: cpp --> marker before the C++ API example")
+# HEXAPOSE_README_EXAMPLE (-D to override): by default README.md once it carries the marker,
+# until then the README part the example comes from; checked again on every configure.
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
+if(NOT HEXAPOSE_README_EXAMPLE)
+  file(STRINGS "${PROJECT_SOURCE_DIR}/README.md" _marker REGEX "^<!-- readme-example: cpp -->")
+  if(_marker)
+    set(HEXAPOSE_README_EXAMPLE "${PROJECT_SOURCE_DIR}/README.md")
+  else()
+    set(HEXAPOSE_README_EXAMPLE "${PROJECT_SOURCE_DIR}/docs/readme-parts/h1.md")
+  endif()
+endif()
 set(_script "${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh")
 set(_prefix "${CMAKE_CURRENT_BINARY_DIR}/prefix")
 set(_work "${CMAKE_CURRENT_BINARY_DIR}/work")
