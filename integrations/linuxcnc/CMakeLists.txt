@@ -35,6 +35,13 @@ function(hexapose_rtapi_module name)
 endfunction()
 
 hexapose_rtapi_module(hexaposekins hexaposekins.c)
+hexapose_rtapi_module(hexapose_corrector hexapose_corrector.c)
+
+# Where `cmake --install` puts the modules: LinuxCNC loads them only from its own module
+# directory (Debian: /usr/lib/linuxcnc/modules; give it as an absolute path to install there).
+set(HEXAPOSE_LINUXCNC_MODULE_DIR "${CMAKE_INSTALL_LIBDIR}/linuxcnc/modules"
+    CACHE PATH "Install directory of hexaposekins.so and hexapose_corrector.so")
+install(TARGETS hexaposekins hexapose_corrector LIBRARY DESTINATION ${HEXAPOSE_LINUXCNC_MODULE_DIR} COMPONENT linuxcnc)
 
 if(HEXAPOSE_BUILD_TESTS)
   enable_testing()
@@ -49,5 +56,20 @@ if(HEXAPOSE_BUILD_TESTS)
       COMMAND hexapose_kins_compare $<TARGET_FILE:hexaposekins> ${LINUXCNC_MODULE_DIR}/genhexkins.so
               ${CMAKE_CURRENT_SOURCE_DIR}/config/genhexkins-default.yaml ${PROJECT_SOURCE_DIR}/config/hexapods/machine-tool.yaml)
     set_tests_properties(linuxcnc.kins_vs_genhexkins PROPERTIES LABELS linuxcnc TIMEOUT 120)
+  endif()
+
+  # A real halrun session: threads at 1 kHz, hexapose_corrector between streamer and sampler
+  # on a simulate record, compared sample for sample with the C API replay (hal_replay).
+  add_executable(hexapose_hal_replay tests/hal_replay.cpp)
+  target_include_directories(hexapose_hal_replay PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_link_libraries(hexapose_hal_replay PRIVATE hexapose::capi)
+  if(LINUXCNC_HALRUN AND LINUXCNC_MODULE_DIR AND TARGET hexapose)
+    add_test(NAME linuxcnc.halrun_corrector
+      COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/halrun_corrector_test.sh $<TARGET_FILE:hexapose>
+              $<TARGET_FILE:hexapose_hal_replay> $<TARGET_FILE:hexapose_corrector> ${LINUXCNC_MODULE_DIR} ${PROJECT_SOURCE_DIR})
+    # one HAL session at a time on this machine: HAL's shared memory is global
+    set_tests_properties(linuxcnc.halrun_corrector PROPERTIES LABELS linuxcnc TIMEOUT 300 SKIP_RETURN_CODE 77
+      RESOURCE_LOCK linuxcnc_hal)
+    add_dependencies(hexapose_hal_replay hexapose_corrector)
   endif()
 endif()

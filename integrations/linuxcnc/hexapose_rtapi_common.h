@@ -9,7 +9,6 @@
 #include <math.h>
 #include <stdlib.h>
 
-#include "emcpos.h"
 #include "hexapose/c_api.h"
 
 /* Parses a positive, finite scale such as "1000" (machine units per metre); 0 on error. */

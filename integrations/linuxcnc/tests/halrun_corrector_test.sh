@@ -1,0 +1,84 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: GPL-2.0-or-later
+# A real halrun session with hexapose_corrector (ctest label linuxcnc):
+#   1. loading with a missing and with an invalid geometry file fails at load time, naming the
+#      file (and the key), and the session goes on;
+#   2. threads at 1 kHz run streamer -> hexapose_corrector -> sampler over a `hexapose simulate`
+#      record (hexapod-100mm, 2000 cycles); hal_replay compares every captured sample with the
+#      same C API calls made on the same record (corrections and fused pose within 1e-9 m and
+#      1e-9 rad, status and FK iterations equal) and prints the thread function time p99.
+# The component is copied into LinuxCNC's module directory (rtapi_app loads modules from there
+# only); exit code 77 (skipped) when that directory is not writable.
+# Usage: halrun_corrector_test.sh HEXAPOSE_EXE HAL_REPLAY_EXE hexapose_corrector.so MODULE_DIR SOURCE_DIR
+set -euo pipefail
+hexapose=$1 replay=$2 module=$3 moddir=$4 src=$5
+rows=2000
+length_scale=1e9   # nm: halsampler prints 6 decimals, so the capture resolves 1e-15 m
+angle_scale=1e9    # nrad
+geometry=$src/config/hexapods/machine-tool.yaml
+sensor=$src/config/sensors/mems-industrial.yaml
+
+if [ ! -w "$moddir" ]; then
+  echo "SKIP: $moddir is not writable; install hexapose_corrector.so there to run this test"
+  exit 77
+fi
+work=$(mktemp -d /tmp/hexapose-halrun.XXXXXX)
+chmod 777 "$work"
+trap 'rm -rf "$work"' EXIT
+cp "$module" "$moddir/hexapose_corrector.so"
+# POSIX non-realtime as root needs a fallback user and a FIFO path that user can write
+if [ "$(id -u)" = 0 ]; then export RTAPI_UID=$(id -u nobody); fi
+export RTAPI_FIFO_PATH=$work/rtapi_fifo
+
+"$hexapose" simulate --scenario "$src/config/scenarios/hexapod-100mm.yaml" --out "$work/sim" > "$work/simulate.log"
+run=$work/sim/run-01
+"$replay" stream "$run/imu.csv" "$run/encoders.csv" "$run/commanded.csv" "$geometry" $length_scale $angle_scale $rows \
+  "$work/stream.txt"
+rows=$(wc -l < "$work/stream.txt")
+
+sed 's/strut_length:/strut_lenght:/' "$geometry" > "$work/bad-geometry.yaml"
+printf '#!/bin/sh\nexec halstreamer < %s\n' "$work/stream.txt" > "$work/feed.sh"
+printf '#!/bin/sh\nexec halsampler -n %d > %s\n' "$rows" "$work/sampled.txt" > "$work/capture.sh"
+chmod +x "$work/feed.sh" "$work/capture.sh"
+{
+  echo "loadrt hexapose_corrector geometry=$work/missing.yaml"
+  echo "loadrt hexapose_corrector geometry=$work/bad-geometry.yaml"
+  echo "loadrt hexapose_corrector geometry=$geometry sensor=$sensor rate_hz=1000 length_scale=$length_scale angle_scale=$angle_scale"
+  echo "loadrt threads name1=servo period1=1000000"
+  echo "loadrt streamer depth=$((rows + 16)) cfg=ffffffffffffffffff"
+  echo "loadrt sampler depth=$((rows + 16)) cfg=ffffffffffffsss"
+  echo "addf streamer.0 servo"
+  echo "addf hexapose-corrector.update servo"
+  echo "addf sampler.0 servo"
+  for k in 0 1 2 3 4 5; do echo "net joint$k streamer.0.pin.$k hexapose-corrector.joint.$k.fb"; done
+  k=6; for a in ax ay az wx wy wz; do echo "net imu-$a streamer.0.pin.$k hexapose-corrector.imu.$a"; k=$((k + 1)); done
+  for a in x y z a b c; do echo "net cmd-$a streamer.0.pin.$k hexapose-corrector.cmd.$a"; k=$((k + 1)); done
+  for k in 0 1 2 3 4 5; do echo "net corr$k hexapose-corrector.correction.$k sampler.0.pin.$k"; done
+  k=6; for a in x y z a b c; do echo "net pose-$a hexapose-corrector.pose.$a sampler.0.pin.$k"; k=$((k + 1)); done
+  echo "net status hexapose-corrector.status sampler.0.pin.12"
+  echo "net fk-iter hexapose-corrector.fk-iterations sampler.0.pin.13"
+  echo "net time hexapose-corrector.update.time sampler.0.pin.14"
+  echo "loadusr -w $work/feed.sh"
+  echo "start"
+  echo "loadusr -w $work/capture.sh"
+  echo "stop"
+  echo "show pin hexapose-corrector.update"
+  echo "show param hexapose-corrector.update"
+} > "$work/session.hal"
+# -k: keep going after the two failing loads (that the session stays usable is the point)
+timeout 240 halrun -k -f "$work/session.hal" > "$work/halrun.log" 2>&1 || true
+grep -v "fallback_uid" "$work/halrun.log" | sed 's/^/halrun: /' | head -40
+
+status=0
+if ! grep -q "hexapose_corrector: $work/missing.yaml" "$work/halrun.log"; then
+  echo "FAIL: the missing geometry's load error does not name the file"; status=1
+fi
+if ! grep -q "hexapose_corrector: $work/bad-geometry.yaml:[0-9]*: key 'strut_lenght'" "$work/halrun.log"; then
+  echo "FAIL: the invalid geometry's load error does not name the file, line and key"; status=1
+fi
+if [ ! -s "$work/sampled.txt" ]; then
+  echo "FAIL: nothing captured (the session did not stay usable after the failed loads?)"; exit 1
+fi
+"$replay" compare "$work/stream.txt" "$work/sampled.txt" "$geometry" "$sensor" 1000 $length_scale $angle_scale 1000000 \
+  || status=1
+exit $status
