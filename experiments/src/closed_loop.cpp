@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/imu/gravity.hpp"
@@ -255,9 +256,12 @@ ClosedLoopResult runClosedLoop(const sim::HexapodScenario& scenario, uint64_t se
   const double duration = scenario.duration();
   if (options.run_open_loop) {
     const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t c0 = std::clock();
     r.open_loop = sim::runHexapod(scenario, seed, 0);
+    const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     r.open_loop_speed = duration / std::max(wall, 1e-9);
+    r.open_loop_speed_cpu = duration / std::max(cpu, 1e-9);
     if (!r.open_loop.summary.ok()) {
       return failed(std::move(r), ClosedLoopStatus::SimulationFailed,
                     "open-loop simulation failed: " + r.open_loop.summary.message);
@@ -267,9 +271,12 @@ ClosedLoopResult runClosedLoop(const sim::HexapodScenario& scenario, uint64_t se
   HexaposeController controller(geometry, corrector, r.machine, gravityOf(geometry), law, options.apply_corrections, n,
                                 &r);
   const auto t0 = std::chrono::steady_clock::now();
+  const std::clock_t c0 = std::clock();
   r.closed_loop = sim::runHexapod(scenario, seed, 0, &controller);
+  const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   r.closed_loop_speed = duration / std::max(wall, 1e-9);
+  r.closed_loop_speed_cpu = duration / std::max(cpu, 1e-9);
   if (controller.startFailed()) {
     return failed(std::move(r), ClosedLoopStatus::EstimatorFailed,
                   "the pose corrector could not start: forward kinematics of the first encoder lengths failed");

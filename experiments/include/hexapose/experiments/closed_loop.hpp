@@ -76,6 +76,8 @@ struct ClosedLoopResult {
   int law_status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< per fusion::CorrectionStatus
   double open_loop_speed = 0.0;                   ///< simulated seconds per wall-clock second
   double closed_loop_speed = 0.0;                 ///< same, with the controller in the loop
+  /// The same per second of this process's CPU time (what a shared machine cannot slow down).
+  double open_loop_speed_cpu = 0.0, closed_loop_speed_cpu = 0.0;
 };
 
 /// The law's loop plant from the scenario's nominal servo bandwidth, modes and damping.
