@@ -41,9 +41,9 @@ if(HEXAPOSE_SANITIZE)
 endif()
 # The allocation-free tests wrap a control cycle in Eigen::internal::set_is_malloc_allowed(false),
 # which exists only where EIGEN_RUNTIME_NO_MALLOC is defined, and Eigen checks only the code
-# compiled with it: so it is defined for every translation unit of this build when tests are
-# built, and never in the exported interface (a consumer's Eigen stays untouched).
-if(PROJECT_IS_TOP_LEVEL AND HEXAPOSE_BUILD_TESTS)
+# compiled with it: so it is defined for every translation unit of this build when tests or
+# benchmarks are built, and never in the exported interface (a consumer's Eigen stays untouched).
+if(PROJECT_IS_TOP_LEVEL AND (HEXAPOSE_BUILD_TESTS OR HEXAPOSE_BUILD_BENCHMARKS))
   add_compile_definitions(EIGEN_RUNTIME_NO_MALLOC)
 endif()
 
