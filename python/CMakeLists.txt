@@ -38,10 +38,9 @@ file(GLOB _python_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/src/*.c
 pybind11_add_module(hexapose_python MODULE ${_python_sources})
 set_target_properties(hexapose_python PROPERTIES OUTPUT_NAME hexapose LIBRARY_OUTPUT_DIRECTORY
                                                  "${CMAKE_CURRENT_BINARY_DIR}")
+# The libraries are position independent (hexapose_module and apps/CMakeLists.txt say so),
+# as a static library linked into this shared object must be.
 target_link_libraries(hexapose_python PRIVATE hexapose::io)
-# The extension is a shared object: the static libraries it links must be position
-# independent (hexapose_module sets this for kinematics/imu/sim/fusion; io is defined in apps/).
-set_target_properties(hexapose_io PROPERTIES POSITION_INDEPENDENT_CODE ON)
 message(STATUS "hexapose python: module for ${Python_EXECUTABLE} (Python ${Python_VERSION}, pybind11 ${pybind11_VERSION})")
 
 # Install: the site directory Debian's python3 searches for this prefix. Its posix_local
@@ -50,6 +49,12 @@ message(STATUS "hexapose python: module for ${Python_EXECUTABLE} (Python ${Pytho
 # default prefix /usr/local, on sys.path of /usr/bin/python3.
 set(HEXAPOSE_PYTHON_INSTALL_DIR "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages"
     CACHE STRING "Install folder of the Python module, relative to CMAKE_INSTALL_PREFIX")
+if(BUILD_SHARED_LIBS)
+  # With shared hexapose libraries the installed module finds them relative to itself.
+  file(RELATIVE_PATH _to_libdir "${CMAKE_INSTALL_PREFIX}/${HEXAPOSE_PYTHON_INSTALL_DIR}"
+       "${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}")
+  set_target_properties(hexapose_python PROPERTIES INSTALL_RPATH "$ORIGIN/${_to_libdir}")
+endif()
 install(TARGETS hexapose_python LIBRARY DESTINATION "${HEXAPOSE_PYTHON_INSTALL_DIR}" COMPONENT python)
 
 # Tests: one ctest per tests/python/test_*.py, run by Debian's pytest. Any non-zero exit
