@@ -66,10 +66,11 @@ if(HEXAPOSE_BUILD_TESTS)
   if(LINUXCNC_HALRUN AND LINUXCNC_MODULE_DIR AND TARGET hexapose)
     add_test(NAME linuxcnc.halrun_corrector
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tests/halrun_corrector_test.sh $<TARGET_FILE:hexapose>
-              $<TARGET_FILE:hexapose_hal_replay> $<TARGET_FILE:hexapose_corrector> ${LINUXCNC_MODULE_DIR} ${PROJECT_SOURCE_DIR})
+              $<TARGET_FILE:hexapose_hal_replay> $<TARGET_FILE:hexapose_corrector> ${LINUXCNC_MODULE_DIR} ${PROJECT_SOURCE_DIR}
+              $<TARGET_FILE:hexaposekins>)
     # one HAL session at a time on this machine: HAL's shared memory is global
     set_tests_properties(linuxcnc.halrun_corrector PROPERTIES LABELS linuxcnc TIMEOUT 300 SKIP_RETURN_CODE 77
       RESOURCE_LOCK linuxcnc_hal)
-    add_dependencies(hexapose_hal_replay hexapose_corrector)
+    add_dependencies(hexapose_hal_replay hexapose_corrector hexaposekins)
   endif()
 endif()

@@ -9,9 +9,10 @@
 #      1e-9 rad, status and FK iterations equal) and prints the thread function time p99.
 # The component is copied into LinuxCNC's module directory (rtapi_app loads modules from there
 # only); exit code 77 (skipped) when that directory is not writable.
-# Usage: halrun_corrector_test.sh HEXAPOSE_EXE HAL_REPLAY_EXE hexapose_corrector.so MODULE_DIR SOURCE_DIR
+#   3. hexaposekins loads in the same session where genhexkins would (loadrt), with its pins.
+# Usage: halrun_corrector_test.sh HEXAPOSE_EXE HAL_REPLAY_EXE hexapose_corrector.so MODULE_DIR SOURCE_DIR [hexaposekins.so]
 set -euo pipefail
-hexapose=$1 replay=$2 module=$3 moddir=$4 src=$5
+hexapose=$1 replay=$2 module=$3 moddir=$4 src=$5 kins=${6:-}
 rows=2000
 length_scale=1e9   # nm: halsampler prints 6 decimals, so the capture resolves 1e-15 m
 angle_scale=1e9    # nrad
@@ -26,6 +27,7 @@ work=$(mktemp -d /tmp/hexapose-halrun.XXXXXX)
 chmod 777 "$work"
 trap 'rm -rf "$work"' EXIT
 cp "$module" "$moddir/hexapose_corrector.so"
+if [ -n "$kins" ]; then cp "$kins" "$moddir/hexaposekins.so"; fi
 # POSIX non-realtime as root needs a fallback user and a FIFO path that user can write
 if [ "$(id -u)" = 0 ]; then export RTAPI_UID=$(id -u nobody); fi
 export RTAPI_FIFO_PATH=$work/rtapi_fifo
@@ -63,6 +65,10 @@ chmod +x "$work/feed.sh" "$work/capture.sh"
   echo "loadusr -w $work/capture.sh"
   echo "stop"
   echo "show pin hexapose-corrector.update"
+  if [ -n "$kins" ]; then
+    echo "loadrt hexaposekins geometry=$geometry length_scale=1000"
+    echo "show pin hexaposekins"
+  fi
   echo "show param hexapose-corrector.update"
 } > "$work/session.hal"
 # -k: keep going after the two failing loads (that the session stays usable is the point)
@@ -78,6 +84,9 @@ if ! grep -q "hexapose_corrector: $work/bad-geometry.yaml:[0-9]*: key 'strut_len
 fi
 if [ ! -s "$work/sampled.txt" ]; then
   echo "FAIL: nothing captured (the session did not stay usable after the failed loads?)"; exit 1
+fi
+if [ -n "$kins" ] && ! grep -q "hexaposekins.last-iterations" "$work/halrun.log"; then
+  echo "FAIL: hexaposekins did not load in halrun"; status=1
 fi
 "$replay" compare "$work/stream.txt" "$work/sampled.txt" "$geometry" "$sensor" 1000 $length_scale $angle_scale 1000000 \
   || status=1
