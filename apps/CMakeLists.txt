@@ -19,6 +19,8 @@ target_link_libraries(hexapose PRIVATE hexapose::io hexapose::imu_fit CLI11::CLI
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_compile_definitions(hexapose PRIVATE HEXAPOSE_VERSION="${PROJECT_VERSION}")
 install(TARGETS hexapose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# hexapose commission (issue 9, H8): the identification library.
+target_link_libraries(hexapose PRIVATE hexapose::commission)
 
 # Where the binary finds the shipped config/ and plot scripts (apps/commands/common.cpp):
 # installed, <exe>/../share/hexapose/{config,plots}; in the build tree, the source tree named
