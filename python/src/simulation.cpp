@@ -115,8 +115,11 @@ fusion::PipelineResult runPipeline(const Geometry& geometry, const fusion::Corre
   std::string why;
   if (!options.isValid(&why)) throw py::value_error("CorrectorOptions: " + why);
   const Experiment e = experimentFrom(t, imu, encoders, commanded);
+  // Copies: another Python thread may change the options or geometry objects meanwhile.
+  const fusion::CorrectorOptions o = options;
+  const Geometry g = geometry;
   py::gil_scoped_release release;
-  return fusion::runPipeline(geometry, options, fusion::ExperimentData{e.imu, e.encoders, e.commanded});
+  return fusion::runPipeline(g, o, fusion::ExperimentData{e.imu, e.encoders, e.commanded});
 }
 
 template <typename Get>

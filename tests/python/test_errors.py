@@ -68,3 +68,11 @@ def test_bad_scenario_names_file_and_key(tmp_path, source_dir):
     with pytest.raises(hexapose.InputError) as info:
         hexapose.Scenario.load(str(path))
     assert str(path) in str(info.value) and "sample_rate_hzz" in str(info.value)
+
+
+def test_strut_bed_scenario_is_not_simulated_as_a_hexapod(source_dir):
+    path = str(source_dir / "config/scenarios/strut-100mm.yaml")
+    scenario = hexapose.Scenario.load(path)
+    assert scenario.kind == "strut-test-bed"
+    with pytest.raises(hexapose.InputError, match=r"strut-100mm.yaml: key 'kind'"):
+        scenario.simulate()

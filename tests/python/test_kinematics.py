@@ -109,6 +109,7 @@ def test_shape_and_quaternion_errors(geometry):
 
 
 def test_geometry_properties(geometry):
+    assert hexapose.__version__.count(".") == 2
     assert geometry.name == "machine-tool-hexapod"
     assert geometry.base_joints.shape == (6, 3) and geometry.platform_joints.shape == (6, 3)
     np.testing.assert_allclose(geometry.home, [0, 0, 0.8, 1, 0, 0, 0])
