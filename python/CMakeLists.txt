@@ -70,7 +70,8 @@ if(HEXAPOSE_BUILD_TESTS)
     file(GLOB _python_tests CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/python/test_*.py")
     foreach(_test ${_python_tests})
       get_filename_component(_name ${_test} NAME_WE)
-      add_test(NAME python.${_name} COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider "${_test}")
+      add_test(NAME python.${_name} COMMAND "${Python_EXECUTABLE}" -m pytest -q -p no:cacheprovider
+                                         "--basetemp=${CMAKE_CURRENT_BINARY_DIR}/pytest-${_name}" "${_test}")
       set_tests_properties(python.${_name} PROPERTIES TIMEOUT 300 ENVIRONMENT
         "PYTHONPATH=${CMAKE_CURRENT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1;HEXAPOSE_EXE=$<TARGET_FILE:hexapose>;HEXAPOSE_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
     endforeach()
