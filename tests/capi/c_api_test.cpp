@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "alloc_counter.hpp"
 #include "hexapose/c_api.h"
 #include "hexapose/fusion/pose_corrector.hpp"
+#include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 
@@ -128,6 +130,43 @@ TEST(CApi, BadOptionsAndMachineFilesAreErrorsWithAMessage) {
   EXPECT_NE(std::string(hexapose_last_error_message()).find("missing-machine.yaml"), std::string::npos)
       << hexapose_last_error_message();
   hexapose_geometry_free(g);
+}
+
+TEST(CApi, MachineFileGivesWhatThePoseCorrectorGivesWithThatModel) {
+  const Geometry geometry = defaultMachineToolGeometry();
+  const std::string path = ::testing::TempDir() + "capi-machine.yaml";
+  io::saveMachine(path, fusion::nominalMachineModel(60.0, Vec3(2.1, 2.3, 3.7), 1.47e7, 3000.0, 5e-6, geometry.T_p_i.p),
+                  "C API test");
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  hexapose_corrector* c = nullptr;
+  ASSERT_EQ(hexapose_corrector_create_with_machine(g, path.c_str(), nullptr, &c), HEXAPOSE_OK)
+      << hexapose_last_error_message();
+  fusion::CorrectorOptions options;
+  options.machine = io::loadMachine(path);
+  fusion::PoseCorrector reference(geometry, options);
+
+  hexapose_imu_sample imu = {0.0, {0.0, 0.0, 9.81}, {0.0, 0.0, 0.0}};
+  imu::ImuSample s;
+  s.f_i = Vec3(0.0, 0.0, 9.81);
+  const StrutLengths l0 = inverseKinematics(geometry, geometry.T_b_p_home);
+  double lengths[6], commanded[7];
+  for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
+  toArray(geometry.T_b_p_home, commanded);
+  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr),
+            static_cast<int>(reference.reset(s, l0, geometry.T_b_p_home)));
+  hexapose_corrector_output out;
+  fusion::CorrectorOutput expected;
+  for (int step = 1; step <= 50; ++step) {
+    imu.t = s.t = step * 1e-3;
+    imu.f[0] = s.f_i.x() = 2.0 * std::sin(40.0 * imu.t);  // an acceleration the flex model turns into strut flex
+    const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
+    ASSERT_EQ(status, static_cast<int>(reference.step(s, l0, geometry.T_b_p_home, &expected)));
+    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
+  }
+  hexapose_corrector_free(c);
+  hexapose_geometry_free(g);
+  std::remove(path.c_str());
 }
 
 }  // namespace
