@@ -49,7 +49,7 @@ Array ik(const Geometry& geometry, const Array& poses) {
 
 py::tuple fk(const Geometry& geometry, const Array& lengths, const py::object& seed_object, double tolerance,
              int max_iterations) {
-  const py::ssize_t n = rowsOf(lengths, 6, "fk: lengths");
+  const py::ssize_t n = rowsOf(lengths, 6, "fk: lengths", true);
   const FkOptions options = fkOptions(tolerance, max_iterations);
   Pose seed = seed_object.is_none() ? geometry.T_b_p_home : poseFromObject(seed_object, "fk: seed");
   Array poses = newArray(n, 7);
@@ -80,6 +80,7 @@ py::tuple fk(const Geometry& geometry, const Array& lengths, const py::object& s
   for (py::ssize_t i = 0; i < n; ++i) {
     PyList_SET_ITEM(status_list.ptr(), i, names[statuses[static_cast<size_t>(i)]].inc_ref().ptr());
   }
+  if (lengths.ndim() == 1) poses.resize({py::ssize_t{7}});
   return py::make_tuple(poses, status_list);
 }
 
@@ -154,7 +155,8 @@ void bindKinematics(py::module_& m) {
   m.def("fk", &fk, py::arg("geometry"), py::arg("lengths"), py::arg("seed") = py::none(),
         py::arg("tolerance") = FkOptions{}.residual_tolerance, py::arg("max_iterations") = FkOptions{}.max_iterations,
         "Forward kinematics of lengths (N, 6) [m] by Newton on SE(3): row 1 seeded by `seed` (7 numbers) or the home "
-        "pose, each later row by the previous solution. Returns (poses (N, 7), statuses): a row that did not converge "
+        "pose, each later row by the previous solution. Returns (poses (N, 7), statuses); (6,) lengths give a (7,) "
+        "pose: a row that did not converge "
         "is NaN and its status says why ('converged', 'max_iterations', 'singular', 'non_finite'). The loop runs in "
         "C++ without the GIL.");
   m.def("_fk_loop_cpp_seconds", &fkLoopCppSeconds, py::arg("geometry"), py::arg("lengths"), py::arg("repeats") = 1,

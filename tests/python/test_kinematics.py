@@ -105,7 +105,10 @@ def test_shape_and_quaternion_errors(geometry):
     with pytest.raises(ValueError, match="row 0: quaternion norm"):
         hexapose.ik(geometry, np.array([[0, 0, 0.8, 2, 0, 0, 0]], dtype=float))
     with pytest.raises(ValueError, match=r"shape \(N, 6\)"):
-        hexapose.fk(geometry, np.zeros(6))
+        hexapose.fk(geometry, np.zeros((2, 7)))
+    # One row in, one pose out.
+    pose, status = hexapose.fk(geometry, hexapose.ik(geometry, geometry.home))
+    assert pose.shape == (7,) and status == ["converged"]
 
 
 def test_geometry_properties(geometry):
