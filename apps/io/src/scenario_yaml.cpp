@@ -250,8 +250,36 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
   if (auto moves = root.optional("moves")) {
     for (size_t i = 0; i < moves->size(); ++i) {
       const YamlView v = moves->at(i);
-      v.allowKeys({"position_m", "offset_m", "rpy_deg", "profile", "dwell_s"});
+      v.allowKeys({"position_m", "offset_m", "rpy_deg", "profile", "dwell_s", "circle"});
       sim::TcpMove m;
+      if (auto c = v.optional("circle")) {
+        for (const char* key : {"position_m", "offset_m", "rpy_deg", "profile"}) {
+          if (v.has(key)) v[key].fail("a circle move starts where the previous move ended: no target or profile");
+        }
+        if (i + 1 != moves->size()) v.fail("a circle never stops, so it must be the last move");
+        c->allowKeys(
+            {"radius_m", "speed_m_s", "duration_s", "ramp_s", "tilt_amplitude_deg", "tilt_frequency_hz", "tilt_axis"});
+        m.kind = sim::MoveKind::Circle;
+        m.circle.radius = (*c)["radius_m"].asDouble();
+        if (!(m.circle.radius > 0.0)) (*c)["radius_m"].fail("must be > 0");
+        m.circle.speed = (*c)["speed_m_s"].asDouble();
+        if (!(m.circle.speed > 0.0)) (*c)["speed_m_s"].fail("must be > 0");
+        m.circle.duration = (*c)["duration_s"].asDouble();
+        if (!(m.circle.duration > 0.0)) (*c)["duration_s"].fail("must be > 0");
+        m.circle.ramp = nonNegative(*c, "ramp_s", m.circle.ramp);
+        if (m.circle.ramp > m.circle.duration) (*c)["ramp_s"].fail("must not exceed duration_s");
+        m.circle.tilt_amplitude = nonNegative(*c, "tilt_amplitude_deg", 0.0) * kDeg;
+        if (m.circle.tilt_amplitude >= 0.5) (*c)["tilt_amplitude_deg"].fail("must be below 28 degrees");
+        m.circle.tilt_frequency = nonNegative(*c, "tilt_frequency_hz", 0.0);
+        if (c->has("tilt_axis")) {
+          m.circle.tilt_axis = (*c)["tilt_axis"].asVec3();
+          if (m.circle.tilt_axis.norm() < 1e-9) (*c)["tilt_axis"].fail("must be a non-zero vector");
+        }
+        m.dwell = 0.0;
+        if (v.has("dwell_s") && v["dwell_s"].asDouble() != 0.0) v["dwell_s"].fail("a circle never stops: dwell 0");
+        s.moves.push_back(m);
+        continue;
+      }
       if (v.has("position_m") == v.has("offset_m")) v.fail("give exactly one of position_m (TCP in b) or offset_m");
       m.position = v.has("position_m") ? v["position_m"].asVec3() : Vec3(previous.p + v["offset_m"].asVec3());
       m.rpy = v.has("rpy_deg") ? Vec3(v["rpy_deg"].asVec3() * kDeg) : rpyFromRotation(previous.R);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -173,6 +174,16 @@ CommandedTrajectory::CommandedTrajectory(const HexapodScenario& s) : p_p_tcp_(s.
     Segment seg;
     seg.t0 = t;
     seg.T_b_tcp_start = from;
+    if (move.kind == MoveKind::Circle) {
+      seg.circle = true;
+      seg.spec = move.circle;
+      seg.t1 = t + move.circle.duration;
+      segments_.push_back(seg);
+      t = seg.t1 + move.dwell;
+      Vec3 v, w;
+      from = circlePose(seg, move.circle.duration, &v, &w);
+      continue;
+    }
     const Pose to{rotationFromRpy(move.rpy), move.position};
     seg.dp = to.p - from.p;
     seg.dphi = logSO3(from.R.transpose() * to.R);
@@ -194,11 +205,41 @@ CommandedTrajectory::CommandedTrajectory(const HexapodScenario& s) : p_p_tcp_(s.
   duration_ = t;
 }
 
+Pose CommandedTrajectory::circlePose(const Segment& seg, double tau, Vec3* v_b_tcp, Vec3* w_tcp) {
+  // Quintic smooth step h(s) = 10 s^3 - 15 s^4 + 6 s^5 on the angular rate: theta' = Omega h,
+  // theta = Omega ramp H(s) with H = int h = 2.5 s^4 - 3 s^5 + s^6 (H(1) = 1/2).
+  const CircleSpec& c = seg.spec;
+  const double omega = c.speed / c.radius;
+  const double s = c.ramp > 0.0 ? std::clamp(tau / c.ramp, 0.0, 1.0) : 1.0;
+  const double s2 = s * s, s3 = s2 * s;
+  const double h = s3 * (10.0 - 15.0 * s + 6.0 * s2);
+  const double dh = c.ramp > 0.0 && s < 1.0 ? 30.0 * s2 * (1.0 - s) * (1.0 - s) / c.ramp : 0.0;  // dh/dtau
+  const double theta =
+      tau < c.ramp ? omega * c.ramp * s2 * s2 * (2.5 - 3.0 * s + s2) : omega * (0.5 * c.ramp + tau - c.ramp);
+  const double dtheta = omega * h;
+  const Vec3 e1 = Vec3::UnitX(), e2 = Vec3::UnitY();
+  Pose T = seg.T_b_tcp_start;
+  T.p = seg.T_b_tcp_start.p + c.radius * ((std::cos(theta) - 1.0) * e1 + std::sin(theta) * e2);
+  *v_b_tcp = c.radius * dtheta * (-std::sin(theta) * e1 + std::cos(theta) * e2);
+  // Tilt phi = A sin(2 pi f tau) h about a fixed axis: body rate phi' axis.
+  const double wt = 2.0 * std::numbers::pi * c.tilt_frequency;
+  const double phi = c.tilt_amplitude * std::sin(wt * tau) * h;
+  const double dphi = c.tilt_amplitude * (wt * std::cos(wt * tau) * h + std::sin(wt * tau) * dh);
+  const Vec3 axis = c.tilt_axis.normalized();
+  T.R = seg.T_b_tcp_start.R * expSO3(phi * axis);
+  *w_tcp = dphi * axis;
+  return T;
+}
+
 Pose CommandedTrajectory::platformPose(double t, Vec6* xi_dot) const {
   Pose T_b_tcp = T_b_tcp_home_;
   Vec3 v_tcp = Vec3::Zero(), w = Vec3::Zero();
   for (auto it = segments_.rbegin(); it != segments_.rend(); ++it) {
     if (t < it->t0) continue;
+    if (it->circle) {
+      T_b_tcp = circlePose(*it, std::min(t, it->t1) - it->t0, &v_tcp, &w);
+      break;
+    }
     const ProfileState st = it->profile.at(t - it->t0);
     const double sigma = st.x * it->scale, dsigma = st.v * it->scale;
     T_b_tcp.R = it->T_b_tcp_start.R * expSO3(sigma * it->dphi);
@@ -215,6 +256,23 @@ Pose CommandedTrajectory::platformPose(double t, Vec6* xi_dot) const {
   return T_b_p;
 }
 
+bool CircleSpec::isValid(std::string* why) const {
+  auto fail = [&](const std::string& m) {
+    if (why != nullptr) *why = m;
+    return false;
+  };
+  if (!(radius > 0.0 && speed > 0.0 && duration > 0.0) || !std::isfinite(radius + speed + duration)) {
+    return fail("circle radius, speed and duration must be > 0");
+  }
+  if (!(ramp >= 0.0 && ramp <= duration)) return fail("circle ramp must be within [0, duration] s");
+  if (!(tilt_amplitude >= 0.0 && tilt_amplitude < 0.5 && tilt_frequency >= 0.0) ||
+      !std::isfinite(tilt_amplitude + tilt_frequency)) {
+    return fail("circle tilt amplitude must be within [0, 0.5) rad and its frequency >= 0 Hz");
+  }
+  if (!tilt_axis.allFinite() || tilt_axis.norm() < 1e-9) return fail("circle tilt axis must be a non-zero vector");
+  return true;
+}
+
 double HexapodScenario::duration() const { return CommandedTrajectory(*this).duration(); }
 
 bool HexapodScenario::isValid(std::string* why) const {
@@ -227,6 +285,12 @@ bool HexapodScenario::isValid(std::string* why) const {
   if (!(sample_rate_hz > 0.0) || !std::isfinite(sample_rate_hz)) return fail("sample rate must be > 0 Hz");
   if (!(rest_before >= 0.0)) return fail("rest_before must be >= 0 s");
   for (size_t i = 0; i < moves.size(); ++i) {
+    if (moves[i].kind == MoveKind::Circle) {
+      if (!moves[i].circle.isValid(&reason)) return fail("move " + std::to_string(i + 1) + ": " + reason);
+      if (i + 1 != moves.size() || moves[i].dwell != 0.0) {
+        return fail("move " + std::to_string(i + 1) + ": a circle never stops, so it must be the last move, dwell 0");
+      }
+    }
     if (!moves[i].profile.isValid(&reason)) return fail("move " + std::to_string(i + 1) + ": " + reason);
     if (!(moves[i].dwell >= 0.0)) return fail("move " + std::to_string(i + 1) + ": dwell must be >= 0 s");
     if (!moves[i].position.allFinite() || !moves[i].rpy.allFinite()) {

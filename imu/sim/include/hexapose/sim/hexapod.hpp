@@ -55,16 +55,40 @@
 
 namespace hexapose::sim {
 
-/// A point-to-point TCP move: from the previous target (the home TCP pose at first) to
-/// the TCP pose `position` (in b [m]) with the attitude `rpy` [rad] (R_b_p, the TCP frame
-/// is parallel to p), along a straight line with a slerp of the attitude, both following
-/// one profile (the jerk-limited one applies to the path length; a pure rotation uses
-/// the quintic with `profile.duration`), then `dwell` [s] at rest.
+/// A continuous circular TCP contour (issue 10): the TCP runs on a circle of `radius` [m]
+/// in the x-y plane of b through the move's start point (centre = start - radius x_b,
+/// counter-clockwise seen from +z), at the path speed `speed` [m/s], for `duration` [s],
+/// never stopping: the angular rate ramps up from rest as a quintic smooth step over `ramp`
+/// [s] (acceleration and jerk continuous), then stays constant. The attitude oscillates
+/// about `tilt_axis` (unit, in the TCP frame) by tilt_amplitude sin(2 pi tilt_frequency t)
+/// [rad, Hz], faded in by the same smooth step. It ends the scenario while still moving,
+/// so it must be the last move (dwell 0).
+struct CircleSpec {
+  double radius = 0.05;    ///< [m]
+  double speed = 0.1;      ///< path speed [m/s]
+  double duration = 60.0;  ///< [s], the ramp included
+  double ramp = 2.0;       ///< [s]
+  Vec3 tilt_axis = Vec3::UnitX();
+  double tilt_amplitude = 0.0;  ///< [rad]
+  double tilt_frequency = 0.0;  ///< [Hz]
+  bool isValid(std::string* why) const;
+};
+
+enum class MoveKind { PointToPoint, Circle };
+
+/// A TCP move. PointToPoint: from the previous target (the home TCP pose at first) to the
+/// TCP pose `position` (in b [m]) with the attitude `rpy` [rad] (R_b_p, the TCP frame is
+/// parallel to p), along a straight line with a slerp of the attitude, both following one
+/// profile (the jerk-limited one applies to the path length; a pure rotation uses the
+/// quintic with `profile.duration`), then `dwell` [s] at rest. Circle: the contour of
+/// `circle` from the previous target (position and rpy unused).
 struct TcpMove {
   Vec3 position = Vec3::Zero();
   Vec3 rpy = Vec3::Zero();
   ProfileSpec profile;
   double dwell = 0.0;
+  MoveKind kind = MoveKind::PointToPoint;
+  CircleSpec circle;
 };
 
 /// How the real machine differs from the nominal one: the simulator's truth. Defaults are
@@ -151,7 +175,11 @@ class CommandedTrajectory {
     Vec3 dp = Vec3::Zero(), dphi = Vec3::Zero();
     Profile profile;
     double scale = 1.0;  // profile distance -> fraction of the move
+    bool circle = false;
+    CircleSpec spec;
   };
+  /// The circle segment's TCP pose at tau [s] after its start, with v_b_tcp and w (in tcp).
+  static Pose circlePose(const Segment& seg, double tau, Vec3* v_b_tcp, Vec3* w_tcp);
   Vec3 p_p_tcp_;
   Pose T_b_tcp_home_;
   std::vector<Segment> segments_;
