@@ -4,16 +4,19 @@
 // PoseCorrector: strapdown -> IMU-seeded FK of the encoder lengths -> EKF fusion -> pose
 // error -> strut corrections. With a truth it prints the TCP error table.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
 
+#include "closed_loop.hpp"
 #include "common.hpp"
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
+#include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
 #include "subcommand.hpp"
@@ -29,10 +32,12 @@ struct EstimateOptions {
   std::string sensor;
   long long seed = -1;
   double rate_hz = 0.0;
-  double strut_sigma = fusion::CorrectorOptions{}.strut_length_sigma;
+  double strut_sigma = 0.0;  ///< 0: the encoder's resolution / sqrt(12) (or the default without a flex model)
   double platform_mass = 0.0;
   double strut_stiffness = 0.0;
   bool no_compliance = false;
+  std::string machine;  ///< machine file (hexapose commission); default: the nominal model
+  std::string json;     ///< error table as JSON
 };
 
 /// One experiment, from a simulation or from files.
@@ -45,7 +50,10 @@ struct Experiment {
   std::vector<StrutLengths> encoders;
   std::vector<Pose> commanded;
   std::optional<std::vector<Pose>> truth;
-  fusion::StrutCompliance compliance;  ///< known mass and strut stiffness, when given
+  /// What a user knows without commissioning (the drawing): the nominal machine model;
+  /// flex disabled when nothing is known.
+  fusion::MachineModel nominal;
+  double encoder_resolution = 0.0;  ///< [m], 0 = unknown
 };
 
 Experiment simulated(const EstimateOptions& o) {
@@ -76,8 +84,12 @@ Experiment simulated(const EstimateOptions& o) {
   e.encoders = std::move(run.encoders);
   e.commanded = std::move(run.T_b_p_commanded);
   e.truth = std::move(run.T_b_p);
-  e.compliance.platform_mass = scenario.platform_mass;
-  e.compliance.strut_stiffness = sim::strutProperties(scenario).stiffness;
+  // The drawing's values (HexapodScenario::nominal()), never the simulated as-built truth.
+  const sim::HexapodNominal drawing = scenario.nominal();
+  e.nominal = fusion::nominalMachineModel(drawing.platform_mass, drawing.platform_inertia, drawing.strut_stiffness,
+                                          drawing.strut_damping, drawing.encoder_backlash, drawing.T_p_i.p);
+  e.nominal.sag = {drawing.sag_mass, drawing.sag_stiffness};
+  e.encoder_resolution = drawing.encoder_resolution;
   return e;
 }
 
@@ -119,8 +131,10 @@ Experiment recorded(const EstimateOptions& o) {
   e.imu = std::move(imu.samples);
   e.encoders = encoders.lengths;
   e.description = "recorded files " + o.imu + ", " + o.encoders + ", IMU " + o.sensor;
-  e.compliance.platform_mass = o.platform_mass;
-  e.compliance.strut_stiffness = o.strut_stiffness;
+  if (o.platform_mass > 0.0 && o.strut_stiffness > 0.0) {
+    e.nominal =
+        fusion::nominalMachineModel(o.platform_mass, Vec3::Zero(), o.strut_stiffness, 0.0, 0.0, e.geometry.T_p_i.p);
+  }
   return e;
 }
 
@@ -170,14 +184,22 @@ int runEstimate(const EstimateOptions& o) {
   if (o.platform_mass < 0.0 || o.strut_stiffness < 0.0) {
     throw io::InputError("--platform-mass and --strut-stiffness must be >= 0");
   }
+  if (o.strut_sigma < 0.0) throw io::InputError("--strut-sigma must be > 0");
   Experiment e = o.scenario.empty() ? recorded(o) : simulated(o);
-  if (o.no_compliance) e.compliance = {};
   fusion::CorrectorOptions options;
   options.ekf = fusion::ekfOptionsFromImuModel(e.imu_model, e.rate_hz);
-  options.strut_length_sigma = o.strut_sigma;
   options.imu_delay = fusion::imuGroupDelay(e.imu_model, e.rate_hz);
+  options.accel_range = e.imu_model.accelerometer.range;
+  options.gyro_range = e.imu_model.gyroscope.range;
+  options.machine = o.machine.empty() ? e.nominal : io::loadMachine(o.machine);
+  if (o.no_compliance) options.machine = fusion::MachineModel{};  // no flex, sag or backlash model
+  if (o.strut_sigma > 0.0) {
+    options.strut_length_sigma = o.strut_sigma;
+  } else if (options.machine.flex.enabled() && e.encoder_resolution > 0.0) {
+    options.strut_length_sigma = e.encoder_resolution / std::sqrt(12.0);
+  }
   std::string why;
-  if (!options.isValid(&why)) throw io::InputError("--strut-sigma: " + why);
+  if (!options.isValid(&why)) throw io::InputError((o.machine.empty() ? "estimate options: " : o.machine + ": ") + why);
 
   const fusion::ExperimentData data{e.imu, e.encoders, e.commanded};
   const auto start = std::chrono::steady_clock::now();
@@ -188,27 +210,15 @@ int runEstimate(const EstimateOptions& o) {
     return 1;
   }
   std::vector<fusion::ErrorRow> table;
-  if (e.truth) table = fusion::errorTable(e.geometry, result, *e.truth, e.commanded);
-  if (e.compliance.enabled()) {
-    // Same data, encoders corrected by the strut flex the IMU's acceleration implies; this
-    // run's corrections and statuses are the ones reported and written.
-    options.compliance = e.compliance;
-    result = fusion::runPipeline(e.geometry, options, data);
-    if (!result.ok()) {
-      std::fprintf(stderr, "hexapose estimate: %s\n", result.message.c_str());
-      return 1;
-    }
-    if (e.truth) {
-      fusion::ErrorRow row = fusion::errorTable(e.geometry, result, *e.truth, e.commanded).back();
-      row.estimate = "hexapose + strut compliance model";
-      table.push_back(row);
-    }
-  }
+  if (e.truth) table = fusion::errorTable(e.geometry, result, *e.truth, e.commanded, e.rate_hz);
   std::printf("hexapose estimate: %s; %zu samples at %.0f Hz, geometry %s\n", e.description.c_str(), e.imu.size(),
               e.rate_hz, e.geometry.name.c_str());
-  if (e.compliance.enabled()) {
-    std::printf("strut compliance model: platform mass %.1f kg, strut stiffness %.3g N/m\n", e.compliance.platform_mass,
-                e.compliance.strut_stiffness);
+  const fusion::MachineModel& m = options.machine;
+  if (m.flex.enabled()) {
+    std::printf("machine model: %s (mean mass/stiffness %.3g s^2, strut sigma %.3g m)\n", m.source.c_str(),
+                m.flex.mass_over_stiffness.mean(), options.strut_length_sigma);
+  } else {
+    std::printf("machine model: none (no flex model; strut sigma %.3g m)\n", options.strut_length_sigma);
   }
   if (e.truth) printTable(table);
   double max_correction = 0.0;
@@ -216,7 +226,7 @@ int runEstimate(const EstimateOptions& o) {
     max_correction = std::max(max_correction, s.output.strut_corrections.cwiseAbs().maxCoeff());
   }
   std::printf("\ncorrector statuses:");
-  for (int s = 0; s < 6; ++s) {
+  for (int s = 0; s < fusion::kCorrectorStatusCount; ++s) {
     if (result.status_counts[s] > 0) {
       std::printf(" %s %d", fusion::toString(static_cast<fusion::CorrectorStatus>(s)), result.status_counts[s]);
     }
@@ -229,6 +239,15 @@ int runEstimate(const EstimateOptions& o) {
     std::filesystem::create_directories(o.out);
     writeEstimate(o.out + "/estimate.csv", e, result);
     std::printf("wrote %s/estimate.csv\n", o.out.c_str());
+  }
+  if (!o.json.empty()) {
+    if (!e.truth) throw io::InputError("--json needs a truth (a simulated scenario or --truth)");
+    std::FILE* f = std::fopen(o.json.c_str(), "w");
+    if (f == nullptr) throw io::InputError(o.json + ": cannot open for writing");
+    const std::string text = fusion::errorTableJson(table);
+    std::fputs(text.c_str(), f);
+    std::fclose(f);
+    std::printf("wrote %s\n", o.json.c_str());
   }
   return result.status_counts[static_cast<int>(fusion::CorrectorStatus::NonFinite)] > 0 ? 1 : 0;
 }
@@ -249,11 +268,25 @@ Runner setup(CLI::App& sub) {
                  "with recorded files: moving mass on the struts [kg], for the strut compliance model");
   sub.add_option("--strut-stiffness", o->strut_stiffness,
                  "with recorded files: axial stiffness of one strut [N/m], for the strut compliance model");
-  sub.add_flag("--no-compliance", o->no_compliance, "do not correct the encoders by the modelled strut flex");
+  sub.add_flag(
+      "--no-compliance", o->no_compliance,
+      "no machine model: no strut flex, sag feed-forward or backlash (as for recorded files without --machine)");
   sub.add_option("--strut-sigma", o->strut_sigma,
-                 "1-sigma of a measured strut length as a measure of the true strut [m] (encoder + unseen compliance)")
-      ->capture_default_str();
-  return [o] { return runEstimate(*o); };
+                 "1-sigma of an encoder reading against the machine model [m] (default: resolution / sqrt(12) with "
+                 "the flex model, 20e-6 without)");
+  sub.add_option("--machine", o->machine,
+                 "machine file (hexapose commission, docs/formats.md): flex, backlash, IMU calibration and priors "
+                 "(default: the nominal model from the drawing)");
+  sub.add_option("--json", o->json, "write the error table as JSON, one object per row");
+  auto closed = std::make_shared<ClosedLoopRequest>();  // --closed-loop (issue 10): apps/commands/closed_loop.cpp
+  addClosedLoopFlags(sub, closed.get());
+  return [o, closed] {
+    if (!closed->enabled) return runEstimate(*o);
+    ClosedLoopRequest q = *closed;
+    q.scenario = o->scenario, q.machine = o->machine, q.sensor = o->sensor, q.out = o->out, q.json = o->json;
+    q.seed = o->seed;
+    return runClosedLoopEstimate(q);
+  };
 }
 
 const bool registered = registerSubcommand(

@@ -97,6 +97,20 @@ bool strutFlex(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& 
   return ok;
 }
 
+bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_p_imu,
+                            Eigen::Matrix<double, 6, 3>* d_flex_d_f_imu) noexcept {
+  Eigen::Matrix<double, 6, 3> w;
+  w.topRows<3>() = R_p_imu;
+  w.bottomRows<3>() = hat(model.p_p_cg) * R_p_imu;
+  const Eigen::PartialPivLU<Mat66> lu(J.transpose());
+  if (!(lu.rcond() > 1e-12)) {
+    d_flex_d_f_imu->setZero();
+    return false;
+  }
+  *d_flex_d_f_imu = model.mass_over_stiffness.asDiagonal() * lu.solve(w);
+  return d_flex_d_f_imu->allFinite();
+}
+
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,
                     StrutLengths* sag_lengths) noexcept {
   if (!sag.enabled()) {

@@ -1,6 +1,9 @@
 #include "hexapose/fusion/pipeline.hpp"
 
 #include <cmath>
+#include <cstdio>
+
+#include "hexapose/fusion/zero_phase.hpp"
 
 namespace hexapose::fusion {
 
@@ -46,51 +49,100 @@ PipelineResult runPipeline(const Geometry& geometry, const CorrectorOptions& opt
 
 namespace {
 
-struct Accumulator {
-  double sum_p2 = 0.0, max_p = 0.0, sum_r2 = 0.0, max_r = 0.0, iterations = 0.0;
-  size_t n = 0;
-  void add(const Geometry& g, const Pose& estimate, const Pose& truth) {
-    const double ep = (estimate.act(g.p_p_tcp) - truth.act(g.p_p_tcp)).norm();
-    const double er = logSO3(truth.R.transpose() * estimate.R).norm();
-    sum_p2 += ep * ep;
-    sum_r2 += er * er;
-    max_p = std::max(max_p, std::isfinite(ep) ? ep : INFINITY);
-    max_r = std::max(max_r, std::isfinite(er) ? er : INFINITY);
-    ++n;
-  }
-  ErrorRow row(const std::string& name, double mean_iterations) const {
-    ErrorRow r;
-    r.estimate = name;
-    r.position_rms = std::sqrt(sum_p2 / static_cast<double>(n));
-    r.position_max = max_p;
-    r.rotation_rms = std::sqrt(sum_r2 / static_cast<double>(n));
-    r.rotation_max = max_r;
-    r.mean_fk_iterations = mean_iterations;
-    return r;
-  }
-};
+double rmsNorm(const std::vector<double> (&c)[3]) {
+  double sum = 0.0;
+  for (size_t k = 0; k < c[0].size(); ++k) sum += c[0][k] * c[0][k] + c[1][k] * c[1][k] + c[2][k] * c[2][k];
+  return std::sqrt(sum / static_cast<double>(std::max<size_t>(1, c[0].size())));
+}
+
+double hp20Rms(const std::vector<double> (&c)[3], double rate_hz) {
+  if (!(rate_hz > 40.0) || c[0].size() < 2) return NAN;
+  std::vector<double> hp[3];
+  for (int a = 0; a < 3; ++a) hp[a] = zeroPhaseHighPass(c[a], rate_hz, 20.0);
+  return rmsNorm(hp);
+}
 
 }  // namespace
 
+ErrorRow errorRow(const Geometry& geometry, const std::string& id, const std::string& label,
+                  std::span<const Pose> T_b_p_estimate, std::span<const Pose> T_b_p_truth, double rate_hz) {
+  std::vector<double> ep[3], er[3];
+  ErrorRow row;
+  row.id = id;
+  row.estimate = label;
+  const size_t n = std::min(T_b_p_estimate.size(), T_b_p_truth.size());
+  for (int a = 0; a < 3; ++a) {
+    ep[a].reserve(n);
+    er[a].reserve(n);
+  }
+  for (size_t k = 0; k < n; ++k) {
+    const Pose& estimate = T_b_p_estimate[k];
+    const Pose& truth = T_b_p_truth[k];
+    const Vec3 dp = estimate.act(geometry.p_p_tcp) - truth.act(geometry.p_p_tcp);
+    const Vec3 dr = logSO3(truth.R.transpose() * estimate.R);
+    for (int a = 0; a < 3; ++a) {
+      ep[a].push_back(dp[a]);
+      er[a].push_back(dr[a]);
+    }
+    const double np = dp.norm(), nr = dr.norm();
+    row.position_max = std::max(row.position_max, std::isfinite(np) ? np : INFINITY);
+    row.rotation_max = std::max(row.rotation_max, std::isfinite(nr) ? nr : INFINITY);
+  }
+  row.position_rms = rmsNorm(ep);
+  row.rotation_rms = rmsNorm(er);
+  row.position_hp20_rms = hp20Rms(ep, rate_hz);
+  row.rotation_hp20_rms = hp20Rms(er, rate_hz);
+  return row;
+}
+
 std::vector<ErrorRow> errorTable(const Geometry& geometry, const PipelineResult& result,
-                                 std::span<const Pose> T_b_p_truth, std::span<const Pose> T_b_p_commanded) {
-  Accumulator commanded, encoder, imu_only, fused;
+                                 std::span<const Pose> T_b_p_truth, std::span<const Pose> T_b_p_commanded,
+                                 double rate_hz) {
+  const size_t n = result.samples.size();
+  std::vector<Pose> commanded, encoder, imu_only, fused;
+  commanded.reserve(n);
+  encoder.reserve(n);
+  imu_only.reserve(n);
+  fused.reserve(n);
   double encoder_iterations = 0.0, fused_iterations = 0.0;
-  for (size_t k = 0; k < result.samples.size(); ++k) {
-    const Pose& truth = T_b_p_truth[k + 1];
+  for (size_t k = 0; k < n; ++k) {
     const PipelineSample& s = result.samples[k];
-    commanded.add(geometry, T_b_p_commanded[k + 1], truth);
-    encoder.add(geometry, s.T_b_p_encoder_only, truth);
-    imu_only.add(geometry, s.T_b_p_imu_only, truth);
-    fused.add(geometry, s.output.T_b_p_fused, truth);
+    commanded.push_back(T_b_p_commanded[k + 1]);
+    encoder.push_back(s.T_b_p_encoder_only);
+    imu_only.push_back(s.T_b_p_imu_only);
+    fused.push_back(s.output.T_b_p_fused);
     encoder_iterations += s.encoder_only_iterations;
     fused_iterations += s.output.fk.iterations;
   }
-  const double n = static_cast<double>(std::max<size_t>(1, result.samples.size()));
-  return {commanded.row("commanded (no measurement)", -1.0),
-          encoder.row("encoder FK alone (seed: previous FK)", encoder_iterations / n),
-          imu_only.row("IMU strapdown alone", -1.0),
-          fused.row("hexapose: IMU-seeded FK + EKF fusion", fused_iterations / n)};
+  const std::span<const Pose> truth = T_b_p_truth.subspan(1, n);
+  const double nd = static_cast<double>(std::max<size_t>(1, n));
+  std::vector<ErrorRow> table;
+  table.push_back(errorRow(geometry, "commanded", "commanded (no measurement)", commanded, truth, rate_hz));
+  table.push_back(errorRow(geometry, "encoder_fk", "encoder FK alone (seed: previous FK)", encoder, truth, rate_hz));
+  table.back().mean_fk_iterations = encoder_iterations / nd;
+  table.push_back(errorRow(geometry, "imu_strapdown", "IMU strapdown alone", imu_only, truth, rate_hz));
+  table.push_back(errorRow(geometry, "fused", "hexapose fused (per-strut EKF)", fused, truth, rate_hz));
+  table.back().mean_fk_iterations = fused_iterations / nd;
+  return table;
+}
+
+std::string errorTableJson(const std::vector<ErrorRow>& table) {
+  auto number = [](double v) {
+    if (!std::isfinite(v)) return std::string("null");
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", v);
+    return std::string(text);
+  };
+  std::string json = "[\n";
+  for (size_t i = 0; i < table.size(); ++i) {
+    const ErrorRow& r = table[i];
+    json += "  {\"row\": \"" + r.id + "\", \"pos_rms_m\": " + number(r.position_rms) +
+            ", \"pos_max_m\": " + number(r.position_max) + ", \"rot_rms_rad\": " + number(r.rotation_rms) +
+            ", \"rot_max_rad\": " + number(r.rotation_max) + ", \"pos_hp20_rms_m\": " + number(r.position_hp20_rms) +
+            ", \"rot_hp20_rms_rad\": " + number(r.rotation_hp20_rms) + "}";
+    json += i + 1 < table.size() ? ",\n" : "\n";
+  }
+  return json + "]\n";
 }
 
 }  // namespace hexapose::fusion

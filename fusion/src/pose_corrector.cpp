@@ -2,26 +2,81 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <numbers>
 
 #include "hexapose/fusion/seeded_fk.hpp"
 #include "hexapose/imu/gravity.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 
 namespace hexapose::fusion {
+namespace {
+
+bool failOption(std::string* why, const char* what) {
+  if (why != nullptr) *why = what;
+  return false;
+}
+
+/// a clamped to length at most `bound`.
+Vec3 clampNorm(const Vec3& a, double bound) {
+  const double n = a.norm();
+  return n > bound ? Vec3(a * (bound / n)) : a;
+}
+
+/// Status precedence: the most serious condition of a cycle is the one reported.
+int severity(CorrectorStatus s) {
+  switch (s) {
+    case CorrectorStatus::NonFinite:
+      return 100;
+    case CorrectorStatus::BadTimeStep:
+      return 90;
+    case CorrectorStatus::ImuFault:
+      return 80;
+    case CorrectorStatus::TimeGap:
+      return 70;
+    case CorrectorStatus::ImuSaturated:
+      return 60;
+    case CorrectorStatus::EncoderFallback:
+      return 50;
+    case CorrectorStatus::SingularJacobian:
+      return 45;
+    case CorrectorStatus::ImuOnly:
+      return 40;
+    case CorrectorStatus::MeasurementRejected:
+      return 35;
+    case CorrectorStatus::CommandNonFinite:
+      return 30;
+    case CorrectorStatus::StrutSkipped:
+      return 20;
+    case CorrectorStatus::CorrectionClamped:
+      return 10;
+    default:
+      return 0;
+  }
+}
+
+void raise(CorrectorStatus* status, CorrectorStatus s) {
+  if (severity(s) > severity(*status)) *status = s;
+}
+
+}  // namespace
 
 bool CorrectorOptions::isValid(std::string* why) const {
   if (!ekf.isValid(why) || !fk.isValid(why)) return false;
   if (!(compliance.platform_mass >= 0.0) || !(compliance.strut_stiffness >= 0.0)) {
-    if (why != nullptr) *why = "compliance platform_mass and strut_stiffness must be >= 0";
-    return false;
+    return failOption(why, "compliance platform_mass and strut_stiffness must be >= 0");
   }
-  if (!(imu_delay >= 0.0 && imu_delay < 0.1)) {
-    if (why != nullptr) *why = "imu_delay must be in [0, 0.1) s";
-    return false;
-  }
+  if (!machine.isValid(why)) return false;
+  if (!(imu_delay >= 0.0 && imu_delay < 0.1)) return failOption(why, "imu_delay must be in [0, 0.1) s");
   if (!(strut_length_sigma > 0.0) || !(max_strut_correction > 0.0)) {
-    if (why != nullptr) *why = "strut_length_sigma and max_strut_correction must be > 0";
-    return false;
+    return failOption(why, "strut_length_sigma and max_strut_correction must be > 0");
+  }
+  if (!(strut_gate_chi2 > 0.0) || !(compliance_random_walk >= 0.0) || !(backlash_random_walk >= 0.0) ||
+      !(derivative_cutoff_hz > 0.0) || !(accel_range >= 0.0) || !(gyro_range >= 0.0)) {
+    return failOption(why, "strut_gate_chi2, derivative_cutoff_hz > 0; random walks and ranges >= 0");
+  }
+  if (nis_window < 1 || !(nis_threshold > 0.0) || recover_cycles < 0 || !(fallback_max_position >= 0.0) ||
+      !(fallback_max_rotation >= 0.0) || !(fallback_rate > 0.0) || !(max_time_gap > 0.0)) {
+    return failOption(why, "integrity options: nis_window >= 1, thresholds, bounds, rate and max_time_gap > 0");
   }
   return true;
 }
@@ -40,26 +95,82 @@ const char* toString(CorrectorStatus status) {
       return "non_finite";
     case CorrectorStatus::NotInitialised:
       return "not_initialised";
+    case CorrectorStatus::EncoderFallback:
+      return "encoder_fallback";
+    case CorrectorStatus::StrutSkipped:
+      return "strut_skipped";
+    case CorrectorStatus::ImuFault:
+      return "imu_fault";
+    case CorrectorStatus::TimeGap:
+      return "time_gap";
+    case CorrectorStatus::BadTimeStep:
+      return "bad_time_step";
+    case CorrectorStatus::ImuSaturated:
+      return "imu_saturated";
+    case CorrectorStatus::SingularJacobian:
+      return "singular_jacobian";
+    case CorrectorStatus::CommandNonFinite:
+      return "command_non_finite";
   }
   return "unknown";
 }
 
+namespace {
+
+MachineModel effectiveModel(const CorrectorOptions& o) {
+  MachineModel m = o.machine;
+  if (!m.flex.enabled() && o.compliance.enabled()) {
+    m.flex.mass_over_stiffness.setConstant(o.compliance.platform_mass / o.compliance.strut_stiffness);
+  }
+  return m;
+}
+
+Geometry withLeverArm(Geometry g, const MachineModel& m) {
+  if (!m.imu.lever_arm.isZero(0.0)) g.T_p_i.p = m.imu.lever_arm;
+  return g;
+}
+
+StrutEkfOptions filterOptions(const CorrectorOptions& o) {
+  StrutEkfOptions f;
+  f.nav = o.ekf;
+  f.strut_gate_chi2 = o.strut_gate_chi2;
+  f.compliance_random_walk = o.compliance_random_walk;
+  f.backlash_random_walk = o.backlash_random_walk;
+  return f;
+}
+
+}  // namespace
+
 PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& options)
-    : geometry_(geometry),
+    : geometry_(withLeverArm(geometry, effectiveModel(options))),
       options_(options),
-      T_i_p_(geometry.T_p_i.inverse()),
+      model_(effectiveModel(options)),
+      T_i_p_(geometry_.T_p_i.inverse()),
       g_b_(imu::gravityInBase(geometry.site.latitude_rad, geometry.site.height_m, geometry.R_level_b,
                               geometry.site.gravity)),
-      ekf_(options.ekf) {}
+      ekf_(filterOptions(options)) {
+  // measured axes -> nominal mount axes: f = R_mount (I + S)^-1 f_meas (machine_model.hpp)
+  const Mat3 R_mount = expSO3(model_.imu.mount_rotation);
+  A_accel_ = R_mount * (Mat3::Identity() + model_.imu.accel_scale_misalignment).inverse();
+  A_gyro_ = R_mount * (Mat3::Identity() + model_.imu.gyro_scale_misalignment).inverse();
+  lead_ = options_.imu_delay + model_.imu.time_offset;
+}
 
 imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const {
-  if (options_.imu_delay <= 0.0) return sample;
-  const double dt = sample.t - last_raw_.t;
-  if (!(dt > 0.0)) return sample;  // the EKF reports the bad time step
-  const double k = options_.imu_delay / dt;
+  if (lead_ == 0.0) return sample;
+  const double dt = sample.t - last_good_.t;
+  if (!(dt > 0.0)) return sample;
+  const double k = lead_ / dt;
   imu::ImuSample s = sample;
-  s.f_i += k * (sample.f_i - last_raw_.f_i);
-  s.w_i += k * (sample.w_i - last_raw_.w_i);
+  s.f_i += k * (sample.f_i - last_good_.f_i);
+  s.w_i += k * (sample.w_i - last_good_.w_i);
+  return s;
+}
+
+imu::ImuSample PoseCorrector::calibrated(const imu::ImuSample& sample) const {
+  imu::ImuSample s = sample;
+  s.f_i = A_accel_ * sample.f_i;
+  s.w_i = A_gyro_ * sample.w_i;
   return s;
 }
 
@@ -67,84 +178,304 @@ Pose PoseCorrector::platformFromImu(const imu::NavState& x) const { return Pose{
 
 CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLengths& lengths, const Pose& T_b_p_seed,
                                      const imu::ImuBias& bias) {
-  Pose T_b_p;
-  const FkSummary fk = forwardKinematics(geometry_, lengths, T_b_p_seed, &T_b_p, options_.fk);
-  if (fk.status == FkStatus::NonFinite || !sample.f_i.allFinite() || !sample.w_i.allFinite()) {
+  if (!sample.f_i.allFinite() || !sample.w_i.allFinite() || !std::isfinite(sample.t)) {
     return CorrectorStatus::NonFinite;
   }
+  Pose T_b_p;
+  FkSummary fk = forwardKinematics(geometry_, lengths, T_b_p_seed, &T_b_p, options_.fk);
+  if (fk.status == FkStatus::NonFinite) return CorrectorStatus::NonFinite;
   if (!fk.converged()) return CorrectorStatus::ImuOnly;
+  last_T_fk_ = T_b_p;
+  // At rest the encoders read l + flex - sag + backlash: take the modelled flex and sag out.
+  const imu::ImuSample cal = calibrated(sample);
+  imu::ImuBias b = bias;
+  if (!model_.imu.accel_bias.isZero(0.0)) b.b_a = model_.imu.accel_bias;
+  if (!model_.imu.gyro_bias.isZero(0.0)) b.b_g = model_.imu.gyro_bias;
+  if (model_.flex.enabled() || model_.sag.enabled()) {
+    Mat66 J;
+    inverseKinematics(geometry_, T_b_p, nullptr, &J);
+    const Vec3 f_p = geometry_.T_p_i.R * (cal.f_i - b.b_a);
+    const PlatformLoad load =
+        platformLoadFromImu(f_p, Vec3::Zero(), Vec3::Zero(), geometry_.T_p_i.p, model_.flex.p_p_cg);
+    StrutLengths flex, sag;
+    strutFlex(model_.flex, J, load, &flex);
+    sagFeedForward(model_.sag, T_b_p_seed, J, g_b_, &sag);
+    Pose refined;
+    fk = forwardKinematics(geometry_, lengths - flex + sag, T_b_p, &refined, options_.fk);
+    if (fk.converged()) T_b_p = refined;
+    last_flex_static_ = flex;
+    last_sag_ = sag;
+  }
   const Pose T_b_i = T_b_p * geometry_.T_p_i;
-  imu::NavState x;
-  x.t = sample.t;
-  x.R_b_i = T_b_i.R;
-  x.p_b_i = T_b_i.p;
-  ekf_.reset(x, sample, bias);
+  StrutFilterState x;
+  x.nav.t = sample.t;
+  x.nav.R_b_i = T_b_i.R;
+  x.nav.p_b_i = T_b_i.p;
+  x.bias = b;
+  Vec3 sa = Vec3::Constant(options_.ekf.initial_accel_bias_sigma);
+  Vec3 sg = Vec3::Constant(options_.ekf.initial_gyro_bias_sigma);
+  for (int k = 0; k < 3; ++k) {
+    if (model_.sigma.accel_bias[k] > 0.0) sa[k] = model_.sigma.accel_bias[k];
+    if (model_.sigma.gyro_bias[k] > 0.0) sg[k] = model_.sigma.gyro_bias[k];
+  }
+  StrutLengths compliance_sigma = StrutLengths::Zero();
+  for (int k = 0; k < 6; ++k) {
+    const double mk = model_.flex.mass_over_stiffness[k];
+    if (mk > 0.0) compliance_sigma[k] = model_.sigma.mass_over_stiffness[k] / mk;
+  }
+  compliance_sigma_ = compliance_sigma;
+  ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
+             options_.compliance_states ? compliance_sigma : StrutLengths::Zero());
   last_raw_ = sample;
+  last_good_ = sample;
   last_T_b_p_ = T_b_p;
+  last_w_p_ = geometry_.T_p_i.R * (cal.w_i - b.b_g);
+  dw_p_.setZero();
+  flex_rate_.setZero();
+  direction_.setZero();
+  nis_window_.setConstant(1.0);
+  published_correction_.setZero();
+  fallback_ = false;
+  recovering_ = false;
+  consistent_streak_ = 0;
+  have_commanded_ = false;
+  period_ = 0.0;
   initialised_ = true;
   return CorrectorStatus::Ok;
+}
+
+void PoseCorrector::fillHeld(CorrectorOutput* out) const {
+  out->T_b_p_predicted = last_T_b_p_;
+  out->T_b_p_fk = last_T_fk_;
+  out->T_b_p_filter = last_T_b_p_;
+  out->T_b_p_fused = last_T_b_p_;
+  out->p_b_tcp = last_T_b_p_.act(geometry_.p_p_tcp);
+  out->xi_error.setZero();
+  out->strut_corrections.setZero();
+  out->struts_used = 0;
+  out->nis.setConstant(NAN);
+  out->nis_window = nis_window_;
+  out->backlash = ekf_.x().backlash;
+  out->compliance_scale = StrutLengths::Ones() + ekf_.x().compliance;
 }
 
 CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const StrutLengths& measured_lengths,
                                     const Pose& T_b_p_commanded, CorrectorOutput* out) noexcept {
   if (!initialised_) return CorrectorStatus::NotInitialised;
-  if (!T_b_p_commanded.allFinite()) return CorrectorStatus::NonFinite;
+  CorrectorStatus status = CorrectorStatus::Ok;
   out->t = raw_sample.t;
-  const imu::ImuSample sample = leadCompensated(raw_sample);
-  if (ekf_.propagate(sample, g_b_) != EkfStatus::Ok) return CorrectorStatus::NonFinite;
-  last_raw_ = raw_sample;
-  out->T_b_p_predicted = platformFromImu(ekf_.state());
-
-  StrutLengths lengths = measured_lengths;
-  out->strut_flex.setZero();
-  if (options_.compliance.enabled()) {
-    const Pose& T = out->T_b_p_predicted;
-    const Vec3 a_b = ekf_.state().R_b_i * (sample.f_i - ekf_.bias().b_a) + g_b_;
-    Mat66 J;
-    inverseKinematics(geometry_, T, nullptr, &J);
-    Vec6 wrench;
-    wrench << options_.compliance.platform_mass * (T.R.transpose() * a_b), Vec3::Zero();
-    out->strut_flex = J.transpose().partialPivLu().solve(wrench) / options_.compliance.strut_stiffness;
-    lengths -= out->strut_flex;
+  const double dt = raw_sample.t - last_raw_.t;
+  if (!(dt > 0.0) || !std::isfinite(raw_sample.t)) {
+    fillHeld(out);
+    return CorrectorStatus::BadTimeStep;
   }
+  if (period_ <= 0.0) period_ = dt;
+  double q_scale = 1.0;
+  bool reseed = false;
+  if (dt > 1.5 * period_) {
+    raise(&status, CorrectorStatus::TimeGap);
+    q_scale = 10.0;
+    reseed = dt > options_.max_time_gap;
+  }
+
+  // --- IMU sample: validity, saturation, lead (band-limit delay + time offset), calibration
+  imu::ImuSample held = last_good_;
+  held.t = raw_sample.t;
+  const bool imu_finite = raw_sample.f_i.allFinite() && raw_sample.w_i.allFinite();
+  if (!imu_finite) {
+    raise(&status, CorrectorStatus::ImuFault);
+    q_scale = std::max(q_scale, 100.0);
+  }
+  const imu::ImuSample& input = imu_finite ? raw_sample : held;
+  bool saturated = false;
+  if (options_.accel_range > 0.0 && input.f_i.cwiseAbs().maxCoeff() >= 0.999 * options_.accel_range) saturated = true;
+  if (options_.gyro_range > 0.0 && input.w_i.cwiseAbs().maxCoeff() >= 0.999 * options_.gyro_range) saturated = true;
+  if (saturated) {
+    raise(&status, CorrectorStatus::ImuSaturated);
+    q_scale = std::max(q_scale, 100.0);
+  }
+  const imu::ImuSample sample = calibrated(leadCompensated(input));
+  last_raw_ = raw_sample;
+  if (imu_finite) last_good_ = raw_sample;
+
+  // --- encoder-only FK beside the filter (the integrity reference), seeded by its last value
+  Pose T_fk;
   const SeededFkResult fk =
-      seededForwardKinematics(geometry_, lengths, out->T_b_p_predicted, last_T_b_p_, &out->T_b_p_fk, options_.fk);
+      seededForwardKinematics(geometry_, measured_lengths, last_T_fk_, last_T_b_p_, &T_fk, options_.fk);
+  const bool fk_ok = fk.summary.converged() && T_fk.allFinite();
+  if (fk_ok) last_T_fk_ = T_fk;
   out->fk = fk.summary;
   out->fk_used_fallback = fk.used_fallback;
-  CorrectorStatus status = CorrectorStatus::Ok;
-  if (fk.summary.converged()) {
-    // Pose covariance of the FK solution: sigma_l^2 (J^T J)^-1 with J = d lengths / d xi_p,
-    // then mapped to the EKF residual (dtheta_i, dp_b): dtheta_i = R_p_i^T phi,
-    // dp_b = R_b_p (rho - [p_p_i]x phi).
-    Mat66 J;
-    inverseKinematics(geometry_, out->T_b_p_fk, nullptr, &J);
-    const Mat66 J_inv = J.partialPivLu().inverse();
-    const double var = options_.strut_length_sigma * options_.strut_length_sigma;
-    const Mat66 cov_xi = var * J_inv * J_inv.transpose();
-    Mat66 A = Mat66::Zero();
-    A.block<3, 3>(0, 3) = geometry_.T_p_i.R.transpose();
-    A.block<3, 3>(3, 0) = out->T_b_p_fk.R;
-    A.block<3, 3>(3, 3) = -out->T_b_p_fk.R * hat(geometry_.T_p_i.p);
-    const Mat66 R_meas = A * cov_xi * A.transpose();
-    out->ekf_update = ekf_.updatePose(out->T_b_p_fk * geometry_.T_p_i, R_meas);
-    if (out->ekf_update == EkfStatus::NonFinite) return CorrectorStatus::NonFinite;
-    if (out->ekf_update == EkfStatus::Rejected) status = CorrectorStatus::MeasurementRejected;
+  out->T_b_p_fk = last_T_fk_;
+
+  if (reseed) {
+    // Never integrate blindly over a long gap: restart the pose at the encoder FK.
+    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
+                    10.0 * options_.ekf.initial_position_sigma, 1e-2);
+  } else if (ekf_.propagate(sample, g_b_, q_scale) != EkfStatus::Ok) {
+    fillHeld(out);
+    out->T_b_p_fused = last_T_fk_;
+    out->p_b_tcp = last_T_fk_.act(geometry_.p_p_tcp);
+    return CorrectorStatus::NonFinite;
+  }
+  const Pose T_pred = platformFromImu(ekf_.state());
+  out->T_b_p_predicted = T_pred;
+
+  // --- the commanded pose: sag feed-forward, strut directions (backlash re-seeding)
+  const bool command_ok = T_b_p_commanded.allFinite();
+  StrutLengths l_commanded = last_commanded_;
+  Mat66 J_cmd;
+  if (command_ok) {
+    l_commanded = inverseKinematics(geometry_, T_b_p_commanded, nullptr, &J_cmd);
+    StrutLengths sag;
+    if (sagFeedForward(model_.sag, T_b_p_commanded, J_cmd, g_b_, &sag) && sag.allFinite()) last_sag_ = sag;
+    if (have_commanded_) {
+      for (int k = 0; k < 6; ++k) {
+        const double d = l_commanded[k] - last_commanded_[k];
+        const int dir = d > 1e-9 ? 1 : (d < -1e-9 ? -1 : 0);
+        if (dir != 0 && direction_[k] != 0 && dir != direction_[k] && model_.backlash[k] > 0.0) {
+          // the play moves to the other side: mirror the offset, half the bound as 1-sigma
+          ekf_.reseedBacklash(k, -ekf_.x().backlash[k], 0.5 * model_.backlash[k]);
+        }
+        if (dir != 0) direction_[k] = dir;
+      }
+    }
+    last_commanded_ = l_commanded;
+    have_commanded_ = true;
   } else {
-    if (fk.summary.status == FkStatus::NonFinite) return CorrectorStatus::NonFinite;
-    status = CorrectorStatus::ImuOnly;
+    raise(&status, CorrectorStatus::CommandNonFinite);
+  }
+  out->sag = last_sag_;
+
+  // --- strut flex the IMU predicts (bias-corrected, lever arm to the CoM, torque, damping)
+  const StrutFilterState& x = ekf_.x();
+  const Mat3& R_p_i = geometry_.T_p_i.R;
+  const Vec3 w_p = R_p_i * (sample.w_i - x.bias.b_g);
+  const double alpha = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
+  dw_p_ += alpha * ((w_p - last_w_p_) / dt - dw_p_);
+  last_w_p_ = w_p;
+  StrutLoadInput load;
+  load.sag = last_sag_;
+  StrutLengths variance = StrutLengths::Constant(options_.strut_length_sigma * options_.strut_length_sigma);
+  if (model_.flex.enabled()) {
+    Mat66 J;
+    inverseKinematics(geometry_, T_pred, nullptr, &J);
+    const PlatformLoad pl =
+        platformLoadFromImu(R_p_i * (sample.f_i - x.bias.b_a), w_p, dw_p_, geometry_.T_p_i.p, model_.flex.p_p_cg);
+    StrutLengths flex_static;
+    const bool flex_ok = strutFlex(model_.flex, J, pl, &flex_static) &&
+                         strutFlexAccelJacobian(model_.flex, J, R_p_i, &load.d_flex_d_accel_bias) &&
+                         flex_static.allFinite();
+    if (flex_ok) {
+      flex_rate_ += alpha * ((flex_static - last_flex_static_) / dt - flex_rate_);
+      last_flex_static_ = flex_static;
+      // spring-damper: k x + c x' = F, so x = F/k - (c/k) d/dt(F/k) to first order
+      load.flex = flex_static - model_.flex.damping_time.cwiseProduct(flex_rate_);
+      // the accelerometer's white noise per sample, through the flex model
+      const double s_f = options_.ekf.accel_noise_density * std::sqrt(1.0 / dt);
+      variance += (s_f * s_f) * load.d_flex_d_accel_bias.rowwise().squaredNorm();
+      if (!options_.compliance_states) {
+        // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
+        variance += compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
+      }
+      if (saturated) variance += (model_.flex.mass_over_stiffness * options_.accel_range).cwiseAbs2();
+    } else {
+      raise(&status, CorrectorStatus::SingularJacobian);
+      load = StrutLoadInput{};
+      load.sag = last_sag_;
+      variance *= 1e6;  // the flex is unknown: the encoders barely count
+    }
   }
 
-  out->T_b_p_fused = platformFromImu(ekf_.state());
-  out->p_b_tcp = out->T_b_p_fused.act(geometry_.p_p_tcp);
-  out->xi_error = poseError(T_b_p_commanded, out->T_b_p_fused);
-  const StrutLengths l_commanded = inverseKinematics(geometry_, T_b_p_commanded);
-  out->strut_corrections = inverseKinematics(geometry_, retract(T_b_p_commanded, -out->xi_error)) - l_commanded;
-  if (!out->strut_corrections.allFinite() || !out->T_b_p_fused.allFinite()) return CorrectorStatus::NonFinite;
-  if (out->strut_corrections.cwiseAbs().maxCoeff() > options_.max_strut_correction) {
-    out->strut_corrections.setZero();
-    if (status == CorrectorStatus::Ok) status = CorrectorStatus::CorrectionClamped;
+  // --- six scalar updates
+  out->struts_used = ekf_.updateStruts(geometry_, measured_lengths, variance, load, &out->nis);
+  ekf_.clampBacklash(0.5 * model_.backlash);
+  int skipped = 0, rejected = 0;
+  for (int k = 0; k < 6; ++k) {
+    const double nis = out->nis[k];
+    if (!std::isfinite(nis)) {
+      ++skipped;
+      continue;
+    }
+    if (nis > options_.strut_gate_chi2) ++rejected;
+    // windowed average (exponential, window nis_window), one outlier counts at most 100
+    nis_window_[k] += (std::min(nis, 100.0) - nis_window_[k]) / static_cast<double>(options_.nis_window);
   }
-  last_T_b_p_ = out->T_b_p_fused;
+  if (out->struts_used == 0) {
+    raise(&status, skipped == 6 ? CorrectorStatus::ImuOnly : CorrectorStatus::MeasurementRejected);
+  } else if (skipped + rejected > 0) {
+    raise(&status, CorrectorStatus::StrutSkipped);
+  }
+  out->nis_window = nis_window_;
+  out->ekf_update = out->struts_used > 0 ? EkfStatus::Ok : EkfStatus::Rejected;
+  out->strut_flex = load.flex + ekf_.x().compliance.cwiseProduct(load.flex - load.sag);
+  out->backlash = ekf_.x().backlash;
+  out->compliance_scale = StrutLengths::Ones() + ekf_.x().compliance;
+
+  // --- integrity: publish the filter only while its innovations are consistent
+  const Pose T_filter = platformFromImu(ekf_.state());
+  out->T_b_p_filter = T_filter;
+  const bool consistent = (nis_window_.array() < options_.nis_threshold).all() && T_filter.allFinite();
+  if (consistent) {
+    ++consistent_streak_;
+  } else {
+    consistent_streak_ = 0;
+    fallback_ = true;
+  }
+  if (fallback_ && consistent_streak_ >= options_.recover_cycles) fallback_ = false;
+  if (fallback_) recovering_ = true;
+  const Vec6 target = T_filter.allFinite() ? poseError(last_T_fk_, T_filter) : published_correction_;
+  bool publish_filter = !recovering_ && T_filter.allFinite();
+  Pose published = T_filter;
+  if (publish_filter) {
+    published_correction_ = target;
+  } else {
+    // encoder FK + a bounded correction that moves at most fallback_rate per second
+    Vec6 goal = target;
+    if (fallback_) {
+      goal.head<3>() = clampNorm(target.head<3>(), options_.fallback_max_position);
+      goal.tail<3>() = clampNorm(target.tail<3>(), options_.fallback_max_rotation);
+    }
+    const double step_limit = options_.fallback_rate * dt;
+    const Vec6 wanted = goal - published_correction_;
+    Vec6 delta;
+    delta << clampNorm(wanted.head<3>(), step_limit), clampNorm(wanted.tail<3>(), step_limit);
+    published_correction_ += delta;
+    if (fallback_) {  // bounded at once, rate-limited within the bound
+      published_correction_.head<3>() = clampNorm(published_correction_.head<3>(), options_.fallback_max_position);
+      published_correction_.tail<3>() = clampNorm(published_correction_.tail<3>(), options_.fallback_max_rotation);
+    }
+    if (!fallback_ && delta == wanted && T_filter.allFinite()) {
+      recovering_ = false;  // back on the filter without a jump
+      publish_filter = true;
+      published_correction_ = target;
+    } else {
+      published = retract(last_T_fk_, published_correction_);
+      raise(&status, CorrectorStatus::EncoderFallback);
+    }
+  }
+  out->fused_published = publish_filter;
+  out->T_b_p_fused = published;
+  out->p_b_tcp = published.act(geometry_.p_p_tcp);
+
+  // --- pose error and strut corrections (clamped, not zeroed)
+  if (command_ok) {
+    out->xi_error = poseError(T_b_p_commanded, published);
+    out->strut_corrections = inverseKinematics(geometry_, retract(T_b_p_commanded, -out->xi_error)) - l_commanded;
+  } else {
+    out->xi_error.setZero();
+    out->strut_corrections.setZero();
+  }
+  if (!out->strut_corrections.allFinite() || !published.allFinite()) {
+    fillHeld(out);
+    return CorrectorStatus::NonFinite;
+  }
+  const double largest = out->strut_corrections.cwiseAbs().maxCoeff();
+  if (largest > options_.max_strut_correction) {
+    out->strut_corrections *= options_.max_strut_correction / largest;
+    raise(&status, CorrectorStatus::CorrectionClamped);
+  }
+  last_T_b_p_ = published;
   return status;
 }
 

@@ -16,7 +16,7 @@ TEST(EstimateCli, PrintsTheErrorTableAndWritesTheEstimate) {
       test::runCommand(kExe + " estimate --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml --out " + dir);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   for (const char* row : {"commanded (no measurement)", "encoder FK alone", "IMU strapdown alone",
-                          "hexapose: IMU-seeded FK + EKF fusion", "corrector statuses: ok"}) {
+                          "hexapose fused (per-strut EKF)", "corrector statuses: ok"}) {
     EXPECT_NE(r.output.find(row), std::string::npos) << row << "\n" << r.output;
   }
   const std::string csv = test::readFile(dir + "/estimate.csv");

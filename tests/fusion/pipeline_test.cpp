@@ -1,86 +1,52 @@
-// The whole pipeline on the simulated hexapod-100mm experiment (imu/sim plant, strut
-// compliance the encoders cannot see).
+// Pipeline bookkeeping: the error table's filter and JSON, the IMU group delay, bad input.
+// The estimator on the simulated machine is tested in estimator_test.cpp.
 #include "hexapose/fusion/pipeline.hpp"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <numbers>
 
-#include "hexapose/io/scenario_yaml.hpp"
-#include "hexapose/io/sensor_yaml.hpp"
-#include "hexapose/sim/hexapod.hpp"
+#include "hexapose/fusion/zero_phase.hpp"
 
 namespace hexapose {
 namespace {
 
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
-
-struct Table {
-  std::vector<fusion::ErrorRow> rows;
-  fusion::PipelineResult result;
-};
-
-Table runWith(const std::string& sensor_file, bool compliance = false) {
-  sim::HexapodScenario scenario = *io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml").hexapod;
-  if (!sensor_file.empty()) scenario.imu = io::loadSensor(kConfig + "/sensors/" + sensor_file).imu;
-  const sim::HexapodRunResult run = sim::runHexapod(scenario, 2003, 0);
-  EXPECT_TRUE(run.summary.ok()) << run.summary.message;
-  fusion::CorrectorOptions options;
-  options.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
-  if (compliance) {
-    options.compliance = {scenario.platform_mass, sim::strutProperties(scenario).stiffness};
-    options.imu_delay = fusion::imuGroupDelay(scenario.imu, scenario.sample_rate_hz);
+TEST(Pipeline, ZeroPhaseHighPassKeepsTheRingingAndDropsTheMove) {
+  // 4th-order Butterworth at 20 Hz, forward and backward: a 2 Hz component is gone, a 100 Hz
+  // one passes unchanged in amplitude and phase, a constant offset is removed.
+  const double rate = 1000.0;
+  std::vector<double> slow(3000), fast(3000), sum(3000);
+  for (size_t k = 0; k < sum.size(); ++k) {
+    const double t = static_cast<double>(k) / rate;
+    slow[k] = 1e-3 * std::sin(2.0 * std::numbers::pi * 2.0 * t) + 5e-4;
+    fast[k] = 1e-6 * std::sin(2.0 * std::numbers::pi * 100.0 * t);
+    sum[k] = slow[k] + fast[k];
   }
-  Table table;
-  table.result = fusion::runPipeline(scenario.geometry, options, {run.imu, run.encoders, run.T_b_p_commanded});
-  EXPECT_TRUE(table.result.ok()) << table.result.message;
-  table.rows = fusion::errorTable(scenario.geometry, table.result, run.T_b_p, run.T_b_p_commanded);
-  return table;
+  const std::vector<double> y = fusion::zeroPhaseHighPass(sum, rate, 20.0);
+  ASSERT_EQ(y.size(), sum.size());
+  double worst = 0.0;
+  for (size_t k = 300; k + 300 < y.size(); ++k) worst = std::max(worst, std::abs(y[k] - fast[k]));
+  EXPECT_LT(worst, 2e-8);  // 2 % of the 100 Hz amplitude, against a 1000x larger 2 Hz signal
+  const std::vector<double> no_hp = fusion::zeroPhaseHighPass(slow, rate, 20.0);
+  double largest = 0.0;
+  for (size_t k = 300; k + 300 < no_hp.size(); ++k) largest = std::max(largest, std::abs(no_hp[k]));
+  EXPECT_LT(largest, 1e-8);
+  EXPECT_TRUE(fusion::zeroPhaseHighPass(std::vector<double>{}, rate, 20.0).empty());
 }
 
-TEST(Pipeline, NavigationGradeImuSeesTheStrutFlexTheEncodersMiss) {
-  const Table t = runWith("navigation-grade.yaml");
-  ASSERT_EQ(t.rows.size(), 4u);
-  const fusion::ErrorRow& encoder = t.rows[1];
-  const fusion::ErrorRow& fused = t.rows[3];
-  EXPECT_EQ(t.result.status_counts[0], static_cast<int>(t.result.samples.size()));
-  EXPECT_GT(encoder.position_max, 30e-6);  // the flex is really there
-  EXPECT_LT(fused.position_rms, 0.9 * encoder.position_rms);
-  EXPECT_LT(fused.position_max, 0.75 * encoder.position_max);
-  EXPECT_LT(fused.rotation_rms, 0.6 * encoder.rotation_rms);
-  // the IMU-only row drifts: fusion is what makes the IMU usable
-  EXPECT_GT(t.rows[2].position_rms, 10.0 * fused.position_rms);
-}
-
-TEST(Pipeline, MemsImuRunsCleanlyAndStaysNearTheEncoders) {
-  const Table t = runWith("");
-  const fusion::ErrorRow& encoder = t.rows[1];
-  const fusion::ErrorRow& fused = t.rows[3];
-  EXPECT_EQ(t.result.status_counts[0], static_cast<int>(t.result.samples.size()));
-  // a MEMS IMU's noise over the 0.1-0.3 s of a deceleration is as large as the quasi-static
-  // flex, so fusion cannot beat the encoders by much there; it must not make things worse
-  EXPECT_LT(fused.position_rms, 1.25 * encoder.position_rms);
-  EXPECT_LT(fused.position_max, encoder.position_max);
-  EXPECT_LE(fused.mean_fk_iterations, 2.05);
-}
-
-TEST(Pipeline, StrutComplianceModelRemovesMostOfTheFlexWithAMemsImu) {
-  // The IMU measures the acceleration that flexes the struts; with the platform mass and
-  // strut stiffness known, the encoders are corrected before the FK.
-  const Table t = runWith("", true);
-  const fusion::ErrorRow& encoder = t.rows[1];
-  const fusion::ErrorRow& fused = t.rows[3];
-  EXPECT_EQ(t.result.status_counts[0], static_cast<int>(t.result.samples.size()));
-  EXPECT_LT(fused.position_rms, 0.7 * encoder.position_rms);
-  EXPECT_LT(fused.position_max, 0.35 * encoder.position_max);
-  // the backlash (static, about 7 um after the move) stays: no inertial sensor sees it
-  EXPECT_GT(fused.position_rms, 3e-6);
-}
-
-TEST(Pipeline, StrutComplianceModelWithANavigationGradeImu) {
-  const Table t = runWith("navigation-grade.yaml", true);
-  EXPECT_LT(t.rows[3].position_rms, 0.6 * t.rows[1].position_rms);
-  EXPECT_LT(t.rows[3].position_max, 0.25 * t.rows[1].position_max);
+TEST(Pipeline, ErrorTableJsonHasOneObjectPerRow) {
+  fusion::ErrorRow a;
+  a.id = "encoder_fk";
+  a.position_rms = 1.5e-5;
+  fusion::ErrorRow b;
+  b.id = "fused";
+  const std::string json = fusion::errorTableJson({a, b});
+  EXPECT_NE(json.find("{\"row\": \"encoder_fk\", \"pos_rms_m\": 1.5e-05,"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"row\": \"fused\""), std::string::npos);
+  EXPECT_NE(json.find("\"rot_hp20_rms_rad\": null}"), std::string::npos);  // no rate given: NaN -> null
+  EXPECT_EQ(std::count(json.begin(), json.end(), '{'), 2);
 }
 
 TEST(Pipeline, GroupDelayIsTheSensorModelsLag) {

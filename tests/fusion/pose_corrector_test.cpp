@@ -162,17 +162,22 @@ TEST(PoseCorrector, BadInputsGiveAStatus) {
   imu::ImuSample bad = rest;
   bad.t = 1e-3;
   bad.w_i.y() = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_EQ(corrector.step(bad, l, g.T_b_p_home, &out), fusion::CorrectorStatus::NonFinite);
+  // a NaN IMU sample: the previous one is held, the struts still update, the outputs are finite
+  EXPECT_EQ(corrector.step(bad, l, g.T_b_p_home, &out), fusion::CorrectorStatus::ImuFault);
+  EXPECT_TRUE(out.T_b_p_fused.allFinite() && out.strut_corrections.allFinite());
   imu::ImuSample back_in_time = rest;
   back_in_time.t = -1e-3;
-  EXPECT_EQ(corrector.step(back_in_time, l, g.T_b_p_home, &out), fusion::CorrectorStatus::NonFinite);
-  // unreachable lengths: FK fails, the IMU carries the pose and the status says so
+  EXPECT_EQ(corrector.step(back_in_time, l, g.T_b_p_home, &out), fusion::CorrectorStatus::BadTimeStep);
+  EXPECT_TRUE(out.T_b_p_fused.allFinite() && out.strut_corrections.allFinite());
+  // an unreachable strut: the encoder FK fails, that strut fails its gate, the others update
   imu::ImuSample next = rest;
-  next.t = 1e-3;
+  next.t = 2e-3;
   StrutLengths unreachable = l;
   unreachable[0] += 0.6;
-  EXPECT_EQ(corrector.step(next, unreachable, g.T_b_p_home, &out), fusion::CorrectorStatus::ImuOnly);
+  EXPECT_EQ(corrector.step(next, unreachable, g.T_b_p_home, &out), fusion::CorrectorStatus::StrutSkipped);
   EXPECT_FALSE(out.fk.converged());
+  EXPECT_EQ(out.struts_used, 5);
+  EXPECT_TRUE(out.T_b_p_fused.allFinite());
 }
 
 TEST(Ekf, OptionsAreChecked) {
@@ -192,9 +197,9 @@ TEST(Ekf, OptionsAreChecked) {
   EXPECT_FALSE(c.isValid(&why));
 }
 
-TEST(PoseCorrector, ComplianceModelSubtractsTheInertialFlex) {
-  // At rest the flex is zero; under a known acceleration the subtracted deflection is
-  // J^-T (m R^T a, 0) / k, so FK of the encoder lengths minus it recovers the true pose.
+TEST(PoseCorrector, ComplianceModelPredictsTheInertialFlex) {
+  // The predicted flex is J^-T (m R^T (a - g), 0) / k: at rest the weight's, under an
+  // acceleration the weight's plus the inertia's (the legacy one-mass, one-stiffness form).
   const Geometry g = defaultMachineToolGeometry();
   const Vec3 g_b = imu::gravityInBase(g.site.latitude_rad, g.site.height_m);
   fusion::CorrectorOptions options;
@@ -204,21 +209,22 @@ TEST(PoseCorrector, ComplianceModelSubtractsTheInertialFlex) {
   const imu::RigidMotion rest{g.T_b_p_home.R, Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
   const StrutLengths l = inverseKinematics(g, g.T_b_p_home);
   ASSERT_EQ(corrector.reset(imu::exactImuSample(0.0, rest, mount, g_b), l, g.T_b_p_home), fusion::CorrectorStatus::Ok);
+  auto expected = [&](const Pose& T, const Vec3& a_b) {
+    Mat66 J;
+    inverseKinematics(g, T, nullptr, &J);
+    Vec6 wrench;
+    wrench << 60.0 * (T.R.transpose() * (a_b - g_b)), Vec3::Zero();
+    return StrutLengths(J.transpose().partialPivLu().solve(wrench) / 1.5e7);
+  };
   fusion::CorrectorOutput out;
-  ASSERT_EQ(corrector.step(imu::exactImuSample(1e-3, rest, mount, g_b), l, g.T_b_p_home, &out),
-            fusion::CorrectorStatus::Ok);
-  EXPECT_LT(out.strut_flex.cwiseAbs().maxCoeff(), 1e-9);
+  corrector.step(imu::exactImuSample(1e-3, rest, mount, g_b), l, g.T_b_p_home, &out);
+  EXPECT_LT((out.strut_flex - expected(out.T_b_p_predicted, Vec3::Zero())).cwiseAbs().maxCoeff(), 1e-9);
   imu::RigidMotion accelerating = rest;
   accelerating.a_b_p = Vec3(3.0, 0.0, 0.0);
-  ASSERT_EQ(corrector.step(imu::exactImuSample(2e-3, accelerating, mount, g_b), l, g.T_b_p_home, &out),
-            fusion::CorrectorStatus::Ok);
-  Mat66 J;
-  inverseKinematics(g, out.T_b_p_predicted, nullptr, &J);
-  Vec6 wrench;
-  wrench << 60.0 * (out.T_b_p_predicted.R.transpose() * Vec3(3.0, 0.0, 0.0)), Vec3::Zero();
-  const StrutLengths expected = J.transpose().partialPivLu().solve(wrench) / 1.5e7;
-  EXPECT_LT((out.strut_flex - expected).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_GT(out.strut_flex.cwiseAbs().maxCoeff(), 1e-6);  // micrometres of flex at 3 m/s^2
+  corrector.step(imu::exactImuSample(2e-3, accelerating, mount, g_b), l, g.T_b_p_home, &out);
+  const StrutLengths inertial = out.strut_flex - expected(out.T_b_p_predicted, Vec3::Zero());
+  EXPECT_LT((out.strut_flex - expected(out.T_b_p_predicted, Vec3(3.0, 0.0, 0.0))).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_GT(inertial.cwiseAbs().maxCoeff(), 1e-6);  // micrometres of flex at 3 m/s^2
 }
 
 }  // namespace

@@ -128,6 +128,13 @@ PlatformLoad platformLoadFromImu(const Vec3& f_p_imu, const Vec3& w_p, const Vec
 /// 1e-12), so a caller lowers its weight instead of using Inf. Allocation-free, noexcept.
 bool strutFlex(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load, StrutLengths* flex) noexcept;
 
+/// d flex / d f_imu [m per m/s^2] of the static flex (strutFlex) with respect to the IMU's
+/// specific force in its own axes, f_p = R_p_imu f_imu: mass_over_stiffness_k times row k of
+/// J^-T (I ; [p_p_cg]x) R_p_imu. The estimator's Jacobian for the accelerometer bias and its
+/// noise. False (and zero) when J^T is singular. Allocation-free, noexcept.
+bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_p_imu,
+                            Eigen::Matrix<double, 6, 3>* d_flex_d_f_imu) noexcept;
+
 /// The controller's sag feed-forward at the commanded pose T_b_p (its Jacobian J) for
 /// gravity g_b [m/s^2]. Zero when sag is disabled; false when J is singular.
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,

@@ -2,6 +2,7 @@
 /// Offline run of the whole pipeline over a recorded or simulated experiment, and the error
 /// table that compares each estimate with the truth. The per-sample work is exactly the
 /// controller's (PoseCorrector::step); this adds the bookkeeping a test engineer needs.
+#include <cmath>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,8 +29,8 @@ struct PipelineSample {
 };
 
 struct PipelineResult {
-  std::vector<PipelineSample> samples;        ///< n - 1 entries, for samples 1..n-1
-  int status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< per CorrectorStatus
+  std::vector<PipelineSample> samples;            ///< n - 1 entries, for samples 1..n-1
+  int status_counts[kCorrectorStatusCount] = {};  ///< per CorrectorStatus
   bool ok() const { return !samples.empty(); }
   std::string message;  ///< why the run could not start, when !ok()
 };
@@ -40,16 +41,31 @@ PipelineResult runPipeline(const Geometry& geometry, const CorrectorOptions& opt
 
 /// RMS and worst error of one estimate against the truth, over the samples given.
 struct ErrorRow {
-  std::string estimate;
+  std::string estimate;                           ///< the printed label
+  std::string id;                                 ///< the JSON row name (commanded, encoder_fk, ...)
   double position_rms = 0.0, position_max = 0.0;  ///< TCP position [m]
   double rotation_rms = 0.0, rotation_max = 0.0;  ///< attitude [rad]
-  double mean_fk_iterations = -1.0;               ///< -1 where no FK is involved
+  /// RMS of the error above 20 Hz (4th-order zero-phase Butterworth high-pass, zero_phase.hpp)
+  /// [m], [rad]; NaN when no sample rate was given.
+  double position_hp20_rms = NAN, rotation_hp20_rms = NAN;
+  double mean_fk_iterations = -1.0;  ///< -1 where no FK is involved
 };
 
+/// The error row of one estimate series against the truth (same length): TCP position error
+/// and attitude error Log(R_truth^T R), with the hp20 figures when rate_hz > 0.
+ErrorRow errorRow(const Geometry& geometry, const std::string& id, const std::string& label,
+                  std::span<const Pose> T_b_p_estimate, std::span<const Pose> T_b_p_truth, double rate_hz = 0.0);
+
 /// TCP errors of: commanded (the uncorrected machine), encoder FK alone, IMU strapdown alone,
-/// and the fused estimate, against the truth poses (n entries, as the data).
+/// and the fused estimate, against the truth poses (n entries, as the data); rows with ids
+/// commanded, encoder_fk, imu_strapdown, fused. With rate_hz > 0 the hp20 columns too.
 std::vector<ErrorRow> errorTable(const Geometry& geometry, const PipelineResult& result,
-                                 std::span<const Pose> T_b_p_truth, std::span<const Pose> T_b_p_commanded);
+                                 std::span<const Pose> T_b_p_truth, std::span<const Pose> T_b_p_commanded,
+                                 double rate_hz = 0.0);
+
+/// The table as JSON: an array with one object per row, {"row", "pos_rms_m", "pos_max_m",
+/// "rot_rms_rad", "rot_max_rad", "pos_hp20_rms_m", "rot_hp20_rms_rad"} (NaN as null).
+std::string errorTableJson(const std::vector<ErrorRow>& table);
 
 }  // namespace hexapose::fusion
 

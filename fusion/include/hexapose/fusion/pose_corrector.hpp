@@ -2,32 +2,32 @@
 /// The controller-facing API: once per control cycle (e.g. 1 kHz) it takes the IMU sample,
 /// the six encoder lengths and the commanded pose, and returns the fused platform and TCP
 /// pose, the pose error and the strut-length corrections (paper section 5, figures 11-12):
-///   1. strapdown-propagate the EKF with the IMU sample -> predicted T_b_p (the FK seed);
-///   2. Newton FK of the measured lengths from that seed (fallback: the previous pose);
-///   3. fuse the FK pose into the EKF; its covariance is J^-1 diag(sigma_l^2) J^-T, the
-///      strut-length uncertainty mapped through the FK Jacobian at the solution;
-///   4. pose error xi with T_fused = T_commanded * Exp(xi) (right perturbation, pose.hpp);
-///   5. strut corrections dl = IK(T_commanded * Exp(-xi)) - IK(T_commanded): the length
-///      change that moves the platform back onto the commanded pose if the error persists.
+///   1. strapdown-propagate the filter (StrutEkf, strut_ekf.hpp) with the IMU sample;
+///   2. predict each encoder reading from the machine model (machine_model.hpp): the strut
+///      length of the predicted pose, plus the strut flex the bias-corrected IMU implies
+///      (lever arm to the CoM, torque term with a band-limited gyro derivative, damping),
+///      minus the controller's sag feed-forward at the commanded pose, plus the backlash;
+///   3. six scalar updates, one per encoder, each with its own 1-dof chi-square gate; a NaN
+///      strut is skipped; the noise is the encoder's own (strut_length_sigma);
+///   4. integrity: the encoder-only FK runs beside the filter; the fused pose is published
+///      while the windowed NIS of every strut is consistent, otherwise the encoder FK plus a
+///      bounded, rate-limited correction (status EncoderFallback), recovering by itself;
+///   5. pose error xi with T_fused = T_commanded * Exp(xi) (right perturbation, pose.hpp);
+///   6. strut corrections dl = IK(T_commanded * Exp(-xi)) - IK(T_commanded), clamped.
 /// step() allocates nothing, throws nothing and logs nothing.
 #include <string>
 
 #include "hexapose/fusion/ekf.hpp"
+#include "hexapose/fusion/machine_model.hpp"
+#include "hexapose/fusion/strut_ekf.hpp"
 #include "hexapose/imu/imu_types.hpp"
 #include "hexapose/kinematics/forward.hpp"
 
 namespace hexapose::fusion {
 
-/// Axial strut compliance, for correcting the encoder lengths by the elastic deflection the
-/// encoders cannot see. The struts carry the platform's inertial load: with J the
-/// right-perturbation Jacobian (inverse.hpp), the strut forces F solve
-///   J^T F = (m R_b_p^T (a_b - g_b), I dw + w x I w)
-/// and each strut shortens by F_k / k against its drive. The static part (gravity) is the
-/// controller's sag feed-forward, already in the reported lengths, so the correction is
-///   l_true = l_encoder - J^-T (m R_b_p^T a_b, 0) / k,
-/// with a_b the platform acceleration from the IMU's specific force (bias-corrected by the
-/// EKF). The torque term is left out: it needs the gyro differentiated, whose noise would
-/// exceed the flex it explains; strut damping is left out too (a few % of critical).
+/// Legacy form of the flex model (one mass, one stiffness): used as
+/// MachineModel::flex.mass_over_stiffness = platform_mass / strut_stiffness when the
+/// options' machine model has no flex model of its own.
 struct StrutCompliance {
   double platform_mass = 0.0;    ///< moving mass carried by the struts [kg]; 0 disables
   double strut_stiffness = 0.0;  ///< axial stiffness of one strut [N/m]; 0 disables
@@ -35,18 +35,49 @@ struct StrutCompliance {
 };
 
 struct CorrectorOptions {
-  EkfOptions ekf;
+  EkfOptions ekf;  ///< IMU noise densities, bias walks and initial sigmas (gate_chi2 unused)
   FkOptions fk;
-  StrutCompliance compliance;  ///< off by default
+  StrutCompliance compliance;  ///< off by default (legacy; see machine)
+  /// The machine model (nominal or from a machine file): flex, sag feed-forward, backlash,
+  /// IMU calibration and their priors. Default: no flex, no sag, no backlash. Its
+  /// imu.lever_arm all zero means the geometry's; a nonzero imu.accel_bias / gyro_bias is
+  /// the bias prior, with its sigma where > 0 (else ekf's initial sigmas).
+  MachineModel machine;
+  /// 1-dof chi-square gate of each strut's scalar update.
+  double strut_gate_chi2 = 25.0;
+  /// Estimate the compliance errors c_k as states (true), or carry their prior uncertainty
+  /// as noise of the dynamic flex (false, the default: measured better on the shipped
+  /// scenario, where the quantisation at rest is not white and the states fit it).
+  bool compliance_states = false;
+  double compliance_random_walk = 1e-3;  ///< of the relative compliance errors [1/sqrt(s)]
+  double backlash_random_walk = 1e-8;    ///< [m/sqrt(s)]
+  /// -3 dB frequency of the first-order low-pass on the gyro derivative (torque term) and
+  /// on the flex rate (damping term) [Hz].
+  double derivative_cutoff_hz = 100.0;
+  /// IMU saturation levels (the sensor file's range) [m/s^2], [rad/s]; 0 = not checked.
+  double accel_range = 0.0, gyro_range = 0.0;
+  /// Integrity monitor: window of the per-strut NIS average [samples], the average above
+  /// which a strut is inconsistent, and consistent cycles before the fused pose returns.
+  int nis_window = 200;
+  double nis_threshold = 6.0;
+  int recover_cycles = 100;
+  /// While falling back: the correction to the encoder FK is bounded by these [m], [rad]
+  /// and moves by at most correction_rate [m/s, rad/s] per second.
+  double fallback_max_position = 10e-6, fallback_max_rotation = 20e-6;
+  double fallback_rate = 2e-3;
+  /// Samples more than 1.5 periods apart are a gap (integrated with inflated noise); above
+  /// max_time_gap [s] the filter is re-seeded from the encoder FK instead.
+  double max_time_gap = 0.05;
   /// Group delay of the IMU's own low-pass (band limit) [s]: each sample is advanced by a
   /// first-order lead, x + delay * dx/dt (dx/dt from the previous sample), so the strapdown
   /// and the compliance model see the motion of now, not of `delay` ago. A 2nd-order
   /// Butterworth at f_c delays by sqrt(2) / (2 pi f_c) (fusion::imuGroupDelay). 0 = off.
   double imu_delay = 0.0;
-  /// 1-sigma uncertainty of each measured strut length as a measurement of the true strut
-  /// [m]: encoder accuracy plus the strut compliance the encoder cannot see.
+  /// 1-sigma of each encoder reading against the machine model's prediction [m]: the
+  /// encoder's resolution / sqrt(12) when the flex model is on; without one, the unmodelled
+  /// flex too (the default).
   double strut_length_sigma = 20e-6;
-  /// Corrections larger than this [m] on any strut are not applied (status says so).
+  /// Corrections larger than this [m] on any strut are scaled down to it (status says so).
   double max_strut_correction = 2e-3;
   bool isValid(std::string* why) const;
 };
@@ -58,7 +89,17 @@ enum class CorrectorStatus {
   CorrectionClamped,    ///< corrections exceeded max_strut_correction and are zeroed
   NonFinite,            ///< NaN/Inf in the inputs or the state; outputs are not valid
   NotInitialised,       ///< step() before reset()
+  // Added with the per-strut estimator (issue 8); the values above keep their numbers.
+  EncoderFallback,   ///< innovations inconsistent: published pose is the encoder FK + a bounded correction
+  StrutSkipped,      ///< one or more struts NaN or outside their gate; the others updated
+  ImuFault,          ///< non-finite IMU sample: the previous one held, noise inflated
+  TimeGap,           ///< dropped samples: integrated with inflated noise, or re-seeded after a long gap
+  BadTimeStep,       ///< time not after the previous sample: state unchanged, last pose repeated
+  ImuSaturated,      ///< an IMU axis at its range: accelerometer down-weighted
+  SingularJacobian,  ///< the flex could not be predicted (J singular): encoders down-weighted
+  CommandNonFinite,  ///< non-finite commanded pose: estimation went on, corrections are zero
 };
+constexpr int kCorrectorStatusCount = 14;
 
 const char* toString(CorrectorStatus status);
 
@@ -74,6 +115,15 @@ struct CorrectorOutput {
   Vec6 xi_error = Vec6::Zero();                           ///< T_fused = T_commanded * Exp(xi) (rho [m], phi [rad])
   StrutLengths strut_corrections = StrutLengths::Zero();  ///< add to the commanded lengths [m]
   EkfStatus ekf_update = EkfStatus::Ok;
+  // Added with the per-strut estimator (issue 8).
+  Pose T_b_p_filter;                                     ///< the filter's own pose (published when consistent)
+  bool fused_published = true;                           ///< false: T_b_p_fused is the encoder FK + bounded correction
+  int struts_used = 0;                                   ///< scalar updates applied this cycle
+  StrutLengths nis = StrutLengths::Zero();               ///< this cycle's NIS per strut (NaN: skipped)
+  StrutLengths nis_window = StrutLengths::Zero();        ///< windowed average NIS per strut
+  StrutLengths sag = StrutLengths::Zero();               ///< sag feed-forward at the commanded pose [m]
+  StrutLengths backlash = StrutLengths::Zero();          ///< estimated backlash offsets [m]
+  StrutLengths compliance_scale = StrutLengths::Ones();  ///< estimated (1 + c_k) [-]
 };
 
 class PoseCorrector {
@@ -90,21 +140,41 @@ class PoseCorrector {
   CorrectorStatus step(const imu::ImuSample& sample, const StrutLengths& measured_lengths, const Pose& T_b_p_commanded,
                        CorrectorOutput* out) noexcept;
 
-  const PoseEkf& ekf() const { return ekf_; }
+  const StrutEkf& ekf() const { return ekf_; }
   const Vec3& gravity() const { return g_b_; }
+  /// The machine model in use (the options' one, with the legacy compliance folded in).
+  const MachineModel& machine() const { return model_; }
 
  private:
   Pose platformFromImu(const imu::NavState& x) const;
+  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const;
+  imu::ImuSample calibrated(const imu::ImuSample& sample) const;
+  void fillHeld(CorrectorOutput* out) const;
 
-  Geometry geometry_;
+  Geometry geometry_;  ///< with the machine model's IMU lever arm
   CorrectorOptions options_;
+  MachineModel model_;
   Pose T_i_p_;  ///< inverse of the IMU mount
   Vec3 g_b_;
-  PoseEkf ekf_;
-  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const;
+  StrutEkf ekf_;
+  Mat3 A_accel_ = Mat3::Identity(), A_gyro_ = Mat3::Identity();  ///< measured -> nominal IMU axes
+  double lead_ = 0.0;                                            ///< imu_delay + time_offset [s]
 
-  Pose last_T_b_p_;
-  imu::ImuSample last_raw_;
+  Pose last_T_b_p_;  ///< last published pose
+  Pose last_T_fk_;   ///< last converged encoder FK
+  imu::ImuSample last_raw_, last_good_;
+  double period_ = 0.0;  ///< nominal sample period, from the first step [s]
+  Vec3 last_w_p_ = Vec3::Zero(), dw_p_ = Vec3::Zero();
+  StrutLengths last_flex_static_ = StrutLengths::Zero(), flex_rate_ = StrutLengths::Zero();
+  StrutLengths last_commanded_ = StrutLengths::Zero(), last_sag_ = StrutLengths::Zero();
+  Eigen::Matrix<int, 6, 1> direction_ = Eigen::Matrix<int, 6, 1>::Zero();
+  StrutLengths nis_window_ = StrutLengths::Zero();
+  StrutLengths compliance_sigma_ = StrutLengths::Zero();  ///< relative prior 1-sigma of c_k
+  Vec6 published_correction_ = Vec6::Zero();
+  bool fallback_ = false;
+  bool recovering_ = false;  ///< returning from a fallback at the rate limit
+  int consistent_streak_ = 0;
+  bool have_commanded_ = false;
   bool initialised_ = false;
 };
 

@@ -1,0 +1,108 @@
+#pragma once
+/// Error-state EKF of the IMU pose with one scalar update per strut encoder (issue 8): the
+/// encoders are not turned into a pose first, each reading enters through the machine model
+/// (machine_model.hpp)
+///   z_k = l_k(T_b_p) + flex_k + c_k (flex_k - sag_k) - sag_k + backlash_k + n_k,
+/// with flex_k the strut flex the bias-corrected IMU predicts at nominal compliance, c_k the
+/// relative error of strut k's compliance (m / k_k) and backlash_k the drive's current offset.
+/// c_k scales only the flex beyond the controller's static sag compensation: at rest a
+/// compliance error is indistinguishable from a pose offset, and is left to the pose there.
+///
+/// Nominal state: R_b_i, v_b_i, p_b_i, b_a, b_g (as PoseEkf), backlash offsets [m] and
+/// compliance scale errors [-]. Error state (27), blocks at the index constants below:
+///   dtheta (in i, right perturbation), dv, dp (in b), db_a, db_g, d backlash, d c.
+/// The navigation block propagates as PoseEkf's (ekf.hpp); backlash and compliance are random
+/// walks (slowly varying parameters). Every call is allocation-free and noexcept.
+#include "hexapose/fusion/ekf.hpp"
+#include "hexapose/kinematics/geometry.hpp"
+
+namespace hexapose::fusion {
+
+namespace strut_ekf {
+constexpr int kTheta = 0, kVel = 3, kPos = 6, kAccelBias = 9, kGyroBias = 12;
+constexpr int kBacklash = 15;    ///< six backlash offsets [m]
+constexpr int kCompliance = 21;  ///< six relative compliance errors c_k [-]
+constexpr int kStates = 27;
+}  // namespace strut_ekf
+
+using MatS = Eigen::Matrix<double, strut_ekf::kStates, strut_ekf::kStates>;
+using VecS = Eigen::Matrix<double, strut_ekf::kStates, 1>;
+using RowS = Eigen::Matrix<double, 1, strut_ekf::kStates>;
+using StrutJacobian = Eigen::Matrix<double, 6, strut_ekf::kStates>;  ///< d z / d dx, one row per strut
+
+/// The filter's nominal state.
+struct StrutFilterState {
+  imu::NavState nav;
+  imu::ImuBias bias;
+  StrutLengths backlash = StrutLengths::Zero();    ///< [m]
+  StrutLengths compliance = StrutLengths::Zero();  ///< c_k, relative [-]
+};
+
+/// x (+) dx: R Exp(dtheta), the rest additive.
+StrutFilterState retract(const StrutFilterState& x, const VecS& dx) noexcept;
+
+/// What the caller knows of the strut load at this instant (from the IMU and the model).
+struct StrutLoadInput {
+  StrutLengths flex = StrutLengths::Zero();  ///< flex at nominal compliance, damping included [m]
+  Eigen::Matrix<double, 6, 3> d_flex_d_accel_bias = Eigen::Matrix<double, 6, 3>::Zero();  ///< [m / (m/s^2)]
+  StrutLengths sag = StrutLengths::Zero();  ///< the controller's feed-forward at the commanded pose [m]
+};
+
+/// Predicted encoder readings z(x) and their Jacobian H = dz / d dx for the IMU mount T_p_i
+/// (T_b_p = T_b_i T_p_i^-1). The load is taken as given (its dependence on the pose is
+/// second order); its dependence on b_a is d_flex_d_accel_bias.
+void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const StrutLoadInput& load, StrutLengths* z,
+                     StrutJacobian* H) noexcept;
+
+struct StrutEkfOptions {
+  EkfOptions nav;                        ///< IMU noise, bias walks and initial sigmas (gate_chi2 unused)
+  double backlash_random_walk = 1e-8;    ///< [m/sqrt(s)]
+  double compliance_random_walk = 1e-3;  ///< [1/sqrt(s)]
+  double strut_gate_chi2 = 25.0;         ///< 1-dof gate per strut (5 sigma)
+};
+
+class StrutEkf {
+ public:
+  explicit StrutEkf(const StrutEkfOptions& options = {});
+
+  /// Starts at `x` (x.nav.t must be sample.t) with sigmas of the options' nav block, and the
+  /// given 1-sigma of the backlash offsets and compliance errors.
+  void reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
+             const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma, const StrutLengths& compliance_sigma);
+
+  /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
+  /// IMU noise (held samples, gaps, saturation). State unchanged unless Ok.
+  EkfStatus propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale = 1.0) noexcept;
+
+  /// Sequential scalar updates of the struts with finite z and variance > 0; each strut's
+  /// normalised innovation squared (NIS, r^2 / S) goes to nis[k] (NaN when skipped), and a
+  /// strut whose NIS exceeds the gate is not used. Returns the number of struts used.
+  int updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
+                   const StrutLoadInput& load, StrutLengths* nis) noexcept;
+
+  /// A new backlash offset for strut k (after a reversal): value, 1-sigma, correlations cut.
+  void reseedBacklash(int k, double value, double sigma) noexcept;
+  /// Keeps each backlash offset within +-bound_k.
+  void clampBacklash(const StrutLengths& bound) noexcept;
+  /// Re-centres the pose on a new value (a re-seed after a long gap), velocity zeroed, the
+  /// pose and velocity variances set to the given sigmas and their correlations cut.
+  void reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
+                  double position_sigma, double velocity_sigma) noexcept;
+
+  const StrutFilterState& x() const { return x_; }
+  const imu::NavState& state() const { return x_.nav; }
+  const imu::ImuBias& bias() const { return x_.bias; }
+  const MatS& covariance() const { return P_; }
+  const imu::ImuSample& lastSample() const { return last_sample_; }
+  /// Largest NIS of the last update (for compatibility with PoseEkf::lastMahalanobis2).
+  double lastMahalanobis2() const { return last_d2_; }
+
+ private:
+  StrutEkfOptions options_;
+  StrutFilterState x_;
+  imu::ImuSample last_sample_;
+  MatS P_ = MatS::Identity();
+  double last_d2_ = 0.0;
+};
+
+}  // namespace hexapose::fusion

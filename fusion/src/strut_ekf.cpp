@@ -1,0 +1,173 @@
+#include "hexapose/fusion/strut_ekf.hpp"
+
+#include <cmath>
+
+#include "hexapose/kinematics/inverse.hpp"
+
+namespace hexapose::fusion {
+using namespace strut_ekf;
+
+StrutFilterState retract(const StrutFilterState& x, const VecS& dx) noexcept {
+  StrutFilterState y = x;
+  y.nav.R_b_i = x.nav.R_b_i * expSO3(dx.segment<3>(kTheta));
+  y.nav.v_b_i += dx.segment<3>(kVel);
+  y.nav.p_b_i += dx.segment<3>(kPos);
+  y.bias.b_a += dx.segment<3>(kAccelBias);
+  y.bias.b_g += dx.segment<3>(kGyroBias);
+  y.backlash += dx.segment<6>(kBacklash);
+  y.compliance += dx.segment<6>(kCompliance);
+  return y;
+}
+
+void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const StrutLoadInput& load, StrutLengths* z,
+                     StrutJacobian* H) noexcept {
+  const Pose T_b_i{x.nav.R_b_i, x.nav.p_b_i};
+  const Pose T_i_p = geometry.T_p_i.inverse();
+  const Pose T_b_p = T_b_i * T_i_p;
+  Mat66 J;
+  const StrutLengths l = inverseKinematics(geometry, T_b_p, nullptr, &J);
+  // c_k scales the flex beyond the controller's static compensation (flex - sag): at rest an
+  // error of the compliance looks exactly like a pose offset (unobservable without motion),
+  // so it is left to the pose there, as the encoders do.
+  const StrutLengths dynamic = load.flex - load.sag;
+  *z = l + load.flex + x.compliance.cwiseProduct(dynamic) - load.sag + x.backlash;
+  if (H == nullptr) return;
+  // T_b_p (+) (rho, phi): rho = R_p_i (R_b_i^T dp - [p_i_p]x dtheta), phi = R_p_i dtheta.
+  const Mat3 R_p_i = geometry.T_p_i.R;
+  const Mat3 d_rho_d_theta = -R_p_i * hat(T_i_p.p);
+  const Mat3 d_rho_d_p = R_p_i * x.nav.R_b_i.transpose();
+  H->setZero();
+  H->middleCols<3>(kTheta) = J.leftCols<3>() * d_rho_d_theta + J.rightCols<3>() * R_p_i;
+  H->middleCols<3>(kPos) = J.leftCols<3>() * d_rho_d_p;
+  // flex is predicted from f - b_a: d flex / d b_a = -d flex / d f.
+  const StrutLengths scale = StrutLengths::Ones() + x.compliance;
+  H->middleCols<3>(kAccelBias) = -(scale.asDiagonal() * load.d_flex_d_accel_bias);
+  H->middleCols<6>(kBacklash).setIdentity();
+  H->middleCols<6>(kCompliance) = dynamic.asDiagonal();
+}
+
+StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {}
+
+void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
+                     const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,
+                     const StrutLengths& compliance_sigma) {
+  x_ = x;
+  last_sample_ = sample;
+  VecS sigma;
+  const EkfOptions& o = options_.nav;
+  sigma << Vec3::Constant(o.initial_rotation_sigma), Vec3::Constant(o.initial_velocity_sigma),
+      Vec3::Constant(o.initial_position_sigma), accel_bias_sigma, gyro_bias_sigma, backlash_sigma, compliance_sigma;
+  P_ = sigma.cwiseProduct(sigma).asDiagonal();
+  last_d2_ = 0.0;
+}
+
+EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale) noexcept {
+  imu::NavState next;
+  const imu::StrapdownStatus s = imu::strapdownStep(x_.nav, last_sample_, sample, g_b, &next, x_.bias);
+  if (s == imu::StrapdownStatus::NonFinite) return EkfStatus::NonFinite;
+  if (s != imu::StrapdownStatus::Ok) return EkfStatus::BadTimeStep;
+  const double dt = sample.t - last_sample_.t;
+  const Vec3 w = 0.5 * (sample.w_i + last_sample_.w_i) - x_.bias.b_g;
+  const Vec3 f = 0.5 * (sample.f_i + last_sample_.f_i) - x_.bias.b_a;
+  const Mat3& R = x_.nav.R_b_i;
+  using Mat15 = Eigen::Matrix<double, 15, 15>;
+  Mat15 Phi = Mat15::Identity();
+  Phi.block<3, 3>(kTheta, kTheta) -= hat(w) * dt;
+  Phi.block<3, 3>(kTheta, kGyroBias) = -Mat3::Identity() * dt;
+  Phi.block<3, 3>(kVel, kTheta) = -R * hat(f) * dt;
+  Phi.block<3, 3>(kVel, kAccelBias) = -R * dt;
+  Phi.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
+  // The parameter blocks are random walks (Phi = I there): only the navigation block and its
+  // cross-covariance with the parameters change.
+  const Mat15 Pnn = Phi * P_.topLeftCorner<15, 15>() * Phi.transpose();
+  P_.topLeftCorner<15, 15>() = Pnn;
+  const Eigen::Matrix<double, 15, 12> Pnp = Phi * P_.topRightCorner<15, 12>();
+  P_.topRightCorner<15, 12>() = Pnp;
+  P_.bottomLeftCorner<12, 15>() = Pnp.transpose();
+  const EkfOptions& o = options_.nav;
+  const double qa = q_scale * o.accel_noise_density * o.accel_noise_density * dt;
+  const double qg = q_scale * o.gyro_noise_density * o.gyro_noise_density * dt;
+  const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
+  const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
+  for (int k = 0; k < 3; ++k) {
+    P_(kTheta + k, kTheta + k) += qg;
+    P_(kVel + k, kVel + k) += qa;
+    P_(kAccelBias + k, kAccelBias + k) += qba;
+    P_(kGyroBias + k, kGyroBias + k) += qbg;
+  }
+  const double qb = options_.backlash_random_walk * options_.backlash_random_walk * dt;
+  const double qc = options_.compliance_random_walk * options_.compliance_random_walk * dt;
+  for (int k = 0; k < 6; ++k) {
+    P_(kBacklash + k, kBacklash + k) += qb;
+    P_(kCompliance + k, kCompliance + k) += qc;
+  }
+  x_.nav = next;
+  last_sample_ = sample;
+  return EkfStatus::Ok;
+}
+
+int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
+                           const StrutLoadInput& load, StrutLengths* nis) noexcept {
+  StrutLengths z_pred;
+  StrutJacobian H;
+  predictEncoders(geometry, x_, load, &z_pred, &H);
+  // Sequential scalar updates linearised at the prior: the residual of strut k is corrected
+  // by the state change of the struts before it (exact for the linearised model).
+  VecS dx = VecS::Zero();
+  int used = 0;
+  last_d2_ = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    (*nis)[k] = NAN;
+    if (!std::isfinite(z[k]) || !(variance[k] > 0.0) || !std::isfinite(variance[k]) || !std::isfinite(z_pred[k])) {
+      continue;
+    }
+    const RowS h = H.row(k);
+    const double r = z[k] - z_pred[k] - h.dot(dx);
+    const VecS PHt = P_ * h.transpose();
+    const double S = h.dot(PHt) + variance[k];
+    if (!(S > 0.0) || !std::isfinite(S)) continue;
+    const double d2 = r * r / S;
+    (*nis)[k] = d2;
+    last_d2_ = std::max(last_d2_, d2);
+    if (!(d2 <= options_.strut_gate_chi2)) continue;
+    const VecS K = PHt / S;
+    dx += K * r;
+    P_.noalias() -= K * PHt.transpose();
+    ++used;
+  }
+  P_ = 0.5 * (P_ + P_.transpose());
+  if (used > 0 && dx.allFinite()) x_ = retract(x_, dx);
+  return used;
+}
+
+void StrutEkf::reseedBacklash(int k, double value, double sigma) noexcept {
+  const int i = kBacklash + k;
+  x_.backlash[k] = value;
+  P_.row(i).setZero();
+  P_.col(i).setZero();
+  P_(i, i) = sigma * sigma;
+}
+
+void StrutEkf::clampBacklash(const StrutLengths& bound) noexcept {
+  x_.backlash = x_.backlash.cwiseMax(-bound).cwiseMin(bound);
+}
+
+void StrutEkf::reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
+                          double position_sigma, double velocity_sigma) noexcept {
+  x_.nav.R_b_i = T_b_i.R;
+  x_.nav.p_b_i = T_b_i.p;
+  x_.nav.v_b_i.setZero();
+  x_.nav.t = t;
+  last_sample_ = sample;
+  const double sigmas[3] = {rotation_sigma, velocity_sigma, position_sigma};
+  for (int b = 0; b < 3; ++b) {
+    for (int k = 0; k < 3; ++k) {
+      const int i = 3 * b + k;
+      P_.row(i).setZero();
+      P_.col(i).setZero();
+      P_(i, i) = sigmas[b] * sigmas[b];
+    }
+  }
+}
+
+}  // namespace hexapose::fusion
