@@ -123,6 +123,8 @@ hexapose::fusion::CorrectorOptions correctorOptionsFrom(const hexapose_corrector
   o.imu_delay = c.imu_delay;
   o.strut_length_sigma = c.strut_length_sigma;
   o.max_strut_correction = c.max_strut_correction;
+  o.accel_range = c.accel_range;
+  o.gyro_range = c.gyro_range;
   return o;
 }
 
@@ -304,6 +306,8 @@ void hexapose_corrector_options_default(hexapose_corrector_options* options) {
   options->imu_delay = d.imu_delay;
   options->strut_length_sigma = d.strut_length_sigma;
   options->max_strut_correction = d.max_strut_correction;
+  options->accel_range = d.accel_range;
+  options->gyro_range = d.gyro_range;
 }
 
 hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_path, double rate_hz,
@@ -330,6 +334,8 @@ hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_p
     options->initial_accel_bias_sigma = ekf.initial_accel_bias_sigma;
     options->initial_gyro_bias_sigma = ekf.initial_gyro_bias_sigma;
     options->imu_delay = hexapose::fusion::imuGroupDelay(sensor.imu, rate_hz);
+    options->accel_range = sensor.imu.accelerometer.range;
+    options->gyro_range = sensor.imu.gyroscope.range;
     return HEXAPOSE_OK;
   });
 }

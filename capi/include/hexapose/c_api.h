@@ -149,11 +149,13 @@ typedef struct hexapose_corrector_options {
   double imu_delay;             ///< group delay of the IMU's band limit [s]; 0 off
   double strut_length_sigma;    ///< 1-sigma of an encoder reading [m]
   double max_strut_correction;  ///< [m]
+  double accel_range;           ///< IMU saturation level [m/s^2]; 0 = not checked
+  double gyro_range;            ///< [rad/s]; 0 = not checked
 } hexapose_corrector_options;
 
 void hexapose_corrector_options_default(hexapose_corrector_options* options);
-/// Sets the EKF noise terms and imu_delay from a six-axis sensor YAML at `rate_hz` [Hz], as
-/// `hexapose estimate --sensor` does; other fields are left as they are.
+/// Sets the EKF noise terms, imu_delay and the IMU ranges from a six-axis sensor YAML at
+/// `rate_hz` [Hz], as `hexapose estimate --sensor` does; other fields are left as they are.
 hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_path, double rate_hz,
                                                        hexapose_corrector_options* options);
 

@@ -10,6 +10,10 @@
 //     corrections and fused pose within 1e-9 m / 1e-9 rad, status and FK iterations equal,
 //     sample for sample. Prints the thread function time (the .time pin, TSC clocks) p50/p99/max
 //     in microseconds. Exit code 0 when every sample matches.
+//   hal_replay compare-estimate SAMPLED.txt ESTIMATE.csv LENGTH_SCALE ANGLE_SCALE
+//     compares the same capture with `hexapose estimate`'s estimate.csv on the same record
+//     (its row k is cycle k + 1: estimate reports the steps after the reset): fused pose within
+//     1e-9 m and 1e-9 rad, corrections within 1e-9 m, status names and FK iterations equal.
 #include <x86intrin.h>
 
 #include <algorithm>
@@ -226,16 +230,91 @@ int compare(char** argv) {
   return pass ? 0 : 1;
 }
 
+/// Rotation angle [rad] between two unit quaternions (w, x, y, z), from the vector part of
+/// conj(qa) * qb.
+double quaternionAngle(const double* qa, const double* qb) {
+  const double w = qa[0] * qb[0] + qa[1] * qb[1] + qa[2] * qb[2] + qa[3] * qb[3];
+  const double x = qa[0] * qb[1] - qa[1] * qb[0] - qa[2] * qb[3] + qa[3] * qb[2];
+  const double y = qa[0] * qb[2] + qa[1] * qb[3] - qa[2] * qb[0] - qa[3] * qb[1];
+  const double z = qa[0] * qb[3] - qa[1] * qb[2] + qa[2] * qb[1] - qa[3] * qb[0];
+  return 2.0 * std::atan2(std::sqrt(x * x + y * y + z * z), std::abs(w));
+}
+
+/// The status column of estimate.csv is text; read it again by name.
+std::vector<std::string> readColumnText(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::string> values;
+  long index = -1;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::stringstream ss(line);
+    std::string cell;
+    std::vector<std::string> cells;
+    while (std::getline(ss, cell, ',')) {
+      cell.erase(0, cell.find_first_not_of(" \t"));
+      cell.erase(cell.find_last_not_of(" \t\r") + 1);
+      cells.push_back(cell);
+    }
+    if (index < 0) {
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        if (cells[i] == name) index = static_cast<long>(i);
+      }
+      if (index < 0) die(path + ": no column '" + name + "'");
+      continue;
+    }
+    values.push_back(cells.at(static_cast<std::size_t>(index)));
+  }
+  return values;
+}
+
+int compareEstimate(char** argv) {
+  const auto sampled = readTable(argv[2]);
+  const Csv est = readCsv(argv[3]);
+  const std::vector<std::string> est_status = readColumnText(argv[3], "status");
+  const double ls = std::atof(argv[4]), as = std::atof(argv[5]);
+  const std::size_t n = std::min(sampled.size() - 1, est.rows.size());
+  double max_corr = 0.0, max_pos = 0.0, max_rot = 0.0;
+  long status_mismatch = 0, iteration_mismatch = 0;
+  const char* q_names[4] = {"qw", "qx", "qy", "qz"};
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& s = sampled[i + 1];
+    const auto& e = est.row(i);
+    double pose[7], q_est[4];
+    hexapose_world_to_pose(s[6], s[7], s[8], s[9], s[10], s[11], ls, as, pose);
+    for (int k = 0; k < 4; ++k) q_est[k] = e[est.at(q_names[k], argv[3])];
+    max_rot = std::max(max_rot, quaternionAngle(pose + 3, q_est));
+    max_pos = std::max({max_pos, std::abs(pose[0] - e[est.at("x", argv[3])]),
+                        std::abs(pose[1] - e[est.at("y", argv[3])]), std::abs(pose[2] - e[est.at("z", argv[3])])});
+    for (int k = 0; k < 6; ++k) {
+      max_corr = std::max(max_corr, std::abs(s[k] / ls - e[est.at("dl" + std::to_string(k + 1), argv[3])]));
+    }
+    status_mismatch += est_status.at(i) != hexapose_corrector_status_string(static_cast<int>(s[12])) ? 1 : 0;
+    iteration_mismatch += static_cast<int>(s[13]) != static_cast<int>(e[est.at("fk_iterations", argv[3])]) ? 1 : 0;
+  }
+  std::printf("hal_replay: %zu samples, hexapose_corrector in halrun vs hexapose estimate's estimate.csv:\n", n);
+  std::printf(
+      "  corrections max diff %.3g m, fused position %.3g m, rotation %.3g rad; status mismatches %ld, FK "
+      "iteration mismatches %ld\n",
+      max_corr, max_pos, max_rot, status_mismatch, iteration_mismatch);
+  const bool pass = n > 0 && max_corr <= 1e-9 && max_pos <= 1e-9 && max_rot <= 1e-9 && status_mismatch == 0 &&
+                    iteration_mismatch == 0;
+  std::printf("hal_replay: %s\n", pass ? "match" : "MISMATCH");
+  return pass ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "";
   if (command == "stream" && argc == 10) return stream(argv);
   if (command == "compare" && argc == 10) return compare(argv);
+  if (command == "compare-estimate" && argc == 6) return compareEstimate(argv);
   std::fprintf(
       stderr,
       "usage: hal_replay stream IMU.csv ENCODERS.csv COMMANDED.csv GEOMETRY.yaml LENGTH_SCALE ANGLE_SCALE ROWS "
       "OUT.txt\n       hal_replay compare STREAM.txt SAMPLED.txt GEOMETRY.yaml SENSOR.yaml|- RATE_HZ "
-      "LENGTH_SCALE ANGLE_SCALE PERIOD_NS\n");
+      "LENGTH_SCALE ANGLE_SCALE PERIOD_NS\n       hal_replay compare-estimate SAMPLED.txt ESTIMATE.csv LENGTH_SCALE "
+      "ANGLE_SCALE\n");
   return 2;
 }

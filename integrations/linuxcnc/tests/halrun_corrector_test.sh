@@ -6,7 +6,8 @@
 #   2. threads at 1 kHz run streamer -> hexapose_corrector -> sampler over a `hexapose simulate`
 #      record (hexapod-100mm, 2000 cycles); hal_replay compares every captured sample with the
 #      same C API calls made on the same record (corrections and fused pose within 1e-9 m and
-#      1e-9 rad, status and FK iterations equal) and prints the thread function time p99.
+#      1e-9 rad, status and FK iterations equal) and prints the thread function time p99; the
+#      capture is also compared with `hexapose estimate` on the same files (estimate.csv);
 # The component is copied into LinuxCNC's module directory (rtapi_app loads modules from there
 # only); exit code 77 (skipped) when that directory is not writable.
 #   3. hexaposekins loads in the same session where genhexkins would (loadrt), with its pins.
@@ -90,4 +91,7 @@ if [ -n "$kins" ] && ! grep -q "hexaposekins.last-iterations" "$work/halrun.log"
 fi
 "$replay" compare "$work/stream.txt" "$work/sampled.txt" "$geometry" "$sensor" 1000 $length_scale $angle_scale 1000000 \
   || status=1
+"$hexapose" estimate --imu "$run/imu.csv" --encoders "$run/encoders.csv" --commanded "$run/commanded.csv" \
+  --sensor "$sensor" --geometry "$geometry" --out "$work/est" > "$work/estimate.log" || { cat "$work/estimate.log"; status=1; }
+"$replay" compare-estimate "$work/sampled.txt" "$work/est/estimate.csv" $length_scale $angle_scale || status=1
 exit $status
