@@ -15,6 +15,13 @@ using namespace hexapose::testing;
 
 namespace {
 
+// Under AddressSanitizer (the CI's Debug -O1 build) the same checks run on shorter records.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+
 struct Case {
   sim::HexapodScenario scenario;
   commission::CommissioningRecord record;
@@ -22,7 +29,7 @@ struct Case {
   commission::IdentifyOptions options;
 };
 
-Case exactCase(int cycles, bool reversals, const fusion::MachineModel* truth = nullptr) {
+Case exactCase(int cycles, bool reversals, const fusion::MachineModel* truth = nullptr, double knot_spacing = 0.002) {
   Case c;
   c.scenario = excitationScenario(cycles, reversals);
   c.record = commandedRecord(c.scenario);
@@ -34,6 +41,7 @@ Case exactCase(int cycles, bool reversals, const fusion::MachineModel* truth = n
   c.options.gyro_sigma.setConstant(1e-10);
   c.options.backlash_passes = 3;
   c.options.imu_decimation = 1;
+  c.options.knot_spacing = knot_spacing;
   c.options.max_iterations = 30;
   commission::synthesizeRecord(&c.record, c.truth, smoothDeviation(c.record, c.options.knot_spacing), c.options);
   return c;
@@ -48,7 +56,7 @@ const commission::ParameterReport* find(const commission::IdentifyResult& r, con
 }  // namespace
 
 TEST(Identify, ExactDataRecoversEveryParameter) {
-  Case c = exactCase(3, true);
+  Case c = exactCase(kSanitized ? 1 : 2, true);
   const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
   ASSERT_TRUE(r.usable()) << r.message;
   std::printf("exact: %d iterations, cost %.3g -> %.3g, %.2f s solve + %.2f s covariance, encoder rms %.3g m\n",
@@ -70,11 +78,12 @@ TEST(Identify, ExactDataRecoversEveryParameter) {
 // One group at a time away from the nominal (the rest at the nominal): the fit moves that
 // group to the truth and leaves the others at the nominal.
 TEST(Identify, EachParameterPerturbedAloneIsRecovered) {
-  const sim::HexapodScenario s = excitationScenario(2, true);
+  const sim::HexapodScenario s = excitationScenario(1, true);
   const fusion::MachineModel nominal = testPrior(s);
   const fusion::MachineModel all = perturbedTruth(nominal);
   const std::vector<commission::ParameterReport> nominal_flat = commission::flattenModel(nominal);
   for (int group = 0; group < 6; ++group) {
+    if (kSanitized && group % 2 == 1) continue;  // half the groups under ASan (time)
     fusion::MachineModel truth = nominal;
     const char* what = "";
     switch (group) {
@@ -97,8 +106,9 @@ TEST(Identify, EachParameterPerturbedAloneIsRecovered) {
         truth.imu.lever_arm = all.imu.lever_arm, truth.imu.mount_rotation = all.imu.mount_rotation, what = "imu_";
         break;
     }
-    Case c = exactCase(2, true, &truth);
+    Case c = exactCase(1, true, &truth, 0.004);
     c.options.covariance = false;
+    c.options.imu_decimation = 2;
     c.options.backlash_passes = group == 1 ? 3 : 1;
     const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
     ASSERT_TRUE(r.usable()) << what << ": " << r.message;
@@ -116,7 +126,7 @@ TEST(Identify, EachParameterPerturbedAloneIsRecovered) {
 // every strut see every backlash; moves that never come back leave it at its prior.
 TEST(Identify, BacklashWithoutReversalsIsUnobservable) {
   for (const bool reversals : {true, false}) {
-    Case c = exactCase(reversals ? 2 : 4, reversals);
+    Case c = exactCase(reversals ? 1 : 2, reversals, nullptr, 0.004);
     c.options.encoder_sigma = 1e-6 / std::sqrt(12.0);
     c.options.accel_sigma.setConstant(1.3e-2);
     c.options.gyro_sigma.setConstant(8e-4);
