@@ -1,5 +1,6 @@
 #include "hexapose/io/peer_nga.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -31,8 +32,11 @@ PeerRecord loadPeerRecord(const std::string& path) {
   char* end = nullptr;
   const long npts = std::strtol(header[3].c_str() + npts_at + 5, &end, 10);
   r.dt = std::strtod(header[3].c_str() + dt_at + 3, &end);
-  if (npts <= 0 || !(r.dt > 0.0)) throwAt(path, 4, "NPTS must be > 0 and DT > 0 s");
-  r.values.reserve(static_cast<size_t>(npts));
+  if (npts <= 0 || !(r.dt > 0.0) || !std::isfinite(r.dt)) throwAt(path, 4, "NPTS must be > 0 and DT finite and > 0 s");
+  // NPTS is only a claim until the samples are counted: reserve no more than a real record
+  // holds, so a corrupt header cannot ask for terabytes (found by tests/fuzz).
+  constexpr long kMaxReserve = 1L << 20;
+  r.values.reserve(static_cast<size_t>(std::min(npts, kMaxReserve)));
   while (std::getline(in, line)) {
     ++n_line;
     const char* p = line.c_str();
