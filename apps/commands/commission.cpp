@@ -37,6 +37,7 @@ struct CommissionOptions {
   int max_iterations = 0;
   double max_encoder_gap = 2e-3;
   bool verbose = false;
+  bool exact_imu = false;
 };
 
 struct Setup {
@@ -63,6 +64,17 @@ Setup simulated(const CommissionOptions& o) {
   u.prior = commission::priorFromNominal(nominal, s.imu);
   u.options = commission::optionsFor(s.imu, s.sample_rate_hz, nominal.encoder_resolution);
   u.truth = commission::trueMachineModel(s, run.time_since_power_on);
+  if (o.exact_imu) {
+    // Diagnostic: the sensor's error-free input (true mount and time offset, no sensor
+    // errors), to separate the sensor model from the machine model.
+    u.record.imu = run.imu_exact;
+    sim::HexapodScenario ideal = s;
+    ideal.imu = imu::ImuModel{};
+    u.truth = commission::trueMachineModel(ideal, run.time_since_power_on);
+    u.options.filter_delay = 0.0;
+    u.options.accel_sigma.setConstant(1e-3);
+    u.options.gyro_sigma.setConstant(1e-5);
+  }
   u.description = "scenario " + config.name + " (simulated, " + o.scenario + "), seed " + std::to_string(seed);
   u.imu_file = u.encoders_file = u.commanded_file = u.geometry_file = o.scenario;
   return u;
@@ -236,6 +248,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
                  "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
   sub.add_flag("--verbose", o->verbose, "print Ceres' full report");
+  sub.add_flag("--exact-imu", o->exact_imu,
+               "simulated only, diagnostic: identify from the IMU's error-free input (true mount and time offset)");
   return [o] { return runCommission(*o); };
 }
 
