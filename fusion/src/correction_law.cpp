@@ -200,6 +200,7 @@ LoopMargins loopMargins(const LoopPlant& plant, const CorrectionLawOptions& opti
     const double w_n = kTwoPi * plant.mode_hz[mode];
     const double zeta = plant.damping_ratio[mode];
     double mag_prev = 0.0, phase_prev = 0.0;
+    int gain_crossovers = 0;
     for (int i = 0; i < kPoints; ++i) {
       const double f = f_lo * std::pow(ratio, i);
       bool damping_dominates = false;
@@ -213,6 +214,9 @@ LoopMargins loopMargins(const LoopPlant& plant, const CorrectionLawOptions& opti
         if ((mag_prev - 1.0) * (mag - 1.0) <= 0.0 && mag_prev != mag) {
           double pm = 180.0 + phase;
           pm = pm - 360.0 * std::floor((pm + 180.0) / 360.0);  // into [-180, 180)
+          // The first crossover (the integrator's) counts with its sign; where a resonance
+          // lifts |L| above 1 again, the margin is the angular distance of L from -1.
+          if (gain_crossovers++ > 0) pm = std::abs(pm);
           if (pm < m.phase_margin_deg) {
             m.phase_margin_deg = pm;
             m.phase_margin_hz = f;

@@ -35,8 +35,9 @@
 /// the strut spring-damper carrying mode i (motor side -> platform), the estimator taken as
 /// exact (E = 1, or a first-order low-pass at estimator_bandwidth_hz). Evaluated at
 /// s = j w, z = e^{j w T} on a log grid up to Nyquist, over all six modes; the gain and phase
-/// margins are the smallest found. A law whose margins fall below the required ones is
-/// refused (checkLoop) with a message naming the gain that limits it.
+/// margins are the smallest found (phase margin: 180 + arg L at the first gain crossover; at a
+/// later one, where a resonance lifts |L| above 1 again, the angle between L and -1). A law whose margins fall below
+/// the required ones is refused (checkLoop) with a message naming the gain that limits it.
 ///
 /// CorrectionLaw::step() allocates nothing, throws nothing and logs nothing.
 #include <string>
