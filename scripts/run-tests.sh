@@ -21,3 +21,9 @@ bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBU
   -DHEXAPOSE_SANITIZE=ON -DHEXAPOSE_BUILD_BENCHMARKS=OFF
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan -j 2 --output-on-failure -LE slow
+
+# --- H4 hardening (issue 14): a 10 s smoke run of every libFuzzer target (tests/fuzz, built
+# with clang, ASan + UBSan, into build/fuzz); any crash, leak, timeout or UB fails the run.
+# The 60 s bounded run of each target is `bash scripts/fuzz.sh`.
+echo "== fuzz smoke (10 s per target)"
+bash scripts/fuzz.sh 10
