@@ -5,7 +5,7 @@
 // says, in inches; hexapose's machine-tool.yaml in mm), genhexkins's pins are set to the
 // same joints, then over 10,000 poses of a tracking workload (a 1 kHz servo path, FK seeded
 // by the previous FK solution, as motion does) and 10,000 cold starts (FK from the home
-// pose):
+// pose; and 10,000 more over twice that spread):
 //   IK of both agrees to 1e-12 machine units, FK of the same lengths agrees to 1e-9 (m and
 //   rad), and both iteration counts are printed. Exit code 0 when every check holds.
 // Usage: hexapose_kins_compare hexaposekins.so genhexkins.so genhexkins-default.yaml machine-tool.yaml
@@ -97,17 +97,18 @@ EmcPose trackingPose(int k, double z0, double reach) {
   return p;
 }
 
-/// Pose k of the cold-start set: spread over the workspace, each solved from home.
-EmcPose coldPose(int k, double z0, double reach) {
+/// Pose k of a cold-start set: spread over the workspace (`spread` 1: +-15 % of the base
+/// radius, +-15..25 degrees; 2: twice that), each solved from home.
+EmcPose coldPose(int k, double z0, double reach, double spread) {
   const double s = std::fmod(0.6180339887498949 * k, 1.0) * 2 - 1, r = std::fmod(0.7548776662466927 * k, 1.0) * 2 - 1;
   const double q = std::fmod(0.5698402909980532 * k, 1.0) * 2 - 1;
   EmcPose p{};
-  p.x = 1.5 * reach * s;
-  p.y = 1.5 * reach * r;
-  p.z = z0 + reach * q;
-  p.a = 15.0 * r;
-  p.b = -15.0 * q;
-  p.c = 25.0 * s * r;
+  p.x = spread * 1.5 * reach * s;
+  p.y = spread * 1.5 * reach * r;
+  p.z = z0 + spread * reach * q;
+  p.a = spread * 15.0 * r;
+  p.b = spread * -15.0 * q;
+  p.c = spread * 25.0 * s * r;
   return p;
 }
 
@@ -151,7 +152,9 @@ int genhexForward(const Module& genhex, const double* joints, EmcPose* world, vo
 
 struct Counts {
   long converged = 0, failed = 0, iterations = 0;
+  long other_mode = 0;  ///< converged, but to another assembly mode than the pose the lengths came from
   int max_iterations = 0;
+  long found() const { return converged - other_mode; }
   double mean() const { return converged > 0 ? static_cast<double>(iterations) / converged : 0.0; }
 };
 
@@ -205,14 +208,14 @@ void compare(const Module& hexa, const Module& genhex, const std::string& geomet
 
   const int n = 10000;
   double max_ik = 0.0, max_dp = 0.0, max_dphi = 0.0, max_dp_truth = 0.0;
-  Counts track_hexa, track_genhex, cold_hexa, cold_genhex;
+  Counts track_hexa, track_genhex, cold_hexa, cold_genhex, wide_hexa, wide_genhex;
   int both_converged = 0;
   int genhex_code = 0, hexa_code = 0;
-  for (int pass = 0; pass < 2; ++pass) {
+  for (int pass = 0; pass < 3; ++pass) {
     const bool tracking = pass == 0;
     EmcPose prev_h = trackingPose(0, z0, reach), prev_g = prev_h;
     for (int k = 0; k < n; ++k) {
-      const EmcPose truth = tracking ? trackingPose(k, z0, reach) : coldPose(k, z0, reach);
+      const EmcPose truth = tracking ? trackingPose(k, z0, reach) : coldPose(k, z0, reach, pass == 1 ? 1.0 : 2.0);
       double joints_h[9] = {0}, joints_g[9] = {0};
       unsigned long iflags = 0, fflags = 0;
       CHECK(hexa.inverse(&truth, joints_h, &iflags, &fflags) == 0, "hexaposekins IK failed at %d", k);
@@ -223,21 +226,34 @@ void compare(const Module& hexa, const Module& genhex, const std::string& geomet
       EmcPose gk = tracking ? prev_g : EmcPose{0, 0, z0, 0, 0, 0, 0, 0, 0};
       const int rh = hexa.forward(joints_g, &h, &fflags, &iflags);
       const int rg = genhexForward(genhex, joints_g, &gk, genhex_limit, &genhex_iterations);
-      Counts& ch = tracking ? track_hexa : cold_hexa;
-      Counts& cg = tracking ? track_genhex : cold_genhex;
+      Counts& ch = tracking ? track_hexa : (pass == 1 ? cold_hexa : wide_hexa);
+      Counts& cg = tracking ? track_genhex : (pass == 1 ? cold_genhex : wide_genhex);
+      // A converged solve either found the pose the lengths were made from (within 1e-6 m/rad;
+      // a right one is then exact to ~1e-12) or another assembly mode of the same lengths.
+      const auto atTruth = [&](const EmcPose& p) {
+        double dp, dphi;
+        poseDifference(p, truth, length_scale, &dp, &dphi);
+        return std::max(dp, dphi) < 1e-6;
+      };
+      const bool h_true = rh == 0 && atTruth(h);
+      const bool g_true = rg == 0 && !*genhex_fail && atTruth(gk);
       if (rh == 0) {
         ++ch.converged;
+        ch.other_mode += h_true ? 0 : 1;
         ch.iterations += *hexa_last;
         ch.max_iterations = std::max(ch.max_iterations, static_cast<int>(*hexa_last));
-        double dp, dphi;
-        poseDifference(h, truth, length_scale, &dp, &dphi);
-        max_dp_truth = std::max(max_dp_truth, std::max(dp, dphi));
+        if (h_true) {
+          double dp, dphi;
+          poseDifference(h, truth, length_scale, &dp, &dphi);
+          max_dp_truth = std::max(max_dp_truth, std::max(dp, dphi));
+        }
       } else {
         ++ch.failed;
         hexa_code = rh;
       }
       if (rg == 0 && !*genhex_fail) {
         ++cg.converged;
+        cg.other_mode += g_true ? 0 : 1;
         cg.iterations += genhex_iterations;
         cg.max_iterations = std::max(cg.max_iterations, genhex_iterations);
         pin_says_one += *genhex_last == 1u ? 1 : 0;
@@ -245,15 +261,12 @@ void compare(const Module& hexa, const Module& genhex, const std::string& geomet
         ++cg.failed;
         genhex_code = rg;
       }
-      if (rh == 0 && rg == 0) {
+      if (h_true && g_true) {
         double dp, dphi;
         poseDifference(h, gk, length_scale, &dp, &dphi);
-        // both converged to the same assembly mode (cold starts may find another one)
-        if (tracking || std::max(dp, dphi) < 1e-3) {
-          ++both_converged;
-          max_dp = std::max(max_dp, dp);
-          max_dphi = std::max(max_dphi, dphi);
-        }
+        ++both_converged;
+        max_dp = std::max(max_dp, dp);
+        max_dphi = std::max(max_dphi, dphi);
       }
       if (tracking) {
         if (rh == 0) prev_h = h;
@@ -261,19 +274,25 @@ void compare(const Module& hexa, const Module& genhex, const std::string& geomet
       }
     }
   }
-  std::printf("%s (%s, %.6g machine units per metre), %d tracking poses + %d cold starts:\n", label,
+  std::printf("%s (%s, %.6g machine units per metre), %d tracking poses + 2 x %d cold starts:\n", label,
               geometry_path.c_str(), length_scale, n, n);
   std::printf("  IK  max |hexaposekins - genhexkins| = %.3g machine units\n", max_ik);
-  std::printf("  FK  max difference where both converge: %.3g m, %.3g rad (%d poses); hexaposekins vs truth %.3g\n",
-              max_dp, max_dphi, both_converged, max_dp_truth);
-  std::printf("  | workload | module | converged | failed | mean iterations | max iterations |\n");
+  std::printf(
+      "  FK  max difference where both find the pose: %.3g m, %.3g rad (%d poses); hexaposekins vs that pose %.3g\n",
+      max_dp, max_dphi, both_converged, max_dp_truth);
+  std::printf(
+      "  | workload | module | converged | of which another assembly mode | failed | mean iterations | max "
+      "iterations |\n");
   const auto row = [](const char* w, const char* m, const Counts& c) {
-    std::printf("  | %s | %s | %ld | %ld | %.2f | %d |\n", w, m, c.converged, c.failed, c.mean(), c.max_iterations);
+    std::printf("  | %s | %s | %ld | %ld | %ld | %.2f | %d |\n", w, m, c.converged, c.other_mode, c.failed, c.mean(),
+                c.max_iterations);
   };
   row("tracking (seed: previous)", "genhexkins", track_genhex);
   row("tracking (seed: previous)", "hexaposekins", track_hexa);
   row("cold start (seed: home)", "genhexkins", cold_genhex);
   row("cold start (seed: home)", "hexaposekins", cold_hexa);
+  row("wide cold start (seed: home)", "genhexkins", wide_genhex);
+  row("wide cold start (seed: home)", "hexaposekins", wide_hexa);
   std::printf(
       "  (genhexkins iterations: the smallest limit-iterations at which it converges; its last-iterations pin "
       "read 1 on %ld of %ld converged solves)\n",
@@ -283,9 +302,13 @@ void compare(const Module& hexa, const Module& genhex, const std::string& geomet
   }
   CHECK(max_ik <= 1e-12, "%s: IK differs by %g", label, max_ik);
   CHECK(max_dp <= 1e-9 && max_dphi <= 1e-9, "%s: FK differs by %g m, %g rad", label, max_dp, max_dphi);
-  CHECK(track_hexa.failed == 0, "%s: hexaposekins failed %ld tracking poses", label, track_hexa.failed);
-  CHECK(cold_hexa.converged >= cold_genhex.converged, "%s: hexaposekins converged less often from home (%ld < %ld)",
-        label, cold_hexa.converged, cold_genhex.converged);
+  CHECK(track_hexa.failed == 0 && track_hexa.other_mode == 0, "%s: hexaposekins failed %ld tracking poses", label,
+        track_hexa.failed + track_hexa.other_mode);
+  // from home, hexaposekins finds the pose the lengths came from at least as often as genhexkins
+  CHECK(cold_hexa.found() >= cold_genhex.found(), "%s: hexaposekins found the pose less often from home (%ld < %ld)",
+        label, cold_hexa.found(), cold_genhex.found());
+  CHECK(wide_hexa.found() >= wide_genhex.found(), "%s: hexaposekins found the pose less often (wide, %ld < %ld)", label,
+        wide_hexa.found(), wide_genhex.found());
   // issue 12's target: on the tracking workload at most a third of genhexkins's mean iterations
   CHECK(track_hexa.mean() <= track_genhex.mean() / 3.0, "%s: mean iterations %.2f vs genhexkins %.2f", label,
         track_hexa.mean(), track_genhex.mean());
