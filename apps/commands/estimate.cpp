@@ -138,7 +138,8 @@ Experiment recorded(const EstimateOptions& o) {
   return e;
 }
 
-void writeEstimate(const std::string& path, const Experiment& e, const fusion::PipelineResult& result) {
+void writeEstimate(const std::string& path, const Experiment& e, const fusion::PipelineResult& result,
+                   const std::string& machine_source) {
   auto columns = poseColumns();
   for (const char* c : {"status", "fk_iterations", "fk_seed_fallback", "dl1", "dl2", "dl3", "dl4", "dl5", "dl6"}) {
     columns.emplace_back(c);
@@ -146,9 +147,12 @@ void writeEstimate(const std::string& path, const Experiment& e, const fusion::P
   if (e.truth) {
     for (const char* c : {"tcp_err_x", "tcp_err_y", "tcp_err_z"}) columns.emplace_back(c);
   }
-  io::CsvWriter out(path, columns,
-                    {"hexapose estimate: fused platform pose q_b_p (m), strut corrections dl to add to the "
-                     "commanded lengths (m), TCP error against the truth (m) when a truth is given"});
+  std::vector<std::string> comments = {
+      "hexapose estimate: fused platform pose q_b_p (m), status of the corrector and its integrity monitor "
+      "(encoder_fallback: the encoder FK plus a bounded correction), strut corrections dl to add to the commanded "
+      "lengths (m), TCP error against the truth (m) when a truth is given"};
+  for (std::string& line : fusion::estimateSummaryLines(result, machine_source)) comments.push_back(std::move(line));
+  io::CsvWriter out(path, columns, comments);
   for (size_t k = 0; k < result.samples.size(); ++k) {
     const fusion::CorrectorOutput& o = result.samples[k].output;
     const Eigen::Quaterniond q = o.T_b_p_fused.quaternion();
@@ -237,7 +241,7 @@ int runEstimate(const EstimateOptions& o) {
       max_correction * 1e6, seconds / static_cast<double>(result.samples.size()) * 1e6);
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
-    writeEstimate(o.out + "/estimate.csv", e, result);
+    writeEstimate(o.out + "/estimate.csv", e, result, options.machine.flex.enabled() ? options.machine.source : "none");
     std::printf("wrote %s/estimate.csv\n", o.out.c_str());
   }
   if (!o.json.empty()) {

@@ -126,6 +126,36 @@ std::vector<ErrorRow> errorTable(const Geometry& geometry, const PipelineResult&
   return table;
 }
 
+std::vector<std::string> estimateSummaryLines(const PipelineResult& result, const std::string& machine_source) {
+  std::vector<std::string> lines;
+  char text[512];
+  int fused = 0;
+  for (const PipelineSample& s : result.samples) fused += s.output.fused_published ? 1 : 0;
+  std::snprintf(text, sizeof text, "machine model: %s; integrity: fused pose published in %d of %zu cycles",
+                machine_source.c_str(), fused, result.samples.size());
+  lines.emplace_back(text);
+  std::string statuses = "statuses:";
+  for (int s = 0; s < kCorrectorStatusCount; ++s) {
+    if (result.status_counts[s] > 0) {
+      statuses +=
+          std::string(" ") + toString(static_cast<CorrectorStatus>(s)) + " " + std::to_string(result.status_counts[s]);
+    }
+  }
+  lines.push_back(statuses);
+  if (!result.samples.empty()) {
+    const CorrectorOutput& last = result.samples.back().output;
+    std::snprintf(text, sizeof text,
+                  "final backlash offsets [um]: %.3f %.3f %.3f %.3f %.3f %.3f; compliance scales 1 + c_k: %.4f %.4f "
+                  "%.4f %.4f %.4f %.4f",
+                  last.backlash[0] * 1e6, last.backlash[1] * 1e6, last.backlash[2] * 1e6, last.backlash[3] * 1e6,
+                  last.backlash[4] * 1e6, last.backlash[5] * 1e6, last.compliance_scale[0], last.compliance_scale[1],
+                  last.compliance_scale[2], last.compliance_scale[3], last.compliance_scale[4],
+                  last.compliance_scale[5]);
+    lines.emplace_back(text);
+  }
+  return lines;
+}
+
 std::string errorTableJson(const std::vector<ErrorRow>& table) {
   auto number = [](double v) {
     if (!std::isfinite(v)) return std::string("null");

@@ -63,6 +63,11 @@ std::vector<ErrorRow> errorTable(const Geometry& geometry, const PipelineResult&
                                  std::span<const Pose> T_b_p_truth, std::span<const Pose> T_b_p_commanded,
                                  double rate_hz = 0.0);
 
+/// Header-comment lines for an estimate record: the integrity monitor's statuses (how many
+/// cycles published the fused pose, how many fell back to the encoder FK) and the final
+/// backlash offsets [um] and compliance scales (1 + c_k) the filter identified.
+std::vector<std::string> estimateSummaryLines(const PipelineResult& result, const std::string& machine_source);
+
 /// The table as JSON: an array with one object per row, {"row", "pos_rms_m", "pos_max_m",
 /// "rot_rms_rad", "rot_max_rad", "pos_hp20_rms_m", "rot_hp20_rms_rad"} (NaN as null).
 std::string errorTableJson(const std::vector<ErrorRow>& table);
