@@ -133,18 +133,33 @@ void poseDifference(const EmcPose& a, const EmcPose& b, double length_scale, dou
 /// limit-iterations (1..its default 120) at which the same solve from the same seed converges.
 int genhexForward(const Module& genhex, const double* joints, EmcPose* world, volatile unsigned* limit,
                   int* iterations) {
-  unsigned long fflags = 0, iflags = 0;
-  int result = -1;
-  *iterations = 0;
-  for (unsigned l = 1; l <= 120; ++l) {
-    EmcPose trial = *world;
+  // The same solve from the same seed converges within a limit L exactly when it needs <= L
+  // iterations, so: one solve at the default limit, then a bisection for the smallest L.
+  const auto solve = [&](unsigned l, EmcPose* out) {
+    unsigned long fflags = 0, iflags = 0;
+    *out = *world;
     *limit = l;
-    result = genhex.forward(joints, &trial, &fflags, &iflags);
-    if (result == 0) {
-      *world = trial;
-      *iterations = static_cast<int>(l);
-      break;
+    return genhex.forward(joints, out, &fflags, &iflags);
+  };
+  EmcPose solved;
+  *iterations = 0;
+  const int result = solve(120, &solved);
+  if (result == 0) {
+    unsigned lo = 1, hi = 120;  // converges at hi
+    while (lo < hi) {
+      const unsigned mid = (lo + hi) / 2;
+      EmcPose trial;
+      if (solve(mid, &trial) == 0) {
+        hi = mid;
+      } else {
+        lo = mid + 1;
+      }
     }
+    *iterations = static_cast<int>(hi);
+    // genhexkins keeps state between calls that a failed solve leaves behind (the next solve
+    // then fails too), so end on a converging solve, as a real caller would have seen it
+    solve(120, &solved);
+    *world = solved;
   }
   *limit = 120;
   return result;
