@@ -132,3 +132,32 @@ TEST(ClosedLoop, ScenarioWithoutPlatformModelIsAnError) {
   EXPECT_NE(r.message.find("has no platform model"), std::string::npos) << r.message;
   EXPECT_NE(r.message.find("hexapod-100mm"), std::string::npos) << r.message;
 }
+
+TEST(ClosedLoop, ContourErrorIsTheDistanceNormalToThePath) {
+  // A commanded circle (radius 50 mm, 2 rad/s) in the x-y plane; the "true" TCP displaced by
+  // 3 um radially, 7 um along the path and 5 um out of the plane: only the radial part is
+  // the contour error. On a straight line the whole distance from the line counts.
+  const double T = 1e-3, r = 0.05, w = 2.0;
+  const Vec3 p_p_tcp(0.0, 0.0, -0.15);
+  std::vector<Pose> commanded, truth, line_cmd, line_truth;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = w * i * T;
+    const Vec3 radial(std::cos(a), std::sin(a), 0.0), tangent(-std::sin(a), std::cos(a), 0.0);
+    Pose c{Mat3::Identity(), Vec3(r * std::cos(a), r * std::sin(a), 0.8)};
+    Pose x = c;
+    x.p += 3e-6 * radial + 7e-6 * tangent + Vec3(0.0, 0.0, 5e-6);
+    commanded.push_back(c);
+    truth.push_back(x);
+    Pose lc{Mat3::Identity(), Vec3(0.1 * i * T, 0.0, 0.8)};
+    Pose lx = lc;
+    lx.p += Vec3(2e-6, 3e-6, 4e-6);
+    line_cmd.push_back(lc);
+    line_truth.push_back(lx);
+  }
+  const experiments::TcpErrorRow row = experiments::tcpErrorRow("c", truth, commanded, p_p_tcp, T);
+  EXPECT_NEAR(row.contour_rms_m, 3e-6, 1e-9);
+  EXPECT_NEAR(row.pos_rms_m, std::sqrt(9.0 + 49.0 + 25.0) * 1e-6, 1e-12);
+  EXPECT_EQ(row.contour_samples, 1998);
+  const experiments::TcpErrorRow line = experiments::tcpErrorRow("l", line_truth, line_cmd, p_p_tcp, T);
+  EXPECT_NEAR(line.contour_rms_m, 5e-6, 1e-12);
+}
