@@ -18,6 +18,8 @@ target_include_directories(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexapose PRIVATE hexapose::io hexapose::imu_fit CLI11::CLI11 Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_compile_definitions(hexapose PRIVATE HEXAPOSE_VERSION="${PROJECT_VERSION}")
+# estimate --closed-loop (issue 10): the plant with the controller in its servo cycle.
+target_link_libraries(hexapose PRIVATE hexapose::experiments)
 install(TARGETS hexapose RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 # hexapose commission (issue 9, H8): the identification library.
 target_link_libraries(hexapose PRIVATE hexapose::commission)
