@@ -25,6 +25,7 @@ std::string scenarioCopy(const std::string& dir, const std::string& name, const 
   std::string text = test::readFile(kConfig + "/scenarios/" + name + ".yaml");
   text = replaceAll(text, "../sensors/", kConfig + "/sensors/");
   text = replaceAll(text, "../hexapods/", kConfig + "/hexapods/");
+  text = replaceAll(text, "../machines/", kConfig + "/machines/");
   if (!from.empty()) {
     EXPECT_NE(text.find(from), std::string::npos) << from;
     text = replaceAll(text, from, to);
@@ -108,7 +109,9 @@ TEST(SimulateCli, BadInputsGiveOneClearError) {
       {"strut-100mm", "sample_rate_hz: 1000", "sample_rate_hz: 500", "below twice the accelerometer's band limit"},
       {"strut-100mm", "distance_m: 0.100", "distance_m: 0.500", "leaves the stroke"},
       {"hexapod-100mm", "offset_m: [0.100, 0.0, 0.0]", "offset_m: [0.0, 0.0, 0.5]", "outside the stroke"},
-      {"hexapod-100mm", "mass_kg: 60.0", "mass_kg: -60.0", "key 'platform.mass_kg': must be > 0"},
+      // The platform now lives in the shared plant file (its bad keys: tests/sim/plant_truth_test.cpp).
+      {"hexapod-100mm", "power_on_s: 7200", "platform: {mass_kg: 60.0}\npower_on_s: 7200",
+       "key 'platform': give either `plant:`"},
   };
   for (const BadInput& c : cases) {
     const std::string path = scenarioCopy(dir, c.scenario, c.from, c.to);
