@@ -3,6 +3,7 @@
 
 #include <string>
 
+#include "alloc_counter.hpp"
 #include "hexapose/experiments/closed_loop.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/kinematics/inverse.hpp"
@@ -160,4 +161,27 @@ TEST(ClosedLoop, ContourErrorIsTheDistanceNormalToThePath) {
   EXPECT_EQ(row.contour_samples, 1998);
   const experiments::TcpErrorRow line = experiments::tcpErrorRow("l", line_truth, line_cmd, p_p_tcp, T);
   EXPECT_NEAR(line.contour_rms_m, 5e-6, 1e-12);
+}
+
+TEST(ClosedLoop, ControllerCycleAllocatesNothing) {
+  // Allocations of a closed-loop run minus those of the plain plant, for two durations: a
+  // controller that allocated per cycle would make the difference grow with the cycles.
+  auto extraAllocations = [](double dwell) {
+    sim::HexapodScenario s = shortMove();
+    s.moves.at(0).dwell = dwell;
+    experiments::ClosedLoopOptions o;
+    o.run_open_loop = false;
+    auto before = test::allocationCount();
+    const sim::HexapodRunResult plain = sim::runHexapod(s, 3, 0);
+    const size_t plant = test::allocationCount() - before;
+    before = test::allocationCount();
+    const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 3, o);
+    const size_t closed = test::allocationCount() - before;
+    EXPECT_TRUE(r.ok()) << r.message;
+    EXPECT_EQ(plain.t.size(), r.closed_loop.t.size());
+    return static_cast<long>(closed) - static_cast<long>(plant);
+  };
+  const long short_run = extraAllocations(0.1);
+  const long long_run = extraAllocations(0.6);  // 500 cycles more
+  EXPECT_EQ(long_run, short_run);
 }
