@@ -7,8 +7,11 @@
 #include <fstream>
 #include <string>
 
+#include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
+#include "hexapose/io/geometry_yaml.hpp"
 #include "hexapose/io/peer_nga.hpp"
+#include "hexapose/io/yaml.hpp"
 
 namespace {
 using namespace hexapose;
@@ -49,6 +52,39 @@ TEST(PeerNgaRegression, InfiniteDtIsRejected) {
   const std::string message = inputError([&] { io::loadPeerRecord(path); });
   EXPECT_NE(message.find(path + ":4:"), std::string::npos) << message;
   EXPECT_NE(message.find("DT finite"), std::string::npos) << message;
+}
+
+// fuzz_yaml_machine (every YAML reader): a flow list used as a map key made allowKeys throw
+// YAML::TypedBadConversion, which named no file.
+TEST(YamlRegression, AListAsAKeyIsAnInputError) {
+  const std::string text = "accel_bias: {value: [0, 0, 0],[1e-3, 1e-3, 1e-3], unit: \"rad\"}\n";
+  const std::string message = inputError([&] {
+    io::YamlView::loadString(text, "machine.yaml")["accel_bias"].allowKeys({"value", "sigma", "unit"});
+  });
+  EXPECT_NE(message.find("machine.yaml:1: key 'accel_bias': expected a text key"), std::string::npos) << message;
+  const std::string path = writeFile("list-key.yaml", "name: x\n[1, 2]: 3\n");
+  const std::string geometry = inputError([&] { io::loadGeometry(path); });
+  EXPECT_NE(geometry.find(path), std::string::npos) << geometry;
+}
+
+// fuzz_csv_*: every reader zeroed a 4 MiB buffer per open (ASan: ~30 ms per short input);
+// the buffer is now sized to the file. Rows must still come out whole across buffer
+// refills: a file just over 4 kB, and one over the 4 MiB chunk, read back exactly.
+TEST(CsvRegression, RowsSurviveBufferRefills) {
+  for (const int rows : {400, 300000}) {
+    std::string text = "# comment\nt,x\n";
+    for (int i = 0; i < rows; ++i) text += std::to_string(i) + "," + std::to_string(0.001 * i) + "\n";
+    const std::string path = writeFile("refill-" + std::to_string(rows) + ".csv", text);
+    ASSERT_GT(text.size(), rows == 400 ? size_t{4096} : size_t{1} << 22);
+    const io::CsvColumns c = io::readCsvColumns(path, {"t", "x"});
+    ASSERT_EQ(c.rows(), static_cast<size_t>(rows));
+    for (int i = 0; i < rows; i += 997) {
+      EXPECT_EQ(c.columns[0][i], i);
+      EXPECT_EQ(c.columns[1][i], std::stod(std::to_string(0.001 * i)));
+      EXPECT_EQ(c.lines[i], i + 3);
+    }
+    EXPECT_EQ(c.columns[0].back(), rows - 1);
+  }
 }
 
 }  // namespace

@@ -1,5 +1,8 @@
 #include "hexapose/io/csv.hpp"
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -35,7 +38,14 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> columns) : path_
     if (file_ == nullptr) throwAt(path_, 0, std::string("cannot open: ") + std::strerror(errno));
     owns_file_ = true;
   }
-  buffer_.resize(kReadChunk);
+  // A small file gets a buffer of its own size, not the 4 MiB chunk (found by tests/fuzz:
+  // zeroing 4 MiB per open was most of the time spent reading a short file).
+  size_t chunk = kReadChunk;
+  struct stat st;
+  if (fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0) {
+    chunk = std::clamp(static_cast<size_t>(st.st_size) + 1, size_t{4096}, kReadChunk);
+  }
+  buffer_.resize(chunk);
   std::string_view line;
   while (true) {
     if (!readLine(&line)) throwAt(path_, line_, "empty file: expected a header line naming the columns");

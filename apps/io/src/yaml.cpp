@@ -61,6 +61,11 @@ std::optional<YamlView> YamlView::optional(const std::string& key) const {
 void YamlView::allowKeys(std::initializer_list<const char*> allowed) const {
   if (!node_.IsMap()) fail("expected a map");
   for (const auto& item : node_) {
+    // A list or map as a key (`[a, b]: 1`) has no text: as<std::string> would throw a bare
+    // YAML::BadConversion naming no file (found by tests/fuzz).
+    if (!item.first.IsScalar()) {
+      YamlView(item.first, file_, key_path_).fail("expected a text key, found a list or map as a key");
+    }
     const std::string key = item.first.as<std::string>();
     bool ok = false;
     for (const char* a : allowed) ok = ok || key == a;
