@@ -38,6 +38,7 @@ struct CommissionOptions {
   double max_encoder_gap = 2e-3;
   bool verbose = false;
   bool exact_imu = false;
+  bool band_limit_model = false;
 };
 
 struct Setup {
@@ -72,6 +73,7 @@ Setup simulated(const CommissionOptions& o) {
     ideal.imu = imu::ImuModel{};
     u.truth = commission::trueMachineModel(ideal, run.time_since_power_on);
     u.options.filter_delay = 0.0;
+    u.options.imu_filter.clear();
     u.options.accel_sigma.setConstant(1e-3);
     u.options.gyro_sigma.setConstant(1e-5);
   }
@@ -150,6 +152,7 @@ std::string jsonNumber(double x) {
 int runCommission(const CommissionOptions& o) {
   if (o.out.empty()) throw io::InputError("--out: the output folder is required");
   Setup u = o.scenario.empty() ? recorded(o) : simulated(o);
+  if (!o.band_limit_model) u.options.imu_filter.clear();
   if (o.knot_spacing > 0.0) u.options.knot_spacing = o.knot_spacing;
   if (o.imu_decimation > 0) u.options.imu_decimation = o.imu_decimation;
   if (o.max_iterations > 0) u.options.max_iterations = o.max_iterations;
@@ -248,6 +251,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
                  "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
   sub.add_flag("--verbose", o->verbose, "print Ceres' full report");
+  sub.add_flag("--band-limit-model", o->band_limit_model,
+               "filter the predicted IMU samples by the sensor file's band limit (default: a pure group delay)");
   sub.add_flag("--exact-imu", o->exact_imu,
                "simulated only, diagnostic: identify from the IMU's error-free input (true mount and time offset)");
   return [o] { return runCommission(*o); };

@@ -42,8 +42,8 @@ void playSides(std::vector<Sample>* samples, const Vec6& backlash) {
 
 /// The commanded motion, Jacobians, sag and play sides of every sample; the encoder
 /// observation and the load rate when the record has encoders and IMU samples.
-bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, std::vector<Sample>* out,
-             std::string* why) {
+bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, const std::vector<double>& filter,
+             std::vector<Sample>* out, std::string* why) {
   const size_t n = rec.t.size();
   std::vector<Sample>& samples = *out;
   samples.assign(n, Sample{});
@@ -89,6 +89,20 @@ bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, 
       Vec6 dload = Vec6::Zero();
       dload.head<3>() = R_p_i * (rec.imu[b].f_i - rec.imu[a].f_i) / (static_cast<double>(b - a) * dt);
       samples[i].load_rate = samples[i].A * dload;
+    }
+  }
+  if (!filter.empty()) {
+    for (size_t i = 0; i < n; ++i) {
+      Sample& s = samples[i];
+      s.f_cf.setZero();
+      s.w_cf.setZero();
+      s.dw_cf.setZero();
+      for (size_t m = 0; m < filter.size(); ++m) {
+        const Sample& src = samples[i >= m ? i - m : 0];
+        s.f_cf += filter[m] * src.f_c;
+        s.w_cf += filter[m] * src.w_c;
+        s.dw_cf += filter[m] * src.dw_c;
+      }
     }
   }
   playSides(&samples, model.backlash);
@@ -377,6 +391,63 @@ detail::ImuResidual imuResidual(const std::vector<Sample>& samples, const Commis
   return r;
 }
 
+/// The filtered IMU residual of sample i: its window of control points (first index, count).
+detail::FilteredImuResidual filteredResidual(const std::vector<Sample>& samples, const CommissioningRecord& rec,
+                                             size_t i, const DeviationSpline& s, double time_offset,
+                                             const IdentifyOptions& o, size_t* first) {
+  const double dt = (rec.t.back() - rec.t.front()) / static_cast<double>(rec.t.size() - 1);
+  const double span = static_cast<double>(o.imu_filter.size() - 1) * dt;
+  const int K = static_cast<int>(std::ceil(span / s.h)) + 6;
+  const long j = static_cast<long>(std::floor((rec.t[i] - time_offset - span - s.t0) / s.h - 1.0));
+  *first = static_cast<size_t>(std::clamp(j, 0L, static_cast<long>(s.control.size()) - K));
+  detail::FilteredImuResidual r;
+  r.cmd = samples.data();
+  r.n = samples.size();
+  r.t_first = rec.t.front();
+  r.dt = dt;
+  r.t = rec.t[i];
+  r.window_start = s.t0 + static_cast<double>(*first) * s.h;
+  r.h = s.h;
+  r.K = K;
+  r.filter = &o.imu_filter;
+  r.f_meas = rec.imu[i].f_i;
+  r.w_meas = rec.imu[i].w_i;
+  r.R_i_p = rec.geometry.T_p_i.R.transpose();
+  r.inv_sigma_f = o.accel_sigma.cwiseInverse();
+  r.inv_sigma_w = o.gyro_sigma.cwiseInverse();
+  return r;
+}
+
+/// The parameter pointers of a filtered IMU residual.
+std::vector<double*> filteredParameters(std::vector<std::array<double, 6>>& control, size_t first, int K, Blocks& b) {
+  std::vector<double*> p;
+  for (int q = 0; q < K; ++q) p.push_back(control[first + static_cast<size_t>(q)].data());
+  for (double* x :
+       {b.ba.data(), b.Sa.data(), b.bg.data(), b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data()})
+    p.push_back(x);
+  return p;
+}
+
+/// IMU residual of sample i at unit sigmas (prediction = measurement - residual).
+void imuResidualAt(const std::vector<Sample>& samples, const CommissioningRecord& rec, size_t i,
+                   const DeviationSpline& s, std::vector<std::array<double, 6>>& control, Blocks& b,
+                   double window_offset, const IdentifyOptions& o, double out[6]) {
+  IdentifyOptions unit = o;
+  unit.accel_sigma.setOnes();
+  unit.gyro_sigma.setOnes();
+  if (!o.imu_filter.empty()) {
+    size_t first;
+    const detail::FilteredImuResidual r = filteredResidual(samples, rec, i, s, window_offset, unit, &first);
+    const std::vector<double*> p = filteredParameters(control, first, r.K, b);
+    r(p.data(), out);
+    return;
+  }
+  const size_t w = imuWindow(s, rec.t[i] - o.filter_delay - window_offset);
+  const detail::ImuResidual r = imuResidual(samples, rec, i, s, w, unit);
+  r(control[w].data(), control[w + 1].data(), control[w + 2].data(), control[w + 3].data(), control[w + 4].data(),
+    b.ba.data(), b.Sa.data(), b.bg.data(), b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data(), out);
+}
+
 void toBlocks(const fusion::MachineModel& model, Blocks* b) {
   fusion::MachineModel m = model;
   for (const BlockRef& r : blockRefs(*b, m)) std::copy(r.value, r.value + r.size, r.x);
@@ -392,29 +463,24 @@ void synthesizeRecord(CommissioningRecord* rec, const fusion::MachineModel& trut
   rec->imu.assign(n, imu::ImuSample{});
   for (size_t i = 0; i < n; ++i) rec->imu[i].t = rec->t[i];
   std::string why;
-  prepare(*rec, truth, &samples, &why);
+  prepare(*rec, truth, options.imu_filter, &samples, &why);
   Blocks b;
   toBlocks(truth, &b);
   std::vector<std::array<double, 6>> control(deviation.control.size());
   for (size_t j = 0; j < control.size(); ++j) Eigen::Map<Vec6>(control[j].data()) = deviation.control[j];
-  IdentifyOptions unit = options;
-  unit.accel_sigma.setOnes();
-  unit.gyro_sigma.setOnes();
   for (size_t i = 0; i < n; ++i) {
-    const size_t w = imuWindow(deviation, rec->t[i] - options.filter_delay - truth.imu.time_offset);
-    detail::ImuResidual r = imuResidual(samples, *rec, i, deviation, w, unit);
-    r.f_meas.setZero();
-    r.w_meas.setZero();
+    CommissioningRecord& r = *rec;
+    r.imu[i].f_i.setZero();
+    r.imu[i].w_i.setZero();
     double out[6];
-    r(control[w].data(), control[w + 1].data(), control[w + 2].data(), control[w + 3].data(), control[w + 4].data(),
-      b.ba.data(), b.Sa.data(), b.bg.data(), b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data(), out);
+    imuResidualAt(samples, r, i, deviation, control, b, truth.imu.time_offset, options, out);
     for (int k = 0; k < 3; ++k) {
       rec->imu[i].f_i[k] = -out[k];
       rec->imu[i].w_i[k] = -out[3 + k];
     }
   }
   // The encoders: the load rate needs the IMU just made.
-  prepare(*rec, truth, &samples, &why);
+  prepare(*rec, truth, options.imu_filter, &samples, &why);
   rec->encoders.resize(n);
   for (size_t i = 0; i < n; ++i) {
     double u;
@@ -436,7 +502,7 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
   IdentifyResult result;
   result.model = prior;
   Problem P;
-  if (!prepare(rec, prior, &P.samples, &result.message)) return result;
+  if (!prepare(rec, prior, options.imu_filter, &P.samples, &result.message)) return result;
   P.spline = DeviationSpline::covering(rec.t.front(), rec.t.back(), options.knot_spacing);
   P.control.assign(P.spline.control.size(), std::array<double, 6>{});
   toBlocks(prior, &P.blocks);
@@ -468,6 +534,18 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
                              b.backlash.data(), b.initial_play.data());
   }
   for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
+    if (!options.imu_filter.empty()) {
+      size_t first;
+      const detail::FilteredImuResidual r =
+          filteredResidual(P.samples, rec, i, P.spline, prior.imu.time_offset, options, &first);
+      auto* cost =
+          new ceres::DynamicAutoDiffCostFunction<detail::FilteredImuResidual, 16>(new detail::FilteredImuResidual(r));
+      for (int q = 0; q < r.K; ++q) cost->AddParameterBlock(6);
+      for (int size : {3, 9, 3, 9, 3, 3, 1}) cost->AddParameterBlock(size);
+      cost->SetNumResiduals(6);
+      problem.AddResidualBlock(cost, loss, filteredParameters(P.control, first, r.K, b));
+      continue;
+    }
     const size_t w = imuWindow(P.spline, rec.t[i] - options.filter_delay - prior.imu.time_offset);
     auto* cost = new ceres::AutoDiffCostFunction<detail::ImuResidual, 6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3, 3, 1>(
         new detail::ImuResidual(imuResidual(P.samples, rec, i, P.spline, w, options)));
@@ -559,16 +637,9 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
         b.G.data(), b.cg.data(), b.tau.data(), b.backlash.data(), b.initial_play.data(), out);
       for (double v : out) enc2 += v * v;
     }
-    IdentifyOptions unit = options;
-    unit.accel_sigma.setOnes();
-    unit.gyro_sigma.setOnes();
     for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
-      const size_t w = imuWindow(P.spline, rec.t[i] - options.filter_delay - prior.imu.time_offset);
-      const detail::ImuResidual r = imuResidual(P.samples, rec, i, P.spline, w, unit);
       double out[6];
-      r(P.control[w].data(), P.control[w + 1].data(), P.control[w + 2].data(), P.control[w + 3].data(),
-        P.control[w + 4].data(), b.ba.data(), b.Sa.data(), b.bg.data(), b.Sg.data(), b.mount.data(), b.lever.data(),
-        b.offset.data(), out);
+      imuResidualAt(P.samples, rec, i, P.spline, P.control, b, prior.imu.time_offset, options, out);
       for (int k = 0; k < 3; ++k) {
         f2[k] += out[k] * out[k];
         w2[k] += out[3 + k] * out[3 + k];

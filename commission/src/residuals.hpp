@@ -5,7 +5,9 @@
 #include <ceres/rotation.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "hexapose/kinematics/types.hpp"
 
@@ -24,6 +26,8 @@ struct Sample {
   Vec6 untouched = Vec6::Zero();  ///< 1 while the motor has not yet reached a flank of the play (unknown start)
   Vec6 load_rate = Vec6::Zero();  ///< d/dt of J^-T (load / m), from the measured IMU [m/s^3]
   Vec6 motor = Vec6::Zero();      ///< l_c + sag, where the play runs [m]
+  // The commanded motion through the IMU's band limit (FilteredImuResidual only).
+  Vec3 f_cf = Vec3::Zero(), w_cf = Vec3::Zero(), dw_cf = Vec3::Zero();
 };
 
 inline double scalarOf(double x) { return x; }
@@ -86,6 +90,22 @@ Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, 
     dd += (db[m] / h) * cm;
     ddd += (ddb[m] / (h * h)) * cm;
   }
+  const V3<T> rho = d.template head<3>(), phi = d.template tail<3>();
+  const V3<T> drho = dd.template head<3>(), dphi = dd.template tail<3>();
+  const V3<T> ddrho = ddd.template head<3>(), ddphi = ddd.template tail<3>();
+  const V3<T> a = f_c + ddrho + 2.0 * w_c.cross(drho) + dw_c.cross(rho) + w_c.cross(w_c.cross(rho));
+  Motion<T> m;
+  m.f_p = a - phi.cross(a);
+  m.w_p = w_c - phi.cross(w_c) + dphi;
+  m.dw_p = dw_c - phi.cross(dw_c) - dphi.cross(w_c) + ddphi;
+  m.delta = d;
+  return m;
+}
+
+/// The motion from the deviation and its derivatives (d, d', d'') and the commanded motion.
+template <typename T>
+Motion<T> motionFrom(const V6<T>& d, const V6<T>& dd, const V6<T>& ddd, const V3<T>& f_c, const V3<T>& w_c,
+                     const V3<T>& dw_c) {
   const V3<T> rho = d.template head<3>(), phi = d.template tail<3>();
   const V3<T> drho = dd.template head<3>(), dphi = dd.template tail<3>();
   const V3<T> ddrho = ddd.template head<3>(), ddphi = ddd.template tail<3>();
@@ -173,6 +193,83 @@ struct ImuResidual {
     ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
     ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
     // S stored column-major (Eigen), as MachineModel holds it.
+    const Eigen::Map<const Eigen::Matrix<T, 3, 3>> S_a(Sa), S_g(Sg);
+    const V3<T> f_pred = f_m + S_a * f_m + V3<T>(ba[0], ba[1], ba[2]);
+    const V3<T> w_pred = w_m + S_g * w_m + V3<T>(bg[0], bg[1], bg[2]);
+    for (int k = 0; k < 3; ++k) {
+      out[k] = (T(f_meas[k]) - f_pred[k]) * inv_sigma_f[k];
+      out[3 + k] = (T(w_meas[k]) - w_pred[k]) * inv_sigma_w[k];
+    }
+    return true;
+  }
+};
+
+/// IMU residual through the sensor's band limit: the prediction is the filter's impulse
+/// response h (per sample) applied to the motion at t - m dt - time_offset, m = 0..M. The
+/// calibration (linear, bias with unit DC gain) commutes with the filter; the deviation is
+/// linear in the control points, so its filtered value is a filtered basis over the window;
+/// the products of the (slow) commanded rates with the (small) deviation are filtered as
+/// products of filtered factors, as is the w x (w x r) term. Parameters: K control points
+/// from knot `window_first`, then b_a, S_a, b_g, S_g, mount, lever arm, time offset.
+struct FilteredImuResidual {
+  const Sample* cmd;
+  size_t n;
+  double t_first, dt;
+  double t, window_start, h;
+  int K;
+  const std::vector<double>* filter;
+  Vec3 f_meas, w_meas;
+  Mat3 R_i_p;
+  Vec3 inv_sigma_f, inv_sigma_w;
+
+  template <typename T>
+  bool operator()(T const* const* p, T* out) const {
+    const T* const ba = p[K];
+    const T* const Sa = p[K + 1];
+    const T* const bg = p[K + 2];
+    const T* const Sg = p[K + 3];
+    const T* const mount = p[K + 4];
+    const T* const lever = p[K + 5];
+    const T* const offset = p[K + 6];
+    const T te = T(t) - offset[0];
+    // Filtered commanded motion at te (precomputed on the grid), linear between samples.
+    const double x = (scalarOf(te) - t_first) / dt;
+    size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
+    if (i + 1 >= n) i = n - 2;
+    const T a = (te - t_first) / dt - static_cast<double>(i);
+    const Sample& s0 = cmd[i];
+    const Sample& s1 = cmd[i + 1];
+    V3<T> f_c, w_c, dw_c;
+    for (int k = 0; k < 3; ++k) {
+      f_c[k] = s0.f_cf[k] + a * (s1.f_cf[k] - s0.f_cf[k]);
+      w_c[k] = s0.w_cf[k] + a * (s1.w_cf[k] - s0.w_cf[k]);
+      dw_c[k] = s0.dw_cf[k] + a * (s1.dw_cf[k] - s0.dw_cf[k]);
+    }
+    // Filtered deviation.
+    V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
+    const std::vector<double>& hm = *filter;
+    for (size_t m = 0; m < hm.size(); ++m) {
+      const T sm = (te - static_cast<double>(m) * dt - window_start) / h;
+      const int seg = std::clamp(static_cast<int>(std::floor(scalarOf(sm))), 0, K - 4);
+      const T u = sm - static_cast<double>(seg);
+      T b[4], db[4], ddb[4];
+      basis(u, b, db, ddb);
+      for (int q = 0; q < 4; ++q) {
+        const Eigen::Map<const V6<T>> cq(p[seg + q]);
+        d += (hm[m] * b[q]) * cq;
+        dd += (hm[m] / h * db[q]) * cq;
+        ddd += (hm[m] / (h * h) * ddb[q]) * cq;
+      }
+    }
+    const Motion<T> mo = motionFrom(d, dd, ddd, f_c, w_c, dw_c);
+    const V3<T> r(lever[0], lever[1], lever[2]);
+    const V3<T> f_r = mo.f_p + mo.dw_p.cross(r) + mo.w_p.cross(mo.w_p.cross(r));
+    const V3<T> f_n = mulConst(R_i_p, f_r);
+    const V3<T> w_n = mulConst(R_i_p, mo.w_p);
+    const T minus_theta[3] = {-mount[0], -mount[1], -mount[2]};
+    V3<T> f_m, w_m;
+    ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
+    ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
     const Eigen::Map<const Eigen::Matrix<T, 3, 3>> S_a(Sa), S_g(Sg);
     const V3<T> f_pred = f_m + S_a * f_m + V3<T>(ba[0], ba[1], ba[2]);
     const V3<T> w_pred = w_m + S_g * w_m + V3<T>(bg[0], bg[1], bg[2]);

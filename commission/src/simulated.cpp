@@ -86,6 +86,22 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
   o.accel_sigma = sampleSigma(sensor.accelerometer, rate_hz);
   o.gyro_sigma = sampleSigma(sensor.gyroscope, rate_hz);
   o.filter_delay = imu::bandLimitGroupDelay(sensor.accelerometer, rate_hz);
+  if (sensor.accelerometer.band_limit_hz > 0.0) {
+    // The band limit's impulse response as the sensor applies it (zero input first: the
+    // sensor starts its filter in steady state), until it has decayed.
+    imu::SensorModel band = imu::idealSensor(3);
+    band.band_limit_hz = sensor.accelerometer.band_limit_hz;
+    imu::Sensor filter(band, rate_hz, 0);
+    filter.sample(0.0, Vec3::Zero());
+    double sum = 0.0;
+    for (int m = 0; m < 64; ++m) {
+      const double h = filter.sample((m + 1) / rate_hz, m == 0 ? Vec3(Vec3::UnitX()) : Vec3(Vec3::Zero())).x();
+      o.imu_filter.push_back(h);
+      sum += h;
+      if (m > 4 && std::abs(h) < 1e-7) break;
+    }
+    for (double& h : o.imu_filter) h /= sum;
+  }
   o.encoder_sigma = std::max(encoder_resolution, 1e-9) / std::sqrt(12.0);
   return o;
 }

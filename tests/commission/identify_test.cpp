@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "commission_helpers.hpp"
+#include "hexapose/commission/simulated.hpp"
 
 using namespace hexapose;
 using namespace hexapose::testing;
@@ -199,5 +200,39 @@ TEST(Identify, BadRecordsAreRefusedByName) {
     auto r = c.record;
     r.imu[7].f_i.x() = std::nan("");
     EXPECT_NE(recordError(r).find("IMU sample 8 is not finite"), std::string::npos) << recordError(r);
+  }
+}
+
+// Through the sensor's band limit (the 200 Hz Butterworth of the industrial MEMS file as
+// its impulse response): exact filtered data give back the parameters the filter lets through.
+TEST(Identify, ExactDataThroughTheBandLimit) {
+  sim::HexapodScenario s = excitationScenario(1, true);
+  s.imu.accelerometer.band_limit_hz = 200.0;
+  const commission::IdentifyOptions band = commission::optionsFor(s.imu, s.sample_rate_hz, 1e-6);
+  ASSERT_GT(band.imu_filter.size(), 3u);
+  std::printf("impulse response (%zu taps):", band.imu_filter.size());
+  for (double h : band.imu_filter) std::printf(" %.4f", h);
+  std::printf("\n");
+  Case c;
+  c.scenario = s;
+  c.record = commandedRecord(s);
+  c.prior = testPrior(s);
+  c.truth = perturbedTruth(c.prior);
+  c.options.encoder_sigma = 1e-11;
+  c.options.accel_sigma.setConstant(1e-8);
+  c.options.gyro_sigma.setConstant(1e-10);
+  c.options.backlash_passes = 3;
+  c.options.imu_decimation = 1;
+  c.options.imu_filter = band.imu_filter;
+  c.options.covariance = false;  // the fit is the check here (and the time)
+  if (kSanitized) c.options.backlash_passes = 2;
+  commission::synthesizeRecord(&c.record, c.truth, smoothDeviation(c.record, c.options.knot_spacing), c.options);
+  const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
+  ASSERT_TRUE(r.usable()) << r.message;
+  const std::vector<commission::ParameterReport> truth = commission::flattenModel(c.truth);
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const auto& p = r.parameters[i];
+    const double tol = 1e-4 * std::max(std::abs(truth[i].estimate - p.nominal), 1e-3 * p.prior_sigma);
+    EXPECT_NEAR(p.fitted, truth[i].estimate, tol) << p.name;
   }
 }

@@ -73,7 +73,10 @@ struct IdentifyOptions {
   Vec3 accel_sigma = Vec3::Constant(1e-2);           ///< per sample [m/s^2]
   Vec3 gyro_sigma = Vec3::Constant(1e-4);            ///< per sample [rad/s]
   double filter_delay = 0.0;                         ///< the IMU's known band-limit group delay [s]
-  double huber = 4.0;                                ///< Huber threshold in sigmas
+  /// The IMU's band limit as its impulse response per sample (h_0..h_M, sum 1): when given,
+  /// the predicted IMU samples are filtered by it (and filter_delay is not used).
+  std::vector<double> imu_filter;
+  double huber = 4.0;  ///< Huber threshold in sigmas
   int max_iterations = 20;
   int backlash_passes = 2;  ///< recompute the play's sides with the new backlash
   int threads = 2;
