@@ -23,6 +23,14 @@ inline const std::filesystem::path& scratchDir() {
     if (mkdtemp(pattern.data()) == nullptr) std::abort();
     return std::filesystem::path(pattern);
   }();
+  static const bool cleanup = [] {  // removed at a normal exit (a crash keeps it for a look)
+    std::atexit([] {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    });
+    return true;
+  }();
+  (void)cleanup;
   return dir;
 }
 
