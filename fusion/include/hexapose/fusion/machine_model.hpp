@@ -20,7 +20,7 @@
 /// specific force at the CoM in p  f_cg = R_b_p^T (a_b_cg - g_b)  and the rate w_p and its
 /// derivative dw_p in p, the wrench about the origin of p is
 ///   W = ( m f_cg , m p_p_cg x f_cg + I_cg dw_p + w_p x I_cg w_p ),   J^T F = W,
-/// so F = J^-T W and flex_k = F_k / k_k + (c_k / k_k) d/dt(F_k / k_k) to first order in the
+/// so F = J^-T W and flex_k = F_k / k_k - (c_k / k_k) d/dt(F_k / k_k) to first order in the
 /// strut damping (the spring-damper shortens by F / k low-passed with time constant c / k;
 /// `damping_time` is c / k). Dividing by the mass makes the parameters identifiable from
 /// motion alone (mass and stiffness appear only as their ratio):
