@@ -67,6 +67,27 @@ TEST(YamlRegression, AListAsAKeyIsAnInputError) {
   EXPECT_NE(geometry.find(path), std::string::npos) << geometry;
 }
 
+int openDescriptors() {
+  int n = 0;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) (void)entry;
+  ++n;
+  return n;
+}
+
+// fuzz_csv_position (every CSV reader): a file the CsvReader constructor rejected (no header,
+// a missing or repeated column) kept its descriptor open, since a throwing constructor runs no
+// destructor; the fuzzer died of EMFILE after ~26 000 such inputs.
+TEST(CsvRegression, RejectedFilesAreClosed) {
+  const std::string empty = writeFile("empty.csv", ".\r\r\r\n");
+  const std::string missing = writeFile("missing.csv", "t,y\n0,1\n");
+  const int before = openDescriptors();
+  for (int i = 0; i < 200; ++i) {
+    EXPECT_FALSE(inputError([&] { io::readCsvColumns(empty, {"t", "x"}); }).empty());
+    EXPECT_FALSE(inputError([&] { io::readCsvColumns(missing, {"t", "x"}); }).empty());
+  }
+  EXPECT_EQ(openDescriptors(), before);
+}
+
 // fuzz_csv_*: every reader zeroed a 4 MiB buffer per open (ASan: ~30 ms per short input);
 // the buffer is now sized to the file. Rows must still come out whole across buffer
 // refills: a file just over 4 kB, and one over the 4 MiB chunk, read back exactly.

@@ -38,6 +38,17 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> columns) : path_
     if (file_ == nullptr) throwAt(path_, 0, std::string("cannot open: ") + std::strerror(errno));
     owns_file_ = true;
   }
+  // A constructor that throws runs no destructor: close the file here, or every rejected
+  // file leaks its descriptor (found by tests/fuzz: EMFILE after ~26 000 bad inputs).
+  struct CloseOnThrow {
+    std::FILE*& file;
+    bool owns;
+    bool done = false;
+    ~CloseOnThrow() {
+      if (!done && owns && file != nullptr) std::fclose(file);
+      if (!done) file = nullptr;
+    }
+  } guard{file_, owns_file_};
   // A small file gets a buffer of its own size, not the 4 MiB chunk (found by tests/fuzz:
   // zeroing 4 MiB per open was most of the time spent reading a short file).
   size_t chunk = kReadChunk;
@@ -77,6 +88,7 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> columns) : path_
       throwAt(path_, line_, "missing column '" + columns[c] + "' (expected columns: " + expected + ")");
     }
   }
+  guard.done = true;
 }
 
 CsvReader::~CsvReader() {
