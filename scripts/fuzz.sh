@@ -18,15 +18,11 @@ if [ $# -gt 0 ]; then targets=("$@"); else mapfile -t targets <"$dir/fuzz-target
 
 run_one() {  # run_one TARGET: one bounded libFuzzer run, its log in findings/TARGET/log
   local target=$1 name=${1#fuzz_}
-  local work="$dir/corpus/$name" out="$dir/findings/$name" leaks=1
-  # libFuzzer runs LeakSanitizer after every input whose mallocs and frees do not balance;
-  # the CSV readers trip that heuristic on every input (35x slower), so their leaks are left
-  # to the at-exit check (HEXAPOSE_FUZZ_LEAKS=1 forces the per-input check).
-  case $name in csv_*) leaks=${HEXAPOSE_FUZZ_LEAKS:-0} ;; esac
+  local work="$dir/corpus/$name" out="$dir/findings/$name"
   mkdir -p "$work" "$out"
   rm -f "$out"/crash-* "$out"/leak-* "$out"/timeout-* "$out"/oom-*
   if (cd "$out" && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-      "$dir/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 -detect_leaks="$leaks" \
+      "$dir/$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=8192 \
       -print_final_stats=1 "$work" "$root/tests/fuzz/corpus/$name" >"$out/log" 2>&1); then
     echo "$target: ${seconds} s, $(grep -o 'stat::number_of_executed_units: *[0-9]*' "$out/log" | grep -o '[0-9]*$') runs, no finding"
   else
