@@ -88,9 +88,8 @@ TEST(CsvRegression, RejectedFilesAreClosed) {
   EXPECT_EQ(openDescriptors(), before);
 }
 
-// fuzz_csv_*: every reader zeroed a 4 MiB buffer per open (ASan: ~30 ms per short input);
-// the buffer is now sized to the file. Rows must still come out whole across buffer
-// refills: a file just over 4 kB, and one over the 4 MiB chunk, read back exactly.
+// The CSV buffer is sized to a small file now (it was 4 MiB per open). Rows must still come
+// out whole across buffer refills: a file just over 4 kB, and one over the 4 MiB chunk.
 TEST(CsvRegression, RowsSurviveBufferRefills) {
   for (const int rows : {400, 300000}) {
     std::string text = "# comment\nt,x\n";

@@ -49,8 +49,7 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> columns) : path_
       if (!done) file = nullptr;
     }
   } guard{file_, owns_file_};
-  // A small file gets a buffer of its own size, not the 4 MiB chunk (found by tests/fuzz:
-  // zeroing 4 MiB per open was most of the time spent reading a short file).
+  // A small file gets a buffer of its own size, not the 4 MiB chunk.
   size_t chunk = kReadChunk;
   struct stat st;
   if (fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0) {
