@@ -67,6 +67,15 @@ TEST(YamlRegression, AListAsAKeyIsAnInputError) {
   EXPECT_NE(geometry.find(path), std::string::npos) << geometry;
 }
 
+// fuzz_yaml_scenario: `sensor: ..` resolves to a directory, which yaml-cpp opens and then
+// fails to read with std::ios_base::failure, a message naming no file.
+TEST(YamlRegression, ADirectoryIsAnInputError) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "hexapose-io-regression").string();
+  std::filesystem::create_directories(dir);
+  const std::string message = inputError([&] { io::loadGeometry(dir); });
+  EXPECT_NE(message.find(dir + ": cannot read"), std::string::npos) << message;
+}
+
 int openDescriptors() {
   int n = 0;
   for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) (void)entry;

@@ -14,6 +14,10 @@ YamlView YamlView::loadFile(const std::string& path) {
     throwAt(path, 0, "cannot open");
   } catch (const YAML::Exception& e) {
     throwAt(path, e.mark.line + 1, "YAML syntax error: " + e.msg);
+  } catch (const std::exception& e) {
+    // A directory (or another unreadable file) opens but fails in the stream with
+    // std::ios_base::failure, which names no file (found by tests/fuzz).
+    throwAt(path, 0, std::string("cannot read: ") + e.what());
   }
   if (!root || root.IsNull()) throwAt(path, 0, "empty YAML document");
   return YamlView(root, std::make_shared<const std::string>(path), "");
