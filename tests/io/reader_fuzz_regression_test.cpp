@@ -68,7 +68,8 @@ TEST(YamlRegression, AListAsAKeyIsAnInputError) {
 }
 
 // fuzz_yaml_scenario: `sensor: ..` resolves to a directory, which yaml-cpp opens and then
-// fails to read with std::ios_base::failure, a message naming no file.
+// fails to read with std::ios_base::failure, a message naming no file, leaking its 2 kB
+// stream buffer (LeakSanitizer fails this test program under the ASan build if it returns).
 TEST(YamlRegression, ADirectoryIsAnInputError) {
   const std::string dir = (std::filesystem::temp_directory_path() / "hexapose-io-regression").string();
   std::filesystem::create_directories(dir);

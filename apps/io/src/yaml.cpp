@@ -1,12 +1,18 @@
 #include "hexapose/io/yaml.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "hexapose/io/errors.hpp"
 
 namespace hexapose::io {
 
 YamlView YamlView::loadFile(const std::string& path) {
+  // yaml-cpp opens a directory, fails reading it and leaks its 2 kB stream buffer on the way
+  // out (found by tests/fuzz, LeakSanitizer): refuse directories before it sees them.
+  std::error_code ignored;
+  if (std::filesystem::is_directory(path, ignored))
+    throwAt(path, 0, "cannot read: is a directory, expected a YAML file");
   YAML::Node root;
   try {
     root = YAML::LoadFile(path);
