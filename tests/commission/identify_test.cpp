@@ -224,7 +224,8 @@ TEST(Identify, ExactDataThroughTheBandLimit) {
   c.options.backlash_passes = 3;
   c.options.imu_decimation = 1;
   c.options.imu_filter = band.imu_filter;
-  c.options.covariance = false;  // the fit is the check here (and the time)
+  if (kSanitized) c.options.knot_spacing = 0.004;  // fewer unknowns under ASan (time)
+  c.options.covariance = false;                    // the fit is the check here (and the time)
   if (kSanitized) c.options.backlash_passes = 2;
   commission::synthesizeRecord(&c.record, c.truth, smoothDeviation(c.record, c.options.knot_spacing), c.options);
   const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, c.options);
