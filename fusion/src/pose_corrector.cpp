@@ -2,6 +2,7 @@
 
 #include <Eigen/LU>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "hexapose/fusion/seeded_fk.hpp"
@@ -35,8 +36,6 @@ int severity(CorrectorStatus s) {
       return 70;
     case CorrectorStatus::ImuSaturated:
       return 60;
-    case CorrectorStatus::EncoderFallback:
-      return 50;
     case CorrectorStatus::SingularJacobian:
       return 45;
     case CorrectorStatus::ImuOnly:
@@ -49,12 +48,16 @@ int severity(CorrectorStatus s) {
       return 20;
     case CorrectorStatus::CorrectionClamped:
       return 10;
+    // A consequence, not a cause: any input fault raised in the same cycle names it better.
+    case CorrectorStatus::EncoderFallback:
+      return 5;
     default:
       return 0;
   }
 }
 
-void raise(CorrectorStatus* status, CorrectorStatus s) {
+void raise(CorrectorStatus* status, CorrectorStatus s, unsigned* flags) {
+  *flags |= 1u << static_cast<unsigned>(s);
   if (severity(s) > severity(*status)) *status = s;
 }
 
@@ -239,6 +242,11 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   fallback_ = false;
   recovering_ = false;
   consistent_streak_ = 0;
+  rejected_streak_ = 0;
+  fallback_cycles_ = 0;
+  filter_reseeds_ = 0;
+  last_reading_ = lengths;
+  travel_.setZero();
   have_commanded_ = false;
   period_ = 0.0;
   initialised_ = true;
@@ -265,16 +273,19 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   if (!initialised_) return CorrectorStatus::NotInitialised;
   CorrectorStatus status = CorrectorStatus::Ok;
   out->t = raw_sample.t;
+  out->status_flags = 0;
+  out->filter_reseeds = filter_reseeds_;
   const double dt = raw_sample.t - last_raw_.t;
   if (!(dt > 0.0) || !std::isfinite(raw_sample.t)) {
     fillHeld(out);
+    out->status_flags |= 1u << static_cast<unsigned>(CorrectorStatus::BadTimeStep);
     return CorrectorStatus::BadTimeStep;
   }
   if (period_ <= 0.0) period_ = dt;
   double q_scale = 1.0;
   bool reseed = false;
   if (dt > 1.5 * period_) {
-    raise(&status, CorrectorStatus::TimeGap);
+    raise(&status, CorrectorStatus::TimeGap, &out->status_flags);
     q_scale = 10.0;
     reseed = dt > options_.max_time_gap;
   }
@@ -284,7 +295,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   held.t = raw_sample.t;
   const bool imu_finite = raw_sample.f_i.allFinite() && raw_sample.w_i.allFinite();
   if (!imu_finite) {
-    raise(&status, CorrectorStatus::ImuFault);
+    raise(&status, CorrectorStatus::ImuFault, &out->status_flags);
     q_scale = std::max(q_scale, 100.0);
   }
   const imu::ImuSample& input = imu_finite ? raw_sample : held;
@@ -292,17 +303,30 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   if (options_.accel_range > 0.0 && input.f_i.cwiseAbs().maxCoeff() >= 0.999 * options_.accel_range) saturated = true;
   if (options_.gyro_range > 0.0 && input.w_i.cwiseAbs().maxCoeff() >= 0.999 * options_.gyro_range) saturated = true;
   if (saturated) {
-    raise(&status, CorrectorStatus::ImuSaturated);
+    raise(&status, CorrectorStatus::ImuSaturated, &out->status_flags);
     q_scale = std::max(q_scale, 100.0);
   }
   const imu::ImuSample sample = calibrated(leadCompensated(input));
   last_raw_ = raw_sample;
   if (imu_finite) last_good_ = raw_sample;
 
+  // --- frozen encoders: a reading that does not move while its strut is commanded to travel
+  StrutLengths lengths = measured_lengths;
+  bool frozen = false;
+  for (int k = 0; k < 6; ++k) {
+    if (measured_lengths[k] != last_reading_[k]) {
+      last_reading_[k] = measured_lengths[k];
+      travel_[k] = 0.0;
+    } else if (options_.frozen_encoder_travel > 0.0 && travel_[k] > options_.frozen_encoder_travel) {
+      lengths[k] = std::numeric_limits<double>::quiet_NaN();
+      frozen = true;
+    }
+  }
+  if (frozen) raise(&status, CorrectorStatus::StrutSkipped, &out->status_flags);
+
   // --- encoder-only FK beside the filter (the integrity reference), seeded by its last value
   Pose T_fk;
-  const SeededFkResult fk =
-      seededForwardKinematics(geometry_, measured_lengths, last_T_fk_, last_T_b_p_, &T_fk, options_.fk);
+  const SeededFkResult fk = seededForwardKinematics(geometry_, lengths, last_T_fk_, last_T_b_p_, &T_fk, options_.fk);
   const bool fk_ok = fk.summary.converged() && T_fk.allFinite();
   if (fk_ok) last_T_fk_ = T_fk;
   out->fk = fk.summary;
@@ -317,6 +341,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     fillHeld(out);
     out->T_b_p_fused = last_T_fk_;
     out->p_b_tcp = last_T_fk_.act(geometry_.p_p_tcp);
+    out->status_flags |= 1u << static_cast<unsigned>(CorrectorStatus::NonFinite);
     return CorrectorStatus::NonFinite;
   }
   const Pose T_pred = platformFromImu(ekf_.state());
@@ -333,6 +358,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     if (have_commanded_) {
       for (int k = 0; k < 6; ++k) {
         const double d = l_commanded[k] - last_commanded_[k];
+        travel_[k] += std::abs(d);
         const int dir = d > 1e-9 ? 1 : (d < -1e-9 ? -1 : 0);
         if (dir != 0 && direction_[k] != 0 && dir != direction_[k] && model_.backlash[k] > 0.0) {
           // the play moves to the other side: mirror the offset, half the bound as 1-sigma
@@ -344,7 +370,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     last_commanded_ = l_commanded;
     have_commanded_ = true;
   } else {
-    raise(&status, CorrectorStatus::CommandNonFinite);
+    raise(&status, CorrectorStatus::CommandNonFinite, &out->status_flags);
   }
   out->sag = last_sag_;
 
@@ -381,7 +407,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       }
       if (saturated) variance += (model_.flex.mass_over_stiffness * options_.accel_range).cwiseAbs2();
     } else {
-      raise(&status, CorrectorStatus::SingularJacobian);
+      raise(&status, CorrectorStatus::SingularJacobian, &out->status_flags);
       load = StrutLoadInput{};
       load.sag = last_sag_;
       variance *= 1e6;  // the flex is unknown: the encoders barely count
@@ -389,7 +415,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   }
 
   // --- six scalar updates
-  out->struts_used = ekf_.updateStruts(geometry_, measured_lengths, variance, load, &out->nis);
+  out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis);
   ekf_.clampBacklash(0.5 * model_.backlash);
   int skipped = 0, rejected = 0;
   for (int k = 0; k < 6; ++k) {
@@ -403,9 +429,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     nis_window_[k] += (std::min(nis, 100.0) - nis_window_[k]) / static_cast<double>(options_.nis_window);
   }
   if (out->struts_used == 0) {
-    raise(&status, skipped == 6 ? CorrectorStatus::ImuOnly : CorrectorStatus::MeasurementRejected);
+    raise(&status, skipped == 6 ? CorrectorStatus::ImuOnly : CorrectorStatus::MeasurementRejected, &out->status_flags);
   } else if (skipped + rejected > 0) {
-    raise(&status, CorrectorStatus::StrutSkipped);
+    raise(&status, CorrectorStatus::StrutSkipped, &out->status_flags);
   }
   out->nis_window = nis_window_;
   out->ekf_update = out->struts_used > 0 ? EkfStatus::Ok : EkfStatus::Rejected;
@@ -425,6 +451,21 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   }
   if (fallback_ && consistent_streak_ >= options_.recover_cycles) fallback_ = false;
   if (fallback_) recovering_ = true;
+  rejected_streak_ = (out->struts_used == 0 && rejected > 0) ? rejected_streak_ + 1 : 0;
+  fallback_cycles_ = fallback_ ? fallback_cycles_ + 1 : 0;
+  if (fk_ok && (rejected_streak_ >= options_.relock_cycles || fallback_cycles_ >= options_.max_fallback_cycles)) {
+    // Locked out: the prediction is so far off that every gate rejects the encoders that
+    // would correct it. Re-seed the pose at the encoder FK with inflated uncertainty and
+    // restart the consistency window; the published pose stays the bounded fallback until
+    // the filter has been consistent for recover_cycles again.
+    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
+                    10.0 * options_.ekf.initial_position_sigma, 1e-2);
+    nis_window_.setConstant(1.0);
+    rejected_streak_ = 0;
+    fallback_cycles_ = 0;
+    consistent_streak_ = 0;
+    out->filter_reseeds = ++filter_reseeds_;
+  }
   const Vec6 target = T_filter.allFinite() ? poseError(last_T_fk_, T_filter) : published_correction_;
   bool publish_filter = !recovering_ && T_filter.allFinite();
   Pose published = T_filter;
@@ -452,7 +493,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       published_correction_ = target;
     } else {
       published = retract(last_T_fk_, published_correction_);
-      raise(&status, CorrectorStatus::EncoderFallback);
+      raise(&status, CorrectorStatus::EncoderFallback, &out->status_flags);
     }
   }
   out->fused_published = publish_filter;
@@ -469,12 +510,13 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   }
   if (!out->strut_corrections.allFinite() || !published.allFinite()) {
     fillHeld(out);
+    out->status_flags |= 1u << static_cast<unsigned>(CorrectorStatus::NonFinite);
     return CorrectorStatus::NonFinite;
   }
   const double largest = out->strut_corrections.cwiseAbs().maxCoeff();
   if (largest > options_.max_strut_correction) {
     out->strut_corrections *= options_.max_strut_correction / largest;
-    raise(&status, CorrectorStatus::CorrectionClamped);
+    raise(&status, CorrectorStatus::CorrectionClamped, &out->status_flags);
   }
   last_T_b_p_ = published;
   return status;

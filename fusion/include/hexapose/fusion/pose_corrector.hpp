@@ -61,6 +61,16 @@ struct CorrectorOptions {
   int nis_window = 200;
   double nis_threshold = 6.0;
   int recover_cycles = 100;
+  /// Lock-out guard: when every strut fails its gate for `relock_cycles` cycles in a row, or
+  /// the monitor has fallen back for `max_fallback_cycles`, the filter's pose is re-seeded
+  /// from the encoder FK (covariance inflated) instead of waiting for innovations that its
+  /// own gates reject (e.g. after the strapdown integrated a saturated accelerometer burst).
+  int relock_cycles = 20;
+  int max_fallback_cycles = 1000;
+  /// Frozen-encoder guard: a strut whose reading has not changed at all while its commanded
+  /// length travelled more than this [m] is skipped (StrutSkipped) until its reading moves.
+  /// It must exceed the drive's play plus a few resolution steps; 0 = off.
+  double frozen_encoder_travel = 20e-6;
   /// While falling back: the correction to the encoder FK is bounded by these [m], [rad]
   /// and moves by at most correction_rate [m/s, rad/s] per second.
   double fallback_max_position = 10e-6, fallback_max_rotation = 20e-6;
@@ -124,6 +134,10 @@ struct CorrectorOutput {
   StrutLengths sag = StrutLengths::Zero();               ///< sag feed-forward at the commanded pose [m]
   StrutLengths backlash = StrutLengths::Zero();          ///< estimated backlash offsets [m]
   StrutLengths compliance_scale = StrutLengths::Ones();  ///< estimated (1 + c_k) [-]
+  /// Every status raised this cycle, bit `1u << int(status)`: the returned status is the
+  /// most severe cause; this keeps the others (e.g. a NaN command during an encoder fallback).
+  unsigned status_flags = 0;
+  int filter_reseeds = 0;  ///< times the filter was re-seeded from the encoder FK since reset
 };
 
 class PoseCorrector {
@@ -174,6 +188,11 @@ class PoseCorrector {
   bool fallback_ = false;
   bool recovering_ = false;  ///< returning from a fallback at the rate limit
   int consistent_streak_ = 0;
+  StrutLengths last_reading_ = StrutLengths::Zero();  ///< last encoder reading that changed
+  StrutLengths travel_ = StrutLengths::Zero();        ///< commanded travel since it changed [m]
+  int rejected_streak_ = 0;                           ///< cycles in a row with every strut outside its gate
+  int fallback_cycles_ = 0;                           ///< cycles in a row in the encoder fallback
+  int filter_reseeds_ = 0;
   bool have_commanded_ = false;
   bool initialised_ = false;
 };
