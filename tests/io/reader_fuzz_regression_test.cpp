@@ -10,6 +10,7 @@
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
+#include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/peer_nga.hpp"
 #include "hexapose/io/yaml.hpp"
 
@@ -65,6 +66,15 @@ TEST(YamlRegression, AListAsAKeyIsAnInputError) {
   const std::string path = writeFile("list-key.yaml", "name: x\n[1, 2]: 3\n");
   const std::string geometry = inputError([&] { io::loadGeometry(path); });
   EXPECT_NE(geometry.find(path), std::string::npos) << geometry;
+}
+
+// fuzz_yaml_machine: the machine file's own top-level key check read every key as text, so a
+// list as a key threw yaml-cpp's bare TypedBadConversion, naming no file.
+TEST(YamlRegression, AListAsAMachineFileKeyIsAnInputError) {
+  const std::string path = writeFile("list-key-machine.yaml", "format: hexapose-machine-1\n[1, 2]: 3\n");
+  const std::string message = inputError([&] { io::loadMachine(path); });
+  EXPECT_NE(message.find(path + ":2:"), std::string::npos) << message;
+  EXPECT_NE(message.find("expected a text key"), std::string::npos) << message;
 }
 
 // fuzz_yaml_scenario: `sensor: ..` resolves to a directory, which yaml-cpp opens and then

@@ -107,6 +107,9 @@ fusion::MachineModel loadMachine(const std::string& path) {
     for (const Entry& e : table) list += std::string(", ") + e.key;
     if (!root.isMap()) root.fail("expected a map of machine parameters");
     for (const auto& item : root.node()) {
+      if (!item.first.IsScalar()) {  // a list or map as a key (found by fuzz_yaml_machine)
+        YamlView(item.first, std::make_shared<const std::string>(path), "?").fail("expected a text key");
+      }
       const std::string key = item.first.as<std::string>();
       bool ok = key == "format" || key == "sag_feed_forward";
       for (const Entry& e : table) ok = ok || key == e.key;
