@@ -222,6 +222,12 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
     if (model_.sigma.accel_bias[k] > 0.0) sa[k] = model_.sigma.accel_bias[k];
     if (model_.sigma.gyro_bias[k] > 0.0) sg[k] = model_.sigma.gyro_bias[k];
   }
+  // The mount rotation is applied, not estimated: its prior uncertainty tilts the IMU axes
+  // against the platform, which leaks gravity into the accelerometer as an apparent constant
+  // bias of |g| sigma_mount. The bias state must be allowed to take it up, or a low-noise IMU
+  // would fight the encoders over a tilt neither can see (its gates then reject them).
+  const double leak = g_b_.norm() * model_.sigma.mount_rotation.maxCoeff();
+  for (int k = 0; k < 3; ++k) sa[k] = std::hypot(sa[k], leak);
   StrutLengths compliance_sigma = StrutLengths::Zero();
   for (int k = 0; k < 6; ++k) {
     const double mk = model_.flex.mass_over_stiffness[k];
@@ -400,7 +406,14 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       load.flex = flex_static - model_.flex.damping_time.cwiseProduct(flex_rate_);
       // the accelerometer's white noise per sample, through the flex model
       const double s_f = options_.ekf.accel_noise_density * std::sqrt(1.0 / dt);
-      variance += (s_f * s_f) * load.d_flex_d_accel_bias.rowwise().squaredNorm();
+      // what the machine model applies but does not estimate enters with its prior: the mount
+      // rotation tilts the specific force, the lever arm moves it, the time offset shifts the
+      // flex in time (all first order)
+      const double s_mount = model_.sigma.mount_rotation.maxCoeff() * pl.f_p_cg.norm();
+      const double s_lever = model_.sigma.lever_arm.maxCoeff() * (dw_p_.norm() + w_p.squaredNorm());
+      const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
+      variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
+      variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
       if (!options_.compliance_states) {
         // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
         variance += compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
