@@ -6,16 +6,11 @@
 if(HEXAPOSE_SANITIZE)
   return()
 endif()
-# HEXAPOSE_README_EXAMPLE (-D to override): by default README.md once it carries the marker,
-# until then the README part the example comes from; checked again on every configure.
+# HEXAPOSE_README_EXAMPLE (-D to override): README.md, whose C++ example follows the marker
+# line `<!-- readme-example: cpp -->` (the test fails when the marker is missing).
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/README.md")
 if(NOT HEXAPOSE_README_EXAMPLE)
-  file(STRINGS "${PROJECT_SOURCE_DIR}/README.md" _marker REGEX "^<!-- readme-example: cpp -->")
-  if(_marker)
-    set(HEXAPOSE_README_EXAMPLE "${PROJECT_SOURCE_DIR}/README.md")
-  else()
-    set(HEXAPOSE_README_EXAMPLE "${PROJECT_SOURCE_DIR}/docs/readme-parts/h1.md")
-  endif()
+  set(HEXAPOSE_README_EXAMPLE "${PROJECT_SOURCE_DIR}/README.md")
 endif()
 set(_script "${CMAKE_CURRENT_SOURCE_DIR}/package_test.sh")
 set(_prefix "${CMAKE_CURRENT_BINARY_DIR}/prefix")

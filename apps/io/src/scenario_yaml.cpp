@@ -176,7 +176,7 @@ Vec6 factors(const YamlView& map, const std::string& key, double min_value) {
 }
 
 /// The shared plant file (config/machines/*.yaml, kind: hexapod-machine): `nominal:` sets
-/// the scenario's nominal machine, `as_built:` its truth (docs/readme-parts/h5.md).
+/// the scenario's nominal machine, `as_built:` its truth (docs/formats.md, section 15).
 void parsePlant(const YamlView& root, sim::HexapodScenario* s) {
   root.allowKeys({"name", "kind", "description", "geometry", "nominal", "as_built"});
   const std::string kind = root["kind"].asString();
