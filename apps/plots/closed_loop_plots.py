@@ -14,17 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
-
-
-def read_csv(path):
-    with open(path) as f:
-        lines = [line.strip() for line in f if line.strip() and not line.startswith("#")]
-    names = lines[0].split(",")
-    cols = {n: [] for n in names}
-    for line in lines[1:]:
-        for n, v in zip(names, line.split(",")):
-            cols[n].append(float(v))
-    return cols
+from plot_csv import read_csv  # noqa: E402  (beside this script)
 
 
 def main(folder):

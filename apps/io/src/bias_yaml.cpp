@@ -1,8 +1,6 @@
 #include "hexapose/io/bias_yaml.hpp"
 
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <sstream>
 
@@ -32,14 +30,7 @@ void writeBiasYaml(const std::string& path, const BiasFile& file) {
       << ", autocorr_lag1: " << f.residuals.autocorr_lag1 << ", autocorr_lag2: " << f.residuals.autocorr_lag2 << "}\n";
   }
   if (!file.source.empty()) y << "source: \"" << file.source << "\"\n";
-  if (path == "-") {
-    std::fputs(y.str().c_str(), stdout);
-    return;
-  }
-  std::ofstream out(path);
-  out << y.str();
-  out.close();
-  if (!out) throwAt(path, 0, "cannot write the bias file");
+  writeYamlText(path, y.str(), "bias file");
 }
 
 BiasFile loadBiasYaml(const std::string& path) {

@@ -1,7 +1,5 @@
 #include "hexapose/io/machine_yaml.hpp"
 
-#include <cstdio>
-#include <fstream>
 #include <iomanip>
 #include <memory>
 #include <sstream>
@@ -87,14 +85,7 @@ void saveMachine(const std::string& path, const fusion::MachineModel& model, con
   }
   y << "sag_feed_forward: {mass: " << m.sag.mass << ", stiffness: " << m.sag.stiffness
     << "}   # the controller's own [kg], [N/m]\n";
-  if (path == "-") {
-    std::fputs(y.str().c_str(), stdout);
-    return;
-  }
-  std::ofstream out(path);
-  out << y.str();
-  out.close();
-  if (!out) throwAt(path, 0, "cannot write the machine file");
+  writeYamlText(path, y.str(), "machine file");
 }
 
 fusion::MachineModel loadMachine(const std::string& path) {

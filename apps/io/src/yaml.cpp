@@ -1,7 +1,9 @@
 #include "hexapose/io/yaml.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "hexapose/io/errors.hpp"
 
@@ -160,6 +162,17 @@ bool YamlView::getBool(const std::string& key, bool fallback) const {
 }
 std::string YamlView::getString(const std::string& key, const std::string& fallback) const {
   return has(key) ? (*this)[key].asString() : fallback;
+}
+
+void writeYamlText(const std::string& path, const std::string& text, const std::string& what) {
+  if (path == "-") {
+    std::fputs(text.c_str(), stdout);
+    return;
+  }
+  std::ofstream out(path);
+  out << text;
+  out.close();
+  if (!out) throwAt(path, 0, "cannot write the " + what);
 }
 
 }  // namespace hexapose::io

@@ -62,4 +62,8 @@ class YamlView {
   std::string key_path_;
 };
 
+/// Writes YAML text to `path` ("-": standard output); a failed write throws InputError
+/// naming the file and `what` (e.g. "machine file").
+void writeYamlText(const std::string& path, const std::string& text, const std::string& what);
+
 }  // namespace hexapose::io
