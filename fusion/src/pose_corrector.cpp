@@ -137,6 +137,7 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
   StrutEkfOptions f;
   f.nav = o.ekf;
   f.strut_gate_chi2 = o.strut_gate_chi2;
+  f.keep_prior = o.keep_filter_prior;
   // without compliance states their prior enters as noise (step()); the states stay at 0
   f.compliance_random_walk = o.compliance_states ? o.compliance_random_walk : 0.0;
   f.backlash_random_walk = o.backlash_random_walk;

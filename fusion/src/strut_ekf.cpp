@@ -59,6 +59,9 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
       Vec3::Constant(o.initial_position_sigma), accel_bias_sigma, gyro_bias_sigma, backlash_sigma, compliance_sigma;
   P_ = sigma.cwiseProduct(sigma).asDiagonal();
   last_d2_ = 0.0;
+  Phi_.setIdentity();
+  x_prior_ = x_;
+  P_prior_ = P_;
 }
 
 EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale) noexcept {
@@ -70,8 +73,9 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   const Vec3 w = 0.5 * (sample.w_i + last_sample_.w_i) - x_.bias.b_g;
   const Vec3 f = 0.5 * (sample.f_i + last_sample_.f_i) - x_.bias.b_a;
   const Mat3& R = x_.nav.R_b_i;
-  using Mat15 = Eigen::Matrix<double, 15, 15>;
-  Mat15 Phi = Mat15::Identity();
+  using Mat15 = MatNav;
+  Mat15& Phi = Phi_;
+  Phi.setIdentity();
   Phi.block<3, 3>(kTheta, kTheta) -= hat(w) * dt;
   Phi.block<3, 3>(kTheta, kGyroBias) = -Mat3::Identity() * dt;
   Phi.block<3, 3>(kVel, kTheta) = -R * hat(f) * dt;
@@ -108,6 +112,10 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
 
 int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
                            const StrutLoadInput& load, StrutLengths* nis) noexcept {
+  if (options_.keep_prior) {
+    x_prior_ = x_;
+    P_prior_ = P_;
+  }
   StrutLengths z_pred;
   StrutJacobian H;
   predictEncoders(geometry, x_, load, &z_pred, &H);

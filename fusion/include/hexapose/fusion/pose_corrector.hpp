@@ -89,6 +89,9 @@ struct CorrectorOptions {
   double strut_length_sigma = 20e-6;
   /// Corrections larger than this [m] on any strut are scaled down to it (status says so).
   double max_strut_correction = 2e-3;
+  /// Keep the filter's prior of every update (StrutEkf::priorState / priorCovariance) for an
+  /// offline smoother; off in the controller (a 27x27 copy per cycle).
+  bool keep_filter_prior = false;
   bool isValid(std::string* why) const;
 };
 

@@ -59,7 +59,12 @@ struct StrutEkfOptions {
   double backlash_random_walk = 1e-8;    ///< [m/sqrt(s)]
   double compliance_random_walk = 1e-3;  ///< [1/sqrt(s)]
   double strut_gate_chi2 = 25.0;         ///< 1-dof gate per strut (5 sigma)
+  /// Keep the prior (state and covariance before the last update) for a smoother; costs a
+  /// 27x27 copy per update, so off in the controller.
+  bool keep_prior = false;
 };
+
+using MatNav = Eigen::Matrix<double, 15, 15>;  ///< the navigation block (pose, velocity, biases)
 
 class StrutEkf {
  public:
@@ -93,6 +98,12 @@ class StrutEkf {
   const imu::NavState& state() const { return x_.nav; }
   const imu::ImuBias& bias() const { return x_.bias; }
   const MatS& covariance() const { return P_; }
+  /// Transition of the error state over the last propagate: the navigation block; the
+  /// parameter blocks (backlash, compliance) are random walks (identity).
+  const MatNav& lastTransition() const { return Phi_; }
+  /// State and covariance before the last updateStruts (only with options.keep_prior).
+  const StrutFilterState& priorState() const { return x_prior_; }
+  const MatS& priorCovariance() const { return P_prior_; }
   const imu::ImuSample& lastSample() const { return last_sample_; }
   /// Largest NIS of the last update (for compatibility with PoseEkf::lastMahalanobis2).
   double lastMahalanobis2() const { return last_d2_; }
@@ -102,6 +113,9 @@ class StrutEkf {
   StrutFilterState x_;
   imu::ImuSample last_sample_;
   MatS P_ = MatS::Identity();
+  MatNav Phi_ = MatNav::Identity();
+  StrutFilterState x_prior_;
+  MatS P_prior_ = MatS::Identity();
   double last_d2_ = 0.0;
 };
 
