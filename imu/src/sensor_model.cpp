@@ -1,9 +1,10 @@
 #include "hexapose/imu/sensor_model.hpp"
 
-#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+
+#include "hexapose/lie/so3.hpp"
 
 namespace hexapose::imu {
 namespace {
@@ -78,9 +79,7 @@ SensorModel idealSensor(int axes) {
 
 Sensor::Sensor(const SensorModel& model, double rate_hz, uint64_t seed, double time_since_power_on)
     : model_(model), dt_(1.0 / rate_hz), rate_hz_(rate_hz), t_on_(time_since_power_on), rng_(seed) {
-  Mat3 R_mount = Mat3::Identity();
-  const double angle = model.mount_rotation.norm();
-  if (angle > 0.0) R_mount = Eigen::AngleAxisd(angle, model.mount_rotation / angle).toRotationMatrix();
+  const Mat3 R_mount = lie::expSO3<double>(model.mount_rotation);
   M_ = (Mat3::Identity() + model.scale_misalignment) * R_mount.transpose();
   for (int k = 0; k < model_.axes; ++k) {
     // Start the Gauss-Markov bias in its stationary distribution; the random walk at 0.

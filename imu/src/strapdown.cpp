@@ -1,30 +1,10 @@
 #include "hexapose/imu/strapdown.hpp"
 
-#include <Eigen/Geometry>
 #include <cmath>
 
+#include "hexapose/lie/so3.hpp"
+
 namespace hexapose::imu {
-namespace {
-
-// Rodrigues' formula; the Taylor branch keeps it exact for tiny angles. (kinematics/pose.hpp has the
-// same expSO3, but the imu module must not depend on kinematics: house-style.md.)
-Mat3 expRotation(const Vec3& phi) {
-  const double theta2 = phi.squaredNorm();
-  double a, b;
-  if (theta2 < 1e-8) {
-    a = 1.0 - theta2 / 6.0;
-    b = 0.5 - theta2 / 24.0;
-  } else {
-    const double theta = std::sqrt(theta2);
-    a = std::sin(theta) / theta;
-    b = (1.0 - std::cos(theta)) / theta2;
-  }
-  Mat3 K;
-  K << 0.0, -phi.z(), phi.y(), phi.z(), 0.0, -phi.x(), -phi.y(), phi.x(), 0.0;
-  return Mat3::Identity() + a * K + b * (K * K);
-}
-
-}  // namespace
 
 const char* toString(StrapdownStatus status) {
   switch (status) {
@@ -50,7 +30,7 @@ StrapdownStatus strapdownStep(const NavState& x0, const ImuSample& s0, const Imu
   const Vec3 f0 = s0.f_i - bias.b_a, f1 = s1.f_i - bias.b_a;
   NavState x;
   x.t = s1.t;
-  x.R_b_i = x0.R_b_i * expRotation(0.5 * (w0 + w1) * dt + w0.cross(w1) * (dt * dt / 12.0));
+  x.R_b_i = x0.R_b_i * lie::expSO3<double>(0.5 * (w0 + w1) * dt + w0.cross(w1) * (dt * dt / 12.0));
   const Vec3 a0 = x0.R_b_i * f0 + g_b;
   const Vec3 a1 = x.R_b_i * f1 + g_b;
   x.v_b_i = x0.v_b_i + 0.5 * (a0 + a1) * dt;

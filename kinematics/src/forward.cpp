@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "hexapose/lie/so3.hpp"
+
 namespace hexapose {
 
 const char* toString(FkStatus status) {
@@ -147,27 +149,6 @@ struct Lu6 {
   }
 };
 
-// R <- Exp(phi) R (Rodrigues). Below 0.01 rad the coefficients come from their series
-// (truncation error < 1e-20), which spares sin and cos in the last Newton steps.
-void rotateLeft(const Vec3& phi, Mat3* R) {
-  const double t2 = phi.squaredNorm();
-  double a, b;  // Exp(phi) = I + a [phi]x + b [phi]x^2
-  if (t2 < 1e-4) {
-    a = 1.0 - t2 / 6.0 * (1.0 - t2 / 20.0 * (1.0 - t2 / 42.0));
-    b = 0.5 * (1.0 - t2 / 12.0 * (1.0 - t2 / 30.0 * (1.0 - t2 / 56.0)));
-  } else {
-    const double t = std::sqrt(t2);
-    a = std::sin(t) / t;
-    b = (1.0 - std::cos(t)) / t2;
-  }
-  const double x = phi.x(), y = phi.y(), z = phi.z();
-  Mat3 E;
-  E << 1.0 - b * (y * y + z * z), b * x * y - a * z, b * x * z + a * y,  //
-      b * x * y + a * z, 1.0 - b * (x * x + z * z), b * y * z - a * x,   //
-      b * x * z - a * y, b * y * z + a * x, 1.0 - b * (x * x + y * y);
-  *R = E * *R;
-}
-
 }  // namespace
 
 // Newton in the base frame. With s_k = R P_k + p - B_k, l_k = |s_k| and n_k = s_k / l_k,
@@ -258,7 +239,7 @@ FkSummary forwardKinematics(const Geometry& g, const StrutLengths& lengths, cons
       rho *= shrink;
       phi *= shrink;
     }
-    rotateLeft(phi, &T.R);
+    T.R = lie::expSO3<double>(phi) * T.R;  // left update: R <- Exp(phi) R
     T.p += rho;
   }
   if (!factorised) {

@@ -4,34 +4,6 @@
 
 namespace hexapose {
 
-Mat3 expSO3(const Vec3& phi) {
-  const double theta2 = phi.squaredNorm();
-  double a, b;  // R = I + a [phi]x + b [phi]x^2
-  if (theta2 < 1e-8) {
-    // Taylor series; the next terms are below 1e-17 at theta^2 = 1e-8.
-    a = 1.0 - theta2 / 6.0;
-    b = 0.5 - theta2 / 24.0;
-  } else {
-    const double theta = std::sqrt(theta2);
-    a = std::sin(theta) / theta;
-    b = (1.0 - std::cos(theta)) / theta2;
-  }
-  const Mat3 K = hat(phi);
-  return Mat3::Identity() + a * K + b * (K * K);
-}
-
-Vec3 logSO3(const Mat3& R) {
-  // Through the quaternion: stable near 0 and near pi (Eigen picks the robust branch).
-  Eigen::Quaterniond q(R);
-  q.normalize();
-  if (q.w() < 0.0) q.coeffs() = -q.coeffs();
-  const Vec3 v = q.vec();
-  const double s = v.norm();
-  if (s < 1e-10) return 2.0 * v / q.w();  // theta ~ 2 s, exact to O(s^3)
-  const double theta = 2.0 * std::atan2(s, q.w());
-  return (theta / s) * v;
-}
-
 Mat3 rotationFromRpy(const Vec3& rpy) {
   return (Eigen::AngleAxisd(rpy.z(), Vec3::UnitZ()) * Eigen::AngleAxisd(rpy.y(), Vec3::UnitY()) *
           Eigen::AngleAxisd(rpy.x(), Vec3::UnitX()))

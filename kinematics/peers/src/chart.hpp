@@ -4,15 +4,13 @@
 // R0 the seed attitude, p the absolute platform position [m], phi a rotation vector [rad].
 // With c_k = R(x) P_k, s_k = c_k + p - B_k, n_k = s_k / |s_k|, the residual is
 //   f_k(x) = |s_k| - l_k,
-// and since d(Exp(phi) b)/dphi = -[Exp(phi) b]x J_l(phi) (J_l the left Jacobian of SO(3)),
+// and since d(Exp(phi) b)/dphi = -[Exp(phi) b]x J_l(phi) (J_l the left Jacobian of SO(3),
+// lie::leftJacobianSO3),
 //   df_k/dx = [ n_k^T , (c_k x n_k)^T J_l(phi) ],
 // the exact derivative, so each solver runs its own method unhandicapped.
 #include "hexapose/kinematics/geometry.hpp"
 
 namespace hexapose::fk_peers::detail {
-
-/// Left Jacobian of SO(3): J_l(phi) = I + (1 - cos t)/t^2 K + (t - sin t)/t^3 K^2, K = hat(phi).
-Mat3 leftJacobianSO3(const Vec3& phi);
 
 inline Pose chartPose(const Mat3& R0, const Vec6& x) { return {expSO3(x.tail<3>()) * R0, x.head<3>()}; }
 

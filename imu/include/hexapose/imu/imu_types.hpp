@@ -1,12 +1,15 @@
 #pragma once
 /// Value types of the imu module (SI units; frames per conventions.md). The imu module does
-/// not know the kinematics module: rigid-body quantities come in as plain Eigen values.
+/// not know the kinematics module: rigid-body quantities come in as plain Eigen values, of the
+/// types the Lie-group core declares once (hexapose/lie/types.hpp, target hexapose::lie).
 #include <Eigen/Core>
+
+#include "hexapose/lie/types.hpp"
 
 namespace hexapose::imu {
 
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
+using hexapose::Mat3;
+using hexapose::Vec3;
 
 /// One six-axis sample: specific force f_i = R_b_i^T (a_b - g_b) [m/s^2] and angular rate
 /// w_i [rad/s], both in the IMU frame i, instantaneous values at time t [s].

@@ -6,24 +6,24 @@
 /// Here Exp is the *decoupled* exponential of SO(3) x R^3:
 ///   R = R_ref * Exp_SO3(phi),  p = p_ref + R_ref * rho,
 /// which agrees with the SE(3) exponential to first order (so all Jacobians at xi = 0
-/// are the same) and keeps position and rotation errors separately readable.
+/// are the same) and keeps position and rotation errors separately readable. The same
+/// right-perturbation convention as the Lie-group core (hexapose/lie/so3.hpp), which has the
+/// true SE(3) exponential (hexapose/lie/se3.hpp).
 #include <Eigen/Geometry>
 
 #include "hexapose/kinematics/types.hpp"
+#include "hexapose/lie/so3.hpp"
 
 namespace hexapose {
 
+/// hat, Exp and Log of SO(3) for double: thin forwards to the Lie-group core
+/// (hexapose/lie/so3.hpp, which states the tangent convention and holds the Jacobians).
 /// Skew-symmetric matrix: hat(a) * b == a.cross(b).
-inline Mat3 hat(const Vec3& a) {
-  Mat3 m;
-  m << 0.0, -a.z(), a.y(), a.z(), 0.0, -a.x(), -a.y(), a.x(), 0.0;
-  return m;
-}
-
+inline Mat3 hat(const Vec3& a) { return lie::hat<double>(a); }
 /// Exp of SO(3): rotation vector phi [rad] to rotation matrix (Rodrigues), exact near 0.
-Mat3 expSO3(const Vec3& phi);
+inline Mat3 expSO3(const Vec3& phi) { return lie::expSO3<double>(phi); }
 /// Log of SO(3): rotation matrix to rotation vector [rad], |phi| <= pi; accurate near 0 and pi.
-Vec3 logSO3(const Mat3& R);
+inline Vec3 logSO3(const Mat3& R) { return lie::logSO3<double>(R); }
 /// R = Rz(yaw) * Ry(pitch) * Rx(roll), angles [rad] (conventions.md `rpy_deg`, in rad).
 Mat3 rotationFromRpy(const Vec3& rpy);
 /// Inverse of rotationFromRpy, pitch in [-pi/2, pi/2].

@@ -1,11 +1,12 @@
 #pragma once
 /// Small fixed-size value types shared by every hexapose module (SI units throughout).
+/// Vec3 and Mat3 are declared once, in hexapose/lie/types.hpp.
 #include <Eigen/Core>
+
+#include "hexapose/lie/types.hpp"
 
 namespace hexapose {
 
-using Vec3 = Eigen::Vector3d;
-using Mat3 = Eigen::Matrix3d;
 using Vec6 = Eigen::Matrix<double, 6, 1>;
 using Mat66 = Eigen::Matrix<double, 6, 6>;
 /// Six strut lengths l_1..l_6 [m].
