@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "hexapose/io/csv.hpp"
+#include "hexapose/io/csv_stream.hpp"
 #include "hexapose/io/errors.hpp"
 
 namespace hexapose::apps {
@@ -40,52 +41,41 @@ std::string configPath(const std::string& relative) {
 std::vector<std::string> poseColumns() { return {"t", "x", "y", "z", "qw", "qx", "qy", "qz"}; }
 std::vector<std::string> lengthColumns() { return {"t", "l1", "l2", "l3", "l4", "l5", "l6"}; }
 
+// The whole-file readers are the streaming ones (hexapose/io/csv_stream.hpp) run to the end,
+// so both report the same errors on the same line.
 TimedPoses readPoseCsv(const std::string& path) {
-  const io::CsvColumns table = io::readCsvColumns(path, poseColumns());
-  io::requireStrictlyIncreasingTime(table, 0, path);
+  io::PoseCsvStream in(path);
   TimedPoses out;
-  for (size_t i = 0; i < table.rows(); ++i) {
-    const auto c = [&](size_t k) { return table.columns[k][i]; };
-    const Eigen::Quaterniond q(c(4), c(5), c(6), c(7));
-    if (std::abs(q.norm() - 1.0) > 1e-6) {
-      io::throwAt(path, table.lines[i],
-                  "quaternion (qw, qx, qy, qz) has norm " + std::to_string(q.norm()) +
-                      ", expected a unit quaternion (within 1e-6)");
-    }
-    out.t.push_back(c(0));
-    out.T_b_p.push_back(Pose::fromQuaternion(q, Vec3(c(1), c(2), c(3))));
-    out.lines.push_back(table.lines[i]);
+  double t;
+  Pose T_b_p;
+  while (in.next(&t, &T_b_p)) {
+    out.t.push_back(t);
+    out.T_b_p.push_back(T_b_p);
+    out.lines.push_back(in.line());
   }
   return out;
 }
 
 TimedLengths readLengthsCsv(const std::string& path) {
-  const io::CsvColumns table = io::readCsvColumns(path, lengthColumns());
-  io::requireStrictlyIncreasingTime(table, 0, path);
+  io::LengthsCsvStream in(path);
   TimedLengths out;
-  for (size_t i = 0; i < table.rows(); ++i) {
-    StrutLengths l;
-    for (int k = 0; k < 6; ++k) {
-      l[k] = table.columns[k + 1][i];
-      if (!(l[k] > 0.0)) {
-        io::throwAt(path, table.lines[i], "l" + std::to_string(k + 1) + " must be a positive length in m");
-      }
-    }
-    out.t.push_back(table.columns[0][i]);
+  double t;
+  StrutLengths l;
+  while (in.next(&t, &l)) {
+    out.t.push_back(t);
     out.lengths.push_back(l);
-    out.lines.push_back(table.lines[i]);
+    out.lines.push_back(in.line());
   }
   return out;
 }
 
 TimedImu readImuCsv(const std::string& path) {
-  const io::CsvColumns table = io::readCsvColumns(path, {"t", "ax", "ay", "az", "wx", "wy", "wz"});
-  io::requireStrictlyIncreasingTime(table, 0, path);
+  io::ImuCsvStream in(path);
   TimedImu out;
-  for (size_t i = 0; i < table.rows(); ++i) {
-    const auto c = [&](size_t k) { return table.columns[k][i]; };
-    out.samples.push_back({c(0), Vec3(c(1), c(2), c(3)), Vec3(c(4), c(5), c(6))});
-    out.lines.push_back(table.lines[i]);
+  imu::ImuSample s;
+  while (in.next(&s)) {
+    out.samples.push_back(s);
+    out.lines.push_back(in.line());
   }
   return out;
 }

@@ -7,8 +7,10 @@
 #include "common.hpp"
 #include "fk_all.hpp"
 #include "hexapose/io/csv.hpp"
+#include "hexapose/io/csv_stream.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
+#include "hexapose/io/progress.hpp"
 #include "hexapose/kinematics/forward.hpp"
 #include "subcommand.hpp"
 
@@ -34,17 +36,22 @@ int runFk(const FkCliOptions& o) {
   std::string why;
   if (!options.isValid(&why)) throw io::InputError("--max-iterations/--tolerance: " + why);
   Pose seed = o.seed_pose.empty() ? geometry.T_b_p_home : io::parsePoseText(o.seed_pose, "--seed-pose");
-  const TimedLengths input = readLengthsCsv(o.lengths);
+  io::LengthsCsvStream input(o.lengths);  // row by row: a record of any length streams
 
   auto columns = poseColumns();
   for (const char* c : {"status", "iterations", "residual", "rcond"}) columns.emplace_back(c);
   io::CsvWriter out(o.out, columns,
                     {"hexapose fk, geometry " + geometry.name + "; pose of p in b (m, unit quaternion q_b_p)"});
   int failures = 0;
-  for (size_t i = 0; i < input.t.size(); ++i) {
+  int64_t rows = 0;
+  io::Progress progress("hexapose fk");
+  double t;
+  StrutLengths lengths;
+  while (input.next(&t, &lengths)) {
+    if (++rows % 4096 == 0) progress.update(rows, input.reader().fractionRead());
     Pose T_b_p;
-    const FkSummary s = forwardKinematics(geometry, input.lengths[i], seed, &T_b_p, options);
-    out << input.t[i];
+    const FkSummary s = forwardKinematics(geometry, lengths, seed, &T_b_p, options);
+    out << t;
     if (s.converged()) {
       const Eigen::Quaterniond q = T_b_p.quaternion();
       out << T_b_p.p.x() << T_b_p.p.y() << T_b_p.p.z() << q.w() << q.x() << q.y() << q.z();
@@ -54,15 +61,16 @@ int runFk(const FkCliOptions& o) {
       for (int k = 0; k < 7; ++k) out << std::numeric_limits<double>::quiet_NaN();
       ++failures;
       std::fprintf(stderr, "hexapose fk: %s:%ld: did not converge: %s after %d iterations, residual %.3g m%s\n",
-                   o.lengths.c_str(), input.lines[i], toString(s.status), s.iterations, s.residual,
+                   o.lengths.c_str(), input.line(), toString(s.status), s.iterations, s.residual,
                    s.out_of_stroke ? " (lengths outside the stroke)" : "");
     }
     out.text(toString(s.status)) << static_cast<double>(s.iterations) << s.residual << s.rcond;
     out.endRow();
   }
   out.close();
+  progress.finish();
   if (failures > 0) {
-    std::fprintf(stderr, "hexapose fk: %d of %zu rows did not converge\n", failures, input.t.size());
+    std::fprintf(stderr, "hexapose fk: %d of %lld rows did not converge\n", failures, static_cast<long long>(rows));
     return 1;
   }
   return 0;

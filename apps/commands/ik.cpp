@@ -4,7 +4,9 @@
 
 #include "common.hpp"
 #include "hexapose/io/csv.hpp"
+#include "hexapose/io/csv_stream.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
+#include "hexapose/io/progress.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 #include "subcommand.hpp"
 
@@ -19,26 +21,33 @@ struct IkOptions {
 
 int runIk(const IkOptions& o) {
   const Geometry geometry = io::loadGeometry(o.geometry);
-  const TimedPoses poses = readPoseCsv(o.poses);
+  io::PoseCsvStream poses(o.poses);  // row by row: a record of any length streams
   auto columns = lengthColumns();
   columns.push_back("in_stroke");
   io::CsvWriter out(o.out, columns, {"hexapose ik, geometry " + geometry.name + "; lengths in m"});
   int violations = 0;
-  for (size_t i = 0; i < poses.t.size(); ++i) {
-    const StrutLengths l = inverseKinematics(geometry, poses.T_b_p[i]);
+  int64_t rows = 0;
+  io::Progress progress("hexapose ik");
+  double t;
+  Pose T_b_p;
+  while (poses.next(&t, &T_b_p)) {
+    if (++rows % 4096 == 0) progress.update(rows, poses.reader().fractionRead());
+    const StrutLengths l = inverseKinematics(geometry, T_b_p);
     const unsigned bad = strokeViolations(geometry, l);
-    out << poses.t[i];
+    out << t;
     for (int k = 0; k < 6; ++k) out << l[k];
     out << (bad ? 0.0 : 1.0);
     out.endRow();
     if (bad && ++violations <= 10) {
       std::fprintf(stderr, "hexapose ik: %s:%ld: pose outside the stroke [%g, %g] m (struts mask 0x%02x)\n",
-                   o.poses.c_str(), poses.lines[i], geometry.strut_min, geometry.strut_max, bad);
+                   o.poses.c_str(), poses.line(), geometry.strut_min, geometry.strut_max, bad);
     }
   }
   out.close();
+  progress.finish();
   if (violations > 0) {
-    std::fprintf(stderr, "hexapose ik: %d of %zu poses outside the stroke\n", violations, poses.t.size());
+    std::fprintf(stderr, "hexapose ik: %d of %lld poses outside the stroke\n", violations,
+                 static_cast<long long>(rows));
     return 1;
   }
   return 0;

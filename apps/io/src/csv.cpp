@@ -54,6 +54,7 @@ CsvReader::CsvReader(std::string path, std::vector<std::string> columns) : path_
   struct stat st;
   if (fstat(fileno(file_), &st) == 0 && S_ISREG(st.st_mode) && st.st_size >= 0) {
     chunk = std::clamp(static_cast<size_t>(st.st_size) + 1, size_t{4096}, kReadChunk);
+    file_size_ = static_cast<uint64_t>(st.st_size);
   }
   buffer_.resize(chunk);
   std::string_view line;
@@ -134,6 +135,7 @@ bool CsvReader::readLine(std::string_view* line) {
     }
     begin_ = 0;
     end_ = got;
+    read_total_ += got;
   }
 }
 
@@ -258,6 +260,25 @@ void CsvWriter::endRow() {
   buffer_ += '\n';
   in_row_ = 0;
   flushIfFull();
+}
+
+void CsvWriter::comment(std::string_view text) {
+  if (in_row_ > 0) {
+    buffer_.resize(buffer_.rfind('\n') + 1);
+    in_row_ = 0;
+  }
+  buffer_ += "# ";
+  buffer_.append(text);
+  buffer_ += '\n';
+  flushIfFull();
+}
+
+void CsvWriter::flush() {
+  if (file_ == nullptr) return;
+  if (std::fwrite(buffer_.data(), 1, buffer_.size(), file_) != buffer_.size() || std::fflush(file_) != 0) {
+    throwAt(path_, 0, "write error");
+  }
+  buffer_.clear();
 }
 
 void CsvWriter::flushIfFull() {

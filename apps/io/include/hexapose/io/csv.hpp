@@ -3,6 +3,7 @@
 /// columns, `#` comment lines allowed before it, columns found by name, extra columns
 /// ignored. Numbers are parsed with std::from_chars (no stream extraction), so a
 /// 1 GB record streams at disk speed. Every error names the file and line.
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <span>
@@ -34,6 +35,14 @@ class CsvReader {
   const std::string& path() const { return path_; }
   /// Line number (1-based) of the row last returned by next().
   long line() const { return line_; }
+  /// Bytes of the file consumed so far (for progress reports).
+  uint64_t bytesConsumed() const { return read_total_ - (end_ - begin_); }
+  /// Size of the file in bytes; 0 when unknown (stdin, a pipe).
+  uint64_t fileSize() const { return file_size_; }
+  /// Fraction of the file consumed, [0, 1]; -1 when its size is unknown.
+  double fractionRead() const {
+    return file_size_ > 0 ? static_cast<double>(bytesConsumed()) / static_cast<double>(file_size_) : -1.0;
+  }
 
  private:
   bool readLine(std::string_view* line);
@@ -46,6 +55,7 @@ class CsvReader {
   bool eof_ = false;
   std::string carry_;
   long line_ = 0;
+  uint64_t read_total_ = 0, file_size_ = 0;
   std::vector<std::string> header_;
   std::vector<int> selected_;  // header index -> output slot, -1 if ignored
 };
@@ -80,6 +90,11 @@ class CsvWriter {
   CsvWriter& text(std::string_view value);
   /// Ends the row; throws InputError if the row has the wrong number of cells.
   void endRow();
+  /// A `# text` comment line between rows (e.g. a trailer after the last row); the row in
+  /// progress, if any, is dropped.
+  void comment(std::string_view text);
+  /// Writes what is buffered to the file now (rows already ended are then on disk).
+  void flush();
   /// Flushes; throws InputError naming the file on a write error.
   void close();
 

@@ -1,0 +1,145 @@
+#include "hexapose/experiments/estimate_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace hexapose::experiments {
+
+SimulatedEstimate simulateForEstimate(const sim::HexapodScenario& scenario, uint64_t seed) {
+  SimulatedEstimate e;
+  sim::HexapodRunResult run = sim::runHexapod(scenario, seed, 0);
+  if (!run.summary.ok()) {
+    e.message = "simulation failed: " + run.summary.message;
+    return e;
+  }
+  e.ok = true;
+  e.setup.geometry = scenario.geometry;
+  e.setup.imu_model = scenario.imu;
+  e.setup.rate_hz = scenario.sample_rate_hz;
+  e.imu = std::move(run.imu);
+  e.encoders = std::move(run.encoders);
+  e.T_b_p_commanded = std::move(run.T_b_p_commanded);
+  e.T_b_p_truth = std::move(run.T_b_p);
+  // The drawing's values (HexapodScenario::nominal()), never the simulated as-built truth.
+  const sim::HexapodNominal drawing = scenario.nominal();
+  e.setup.nominal =
+      fusion::nominalMachineModel(drawing.platform_mass, drawing.platform_inertia, drawing.strut_stiffness,
+                                  drawing.strut_damping, drawing.encoder_backlash, drawing.T_p_i.p);
+  e.setup.nominal.sag = {drawing.sag_mass, drawing.sag_stiffness};
+  e.setup.encoder_resolution = drawing.encoder_resolution;
+  return e;
+}
+
+EstimateSetup recordedSetup(const Geometry& geometry, const imu::ImuModel& imu_model, double rate_hz,
+                            double platform_mass, double strut_stiffness) {
+  EstimateSetup s;
+  s.geometry = geometry;
+  s.imu_model = imu_model;
+  s.rate_hz = rate_hz;
+  if (platform_mass > 0.0 && strut_stiffness > 0.0) {
+    s.nominal = fusion::nominalMachineModel(platform_mass, Vec3::Zero(), strut_stiffness, 0.0, 0.0, geometry.T_p_i.p);
+  }
+  return s;
+}
+
+fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, const EstimateChoices& choices) {
+  fusion::CorrectorOptions options;
+  options.ekf = fusion::ekfOptionsFromImuModel(setup.imu_model, setup.rate_hz);
+  options.imu_delay = fusion::imuGroupDelay(setup.imu_model, setup.rate_hz);
+  options.accel_range = setup.imu_model.accelerometer.range;
+  options.gyro_range = setup.imu_model.gyroscope.range;
+  options.machine = choices.machine ? *choices.machine : setup.nominal;
+  if (choices.no_compliance) options.machine = fusion::MachineModel{};  // no flex, sag or backlash model
+  if (choices.strut_sigma > 0.0) {
+    options.strut_length_sigma = choices.strut_sigma;
+  } else if (options.machine.flex.enabled() && setup.encoder_resolution > 0.0) {
+    options.strut_length_sigma = setup.encoder_resolution / std::sqrt(12.0);
+  }
+  return options;
+}
+
+std::vector<std::string> EstimateSummary::summaryLines(const std::string& machine_source) const {
+  return fusion::estimateSummaryLines(status_counts, fused_published, samples, samples > 0 ? &last : nullptr,
+                                      machine_source);
+}
+
+EstimateRun::EstimateRun(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth,
+                         double rate_hz)
+    : stepper_(geometry, options) {
+  if (with_truth) table_.emplace(geometry, rate_hz);
+}
+
+bool EstimateRun::start(const EstimateInput& first, std::string* why) {
+  started_ = stepper_.reset(first.imu, first.encoders, first.T_b_p_commanded, why);
+  return started_;
+}
+
+const fusion::PipelineSample& EstimateRun::push(const EstimateInput& in) {
+  stepper_.step(in.imu, in.encoders, in.T_b_p_commanded, &sample_);
+  max_correction_ = std::max(max_correction_, sample_.output.strut_corrections.cwiseAbs().maxCoeff());
+  if (table_) table_->add(in.T_b_p_commanded, sample_, in.T_b_p_truth);
+  return sample_;
+}
+
+EstimateSummary EstimateRun::finish() {
+  EstimateSummary s;
+  s.ok = started_;
+  s.status_counts = stepper_.statusCounts();
+  s.samples = stepper_.steps();
+  s.fused_published = stepper_.fusedPublished();
+  s.max_correction = max_correction_;
+  s.last = sample_.output;
+  if (table_) s.table = table_->finish(&s.message);
+  return s;
+}
+
+EstimateSummary runEstimate(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth,
+                            double rate_hz, const EstimateSource& source, const EstimateSink& sink,
+                            const EstimateProgress& progress, int64_t progress_every) {
+  EstimateRun run(geometry, options, with_truth, rate_hz);
+  EstimateInput in;
+  EstimateSummary failed;
+  if (!source(&in)) {
+    failed.message = "need at least 2 synchronous samples of imu, encoders and commanded poses";
+    return failed;
+  }
+  if (!run.start(in, &failed.message)) return failed;
+  int64_t n = 0;
+  while (source(&in)) {
+    const fusion::PipelineSample& out = run.push(in);
+    if (sink) sink(in, out);
+    if (progress && ++n % progress_every == 0) progress(n);
+  }
+  EstimateSummary summary = run.finish();
+  if (summary.samples == 0) {
+    failed.message = "need at least 2 synchronous samples of imu, encoders and commanded poses";
+    return failed;
+  }
+  return summary;
+}
+
+EstimateSummary runEstimateInMemory(const Geometry& geometry, const fusion::CorrectorOptions& options, double rate_hz,
+                                    std::span<const imu::ImuSample> imu, std::span<const StrutLengths> encoders,
+                                    std::span<const Pose> T_b_p_commanded, std::span<const Pose> T_b_p_truth,
+                                    std::vector<fusion::PipelineSample>* samples) {
+  EstimateSummary s;
+  fusion::PipelineResult r = fusion::runPipeline(geometry, options, {imu, encoders, T_b_p_commanded});
+  if (!r.ok()) {
+    s.message = r.message;
+    return s;
+  }
+  s.ok = true;
+  for (int k = 0; k < fusion::kCorrectorStatusCount; ++k) s.status_counts[static_cast<size_t>(k)] = r.status_counts[k];
+  s.samples = static_cast<int64_t>(r.samples.size());
+  for (const fusion::PipelineSample& p : r.samples) {
+    s.fused_published += p.output.fused_published ? 1 : 0;
+    s.max_correction = std::max(s.max_correction, p.output.strut_corrections.cwiseAbs().maxCoeff());
+  }
+  s.last = r.samples.back().output;
+  if (!T_b_p_truth.empty()) s.table = fusion::errorTable(geometry, r, T_b_p_truth, T_b_p_commanded, rate_hz);
+  if (samples != nullptr) *samples = std::move(r.samples);
+  return s;
+}
+
+}  // namespace hexapose::experiments
