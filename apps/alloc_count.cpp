@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdlib>
 #include <new>
 
 #if defined(__SANITIZE_ADDRESS__) || defined(HEXAPOSE_SANITIZE)
@@ -13,6 +14,13 @@
 #endif
 #ifndef HEXAPOSE_COUNT_ALLOCATIONS
 #define HEXAPOSE_COUNT_ALLOCATIONS 1
+#endif
+// Sanitizer builds of the tests: operator new is still replaced (forwarding to the sanitizer's
+// malloc), so a no-allocation test keeps guarding new there.
+#if !HEXAPOSE_COUNT_ALLOCATIONS && defined(HEXAPOSE_ALLOC_COUNT_NEW_UNDER_SANITIZERS)
+#define HEXAPOSE_COUNT_NEW_ONLY 1
+#else
+#define HEXAPOSE_COUNT_NEW_ONLY 0
 #endif
 
 namespace {
@@ -81,4 +89,35 @@ void operator delete(void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete(void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
 void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { __libc_free(p); }
+#endif
+
+#if HEXAPOSE_COUNT_NEW_ONLY
+namespace {
+void* countedNew(std::size_t size) {
+  void* p = std::malloc(size == 0 ? 1 : size);
+  if (p == nullptr) throw std::bad_alloc();
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return p;
+}
+void* countedAlignedNew(std::size_t size, std::align_val_t align) {
+  const std::size_t a = static_cast<std::size_t>(align);
+  void* p = std::aligned_alloc(a, (size + a - 1) / a * a);
+  if (p == nullptr) throw std::bad_alloc();
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  return p;
+}
+}  // namespace
+
+void* operator new(std::size_t size) { return countedNew(size); }
+void* operator new[](std::size_t size) { return countedNew(size); }
+void* operator new(std::size_t size, std::align_val_t a) { return countedAlignedNew(size, a); }
+void* operator new[](std::size_t size, std::align_val_t a) { return countedAlignedNew(size, a); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 #endif

@@ -9,20 +9,42 @@ include(GoogleTest)
 # a message when it is absent.
 set(HEXAPOSE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
     "Folder with optional external test data (data/peer-nga/); tests needing it skip when absent")
-add_library(hexapose_test_common STATIC ${CMAKE_CURRENT_SOURCE_DIR}/common/alloc_counter.cpp)
+# The allocation counter is the one of the hexapose executable (apps/alloc_count.cpp: new and
+# the malloc family); tests/common/alloc_counter.hpp forwards to it. Under the sanitizers it
+# still counts operator new in the test programs (HEXAPOSE_ALLOC_COUNT_NEW_UNDER_SANITIZERS).
+add_library(hexapose_test_common STATIC ${PROJECT_SOURCE_DIR}/apps/alloc_count.cpp)
 target_include_directories(hexapose_test_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common)
 target_link_libraries(hexapose_test_common PUBLIC Eigen3::Eigen)
+target_compile_definitions(hexapose_test_common PRIVATE HEXAPOSE_ALLOC_COUNT_NEW_UNDER_SANITIZERS)
 target_compile_definitions(hexapose_test_common PUBLIC
   HEXAPOSE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" HEXAPOSE_SHARED_DIR="${HEXAPOSE_SHARED_DIR}")
 
+# The libraries each test folder links: the modules it tests, plus hexapose::io where its tests
+# read the shipped config/ files as fixtures (io links what it parses into). A folder not listed
+# here links every library, as all folders did before, so a new folder works at once (and
+# should then get its own line).
+set(_test_libs_kinematics hexapose::kinematics hexapose::fk_peers hexapose::io Ceres::ceres)  # Ceres: ceres::Jet
+set(_test_libs_imu hexapose::imu hexapose::imu_fit hexapose::sim hexapose::io)
+set(_test_libs_sim hexapose::sim hexapose::io)
+set(_test_libs_fusion hexapose::fusion hexapose::sim hexapose::io)
+set(_test_libs_soak hexapose::fusion)
+set(_test_libs_io hexapose::io)
+set(_test_libs_apps hexapose::io)
+set(_test_libs_capi hexapose::capi hexapose::io)
+set(_test_libs_commission hexapose::commission hexapose::io)
+set(_test_libs_experiments hexapose::experiments hexapose::io)
+
 if(HEXAPOSE_BUILD_TESTS)
   # Every folder tests/<name>/ with *_test.cpp files is one test program (new folders are
-  # picked up on configure); libraries that exist in this configuration are linked.
+  # picked up on configure), linked with its line above. A GoogleTest test whose suite or name
+  # contains "Slow" gets the ctest label `slow`, which the sanitizer pass of
+  # scripts/run-tests.sh skips (-LE slow).
   file(GLOB _test_dirs LIST_DIRECTORIES true RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/*")
-  set(_optional_libs)
-  foreach(_lib hexapose::commission hexapose::experiments hexapose::capi)
+  set(_all_libs hexapose::kinematics hexapose::imu hexapose::imu_fit hexapose::sim hexapose::fusion hexapose::io
+    Ceres::ceres)
+  foreach(_lib hexapose::commission hexapose::experiments hexapose::capi hexapose::fk_peers)
     if(TARGET ${_lib})
-      list(APPEND _optional_libs ${_lib})
+      list(APPEND _all_libs ${_lib})
     endif()
   endforeach()
   foreach(module ${_test_dirs})
@@ -33,21 +55,23 @@ if(HEXAPOSE_BUILD_TESTS)
     if(NOT _tests)
       continue()
     endif()
+    if(DEFINED _test_libs_${module})
+      set(_libs ${_test_libs_${module}})
+    else()
+      set(_libs ${_all_libs})
+    endif()
     add_executable(hexapose_${module}_tests ${_tests})
-    target_link_libraries(hexapose_${module}_tests PRIVATE GTest::gtest GTest::gtest_main hexapose_test_common
-      hexapose::kinematics hexapose::imu hexapose::imu_fit hexapose::sim hexapose::fusion hexapose::io Ceres::ceres ${_optional_libs})
+    target_link_libraries(hexapose_${module}_tests PRIVATE GTest::gtest GTest::gtest_main hexapose_test_common ${_libs})
     if(module STREQUAL "apps")
       add_dependencies(hexapose_apps_tests hexapose)
       target_compile_definitions(hexapose_apps_tests PRIVATE HEXAPOSE_EXE="$<TARGET_FILE:hexapose>")
     endif()
-    gtest_discover_tests(hexapose_${module}_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+    gtest_discover_tests(hexapose_${module}_tests TEST_FILTER "-*Slow*" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+    gtest_discover_tests(hexapose_${module}_tests TEST_FILTER "*Slow*" DISCOVERY_TIMEOUT 120
+      PROPERTIES TIMEOUT 900 LABELS slow)
   endforeach()
   # The installed package: consumers, the README's C++ example, the installed binary (label package).
   add_subdirectory(package)
-  # fk-bench's peer solvers (issue 3) are tested with the kinematics.
-  if(TARGET hexapose_kinematics_tests)
-    target_link_libraries(hexapose_kinematics_tests PRIVATE hexapose::fk_peers)
-  endif()
 endif()
 
 if(HEXAPOSE_BUILD_BENCHMARKS)

@@ -81,9 +81,23 @@ TEST(ForwardKinematics, AllocatesNothing) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(test::allocationCount() - before, 0u);
   EXPECT_TRUE(s.converged());
-  // the counter itself works: a vector allocates
+  // the counter itself works: a vector allocates (operator new) ...
   const std::size_t mark = test::allocationCount();
   std::vector<double> v(10);
+  EXPECT_GT(test::allocationCount(), mark);
+}
+
+// ... and so does a dynamic Eigen matrix, through std::malloc: the heap use that
+// set_is_malloc_allowed(false) reports only in builds with assertions, so a Release
+// no-allocation test relies on the counter seeing malloc.
+TEST(AllocationCounter, SeesEigensMallocInRelease) {
+  if (!test::mallocIsCounted()) GTEST_SKIP() << "sanitizer build: only operator new is counted";
+  const std::size_t mark = test::allocationCount();
+  Eigen::VectorXd x = Eigen::VectorXd::LinSpaced(64, 0.0, 63.0);
+  static double* volatile escape = nullptr;
+  escape = x.data();
+  EXPECT_EQ(x.sum(), 63.0 * 32.0);
+  EXPECT_NE(escape, nullptr);
   EXPECT_GT(test::allocationCount(), mark);
 }
 

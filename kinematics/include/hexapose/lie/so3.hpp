@@ -18,6 +18,7 @@
 ///   Jl^-1(phi) = I - K / 2 + (1 - (t/2) cot(t/2)) / t^2 K^2,   Jr(phi) = Jl(-phi).
 /// Every coefficient comes from its Taylor series (to t^6) below t^2 = smallAngleSquared<S>(),
 /// where the closed forms cancel; the series need no sqrt, so Jets have exact derivatives at 0.
+/// (float evaluates the coefficients in double.)
 /// Log is exact up to t = pi (through the quaternion of R, Shepperd's branch choice).
 #include <cmath>
 #include <type_traits>
@@ -26,15 +27,12 @@
 
 namespace hexapose::lie {
 
-/// t^2 [rad^2] below which the coefficients come from their series (truncation < 1e-19 for
-/// double at 1e-4; float uses 0.1, where its closed forms would lose most digits).
+/// t^2 [rad^2] below which the coefficients come from their series (truncation < 1e-19).
+/// float computes the coefficients in double (its own closed forms would lose most digits
+/// near the threshold), so the value holds for every scalar.
 template <typename S>
 constexpr double smallAngleSquared() {
-  if constexpr (std::is_same_v<S, float>) {
-    return 1e-1;
-  } else {
-    return 1e-4;
-  }
+  return 1e-4;
 }
 
 /// Skew-symmetric matrix: hat(a) * b == a.cross(b).
@@ -69,6 +67,11 @@ SO3Coefficients<S> so3Coefficients(const S& theta2) {
   using std::sin;
   using std::sqrt;
   SO3Coefficients<S> k;
+  if constexpr (std::is_same_v<S, float>) {
+    const SO3Coefficients<double> kd = so3Coefficients<double>(static_cast<double>(theta2));
+    return {static_cast<float>(kd.a), static_cast<float>(kd.b), static_cast<float>(kd.c),
+            static_cast<float>(kd.d), static_cast<float>(kd.e), static_cast<float>(kd.f)};
+  }
   const S& t2 = theta2;
   if (t2 < S(smallAngleSquared<S>())) {
     k.a = S(1) - t2 / S(6) * (S(1) - t2 / S(20) * (S(1) - t2 / S(42)));
