@@ -15,8 +15,9 @@
 // Between replays of the record the thread sleeps 10 ms (untimed): a controller sleeps between
 // cycles, and a SCHED_FIFO thread that starves the other tasks of its CPU is stopped by the
 // kernel for 50 ms a second (the fair server / RT throttling), a stall no code causes.
-// --period-us P paces the cycles at P us with clock_nanosleep(TIMER_ABSTIME), as a
-// controller's cyclic task does (200 000 cycles at 1000 us take 200 s).
+// --period-us P paces the steps at P us with clock_nanosleep(TIMER_ABSTIME), as a
+// controller's cyclic task does (200 000 cycles at 1000 us take 200 s); the caches are then
+// as cold as the other tasks sharing the CPU leave them. The FK loop is never paced.
 //
 // What the machine did: page faults, voluntary and involuntary context switches during the
 // timed loops (getrusage of the thread), the interrupts the pinned CPU took (/proc/interrupts),
