@@ -448,9 +448,16 @@ int main(int argc, char** argv) {
     int k = n;
     for (long c = 0; c < cycles; ++c) {
       if (k == n) {  // replay (untimed)
+        if (c > 0 && set.period_ns == 0) {
+          // the sleep leaves the caches cold (the first step after it took 22-45 us): the
+          // reset and two replayed cycles, untimed, warm them again
+          pauseUntimed(10'000'000);
+          corrector.reset(rec.imu[0], rec.lengths[0], g.T_b_p_home);
+          corrector.step(rec.imu[1], rec.lengths[1], rec.commanded[1], &out);
+          corrector.step(rec.imu[2], rec.lengths[2], rec.commanded[2], &out);
+        }
         corrector.reset(rec.imu[0], rec.lengths[0], g.T_b_p_home);
         k = 1;
-        if (c > 0 && set.period_ns == 0) pauseUntimed(10'000'000);
         clock_gettime(CLOCK_MONOTONIC, &next);
       }
       if (set.period_ns > 0) {
