@@ -6,7 +6,9 @@
 #include <memory>
 #include <optional>
 
+#include "cli_lists.hpp"
 #include "hexapose/imu/reconstruct.hpp"
+#include "hexapose/imu/sensor_tuning.hpp"
 #include "hexapose/io/accel_csv.hpp"
 #include "hexapose/io/bias_yaml.hpp"
 #include "hexapose/io/errors.hpp"
@@ -45,21 +47,15 @@ int runReduce(const ReduceCliOptions& o) {
     throw io::InputError("--integrator: expected rectangle, trapezoid or simpson, got '" + o.integrator + "'");
   if (!imu::parseReconstructionMethod(o.reconstruct.c_str(), &ro.method))
     throw io::InputError("--reconstruct: expected none, linear, quadratic or smoother, got '" + o.reconstruct + "'");
-  if (!o.window.empty()) {
-    if (o.window == "auto") {
-      ro.detect_window = true;
-    } else {
-      const auto comma = o.window.find(',');
-      char* end = nullptr;
-      if (comma == std::string::npos) throw io::InputError("--window: expected T0,T1 [s] or auto");
-      ro.window_t0 = std::strtod(o.window.c_str(), &end);
-      const bool ok0 = end == o.window.c_str() + comma;
-      ro.window_t1 = std::strtod(o.window.c_str() + comma + 1, &end);
-      if (!ok0 || *end != '\0' || !std::isfinite(ro.window_t0) || !std::isfinite(ro.window_t1) ||
-          !(ro.window_t1 > ro.window_t0))
-        throw io::InputError("--window: expected T0,T1 [s] with T0 < T1, got '" + o.window + "'");
-      ro.window_given = true;
-    }
+  if (o.window == "auto") {
+    ro.detect_window = true;
+  } else if (!o.window.empty()) {
+    const auto w = parseNumberPair(o.window);
+    if (!w || !(w->second > w->first))
+      throw io::InputError("--window: expected T0,T1 [s] with T0 < T1, or auto; got '" + o.window + "'");
+    ro.window_t0 = w->first;
+    ro.window_t1 = w->second;
+    ro.window_given = true;
   }
   const imu::SensorModel* sm = sensor ? &sensor->accelerometer : nullptr;
   io::AccelRecord rec = io::readAccelCsv(o.accel, sm, 3);
@@ -72,20 +68,13 @@ int runReduce(const ReduceCliOptions& o) {
     if (bias.unit == io::BiasUnit::Volts) {
       if (sm == nullptr || !sm->voltage.enabled)
         io::throwAt(o.bias_model, 0, "unit V needs --sensor with a voltage output to convert to m/s^2");
-      ro.bias_model.c0 = (bias.model.c0 - sm->voltage.zero_output) / sm->voltage.sensitivity;
-      ro.bias_model.c1 = bias.model.c1 / sm->voltage.sensitivity;
+      ro.bias_model = imu::biasModelToSi(ro.bias_model, sm->voltage);
     }
   }
-  if (sm != nullptr) {
-    // The smoother's noise model from the sensor file (white noise; slow bias terms as a random walk).
-    const imu::AxisErrors& e = sm->axis[0];
-    if (e.white_density > 0.0) ro.smoother.accel_noise_density = e.white_density;
-    double rw2 = e.random_walk * e.random_walk;
-    if (e.bias_instability > 0.0 && e.correlation_time > 0.0)
-      rw2 += 2.0 * e.bias_instability * e.bias_instability / e.correlation_time;
-    ro.smoother.bias_random_walk = std::sqrt(rw2);
-    // The smoother undoes the lag of the sensor's stated band limit (2nd-order Butterworth).
-    ro.sensor_delay_s = imu::butterworth2GroupDelay(sm->band_limit_hz);
+  if (sm != nullptr && rec.t.size() > 1) {
+    // The smoother's noise model and the sensor's band-limit lag (at the record's mean rate).
+    const double rate_hz = static_cast<double>(rec.t.size() - 1) / (rec.t.back() - rec.t.front());
+    imu::tuneReduceFromSensor(*sm, rate_hz, &ro);
   }
   std::vector<double> encoder;
   if (!o.encoder.empty()) {

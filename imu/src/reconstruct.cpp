@@ -134,10 +134,6 @@ SeriesCheck resampleLinear(std::span<const double> t_src, std::span<const double
   return {};
 }
 
-double butterworth2GroupDelay(double band_limit_hz) {
-  return band_limit_hz > 0.0 ? std::sqrt(2.0) / (2.0 * 3.14159265358979323846 * band_limit_hz) : 0.0;
-}
-
 const char* toString(ReconstructionMethod method) {
   switch (method) {
     case ReconstructionMethod::None:

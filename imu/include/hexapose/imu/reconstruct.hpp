@@ -61,10 +61,6 @@ ReconstructionSummary reconstructQuadratic(std::span<const double> t, std::span<
 SeriesCheck resampleLinear(std::span<const double> t_src, std::span<const double> y_src, std::span<const double> t,
                            std::span<double> out) noexcept;
 
-/// Low-frequency group delay sqrt(2) / (2 pi f) [s] of a 2nd-order Butterworth low-pass
-/// with -3 dB frequency f [Hz] (0 for f <= 0): the lag a band-limited accelerometer adds.
-double butterworth2GroupDelay(double band_limit_hz);
-
 enum class ReconstructionMethod {
   None,       ///< plain cumulative integrals
   Linear,     ///< eqs. (8)-(9)
@@ -97,7 +93,8 @@ struct ReduceOptions {
   SmootherOptions smoother;
   /// Group delay of the sensor's own response to undo before the smoother [s] (0 = off):
   /// a(t) <- a(t + delay) by linear interpolation, the last sample held. For the 2nd-order
-  /// Butterworth band limit of sensor_model.hpp use butterworth2GroupDelay(band_limit_hz).
+  /// Butterworth band limit of sensor_model.hpp use bandLimitGroupDelay (the exact lag as
+  /// sampled; sensor_tuning.hpp tuneReduceFromSensor sets it).
   /// Used by the Smoother method only (the paper's chain did not compensate the response).
   double sensor_delay_s = 0.0;
   /// D [m] for Quadratic; when not finite, D = encoder(t_e) - encoder(t_b).
