@@ -2,7 +2,7 @@
 // bad names are one-line errors with exit 2.
 #include <gtest/gtest.h>
 
-#include <regex>
+#include <nlohmann/json.hpp>
 
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
@@ -36,30 +36,34 @@ TEST_F(FkBenchCli, TinyRunWritesEveryKeyForEverySolverAndScenario) {
   EXPECT_NE(r.output.find("build: "), std::string::npos);
   EXPECT_NE(r.output.find("scenario stress"), std::string::npos);
   EXPECT_NE(r.output.find("all assembly modes of general-hexapod"), std::string::npos);
-  // The native status names inside failure_statuses may repeat key names: leave them out.
-  const std::string json =
-      std::regex_replace(test::readFile(path("b.json")), std::regex("\"failure_statuses\": \\{[^}]*\\}"), "\"fs\": 0");
-  const size_t objects = count(json, "\"solver\":");
-  EXPECT_EQ(objects, 6u * 4u) << json;
-  for (const char* key :
-       {"solver", "scenario", "median_us", "p99_us", "mean_iterations", "max_iterations", "success_rate",
-        "worst_position_error_m", "worst_rotation_error_rad", "allocations_per_solve", "ratio_to_hexapose"}) {
-    EXPECT_EQ(count(json, std::string("\"") + key + "\":"), objects) << key;
+  const auto json = nlohmann::json::parse(test::readFile(path("b.json")));
+  for (const char* key : {"machine", "build", "geometry", "results", "assembly_modes"}) {
+    EXPECT_TRUE(json.contains(key)) << key;
   }
-  EXPECT_NE(json.find("\"assembly_modes\""), std::string::npos);
-  // hexapose's own Newton is the reference (ratio 1) and never allocates (when counted).
-  const std::regex hexapose_row(
-      "\\{\"solver\": \"hexapose\"[^}]*\"allocations_per_solve\": ([^,]+), "
-      "\"ratio_to_hexapose\": ([^,]+),");
-  int rows = 0;
-  for (std::sregex_iterator it(json.begin(), json.end(), hexapose_row), end; it != end; ++it, ++rows) {
-    const std::string alloc = (*it)[1];
-    if (alloc != "null") {
-      EXPECT_EQ(std::stod(alloc), 0.0);
+  const auto& results = json.at("results");
+  ASSERT_EQ(results.size(), 6u * 4u) << json.dump();
+  int hexapose_rows = 0;
+  for (const auto& row : results) {
+    for (const char* key :
+         {"solver", "scenario", "solves", "median_us", "p99_us", "mean_iterations", "max_iterations", "success_rate",
+          "worst_position_error_m", "worst_rotation_error_rad", "worst_length_residual_m", "allocations_per_solve",
+          "ratio_to_hexapose", "reported_failures", "inaccurate", "other_solutions", "silent_failures",
+          "failure_statuses"}) {
+      EXPECT_TRUE(row.contains(key)) << key << " in " << row.dump();
     }
-    EXPECT_EQ(std::stod((*it)[2]), 1.0);
+    EXPECT_TRUE(row.at("failure_statuses").is_object());
+    if (row.at("solver") != "hexapose") continue;
+    ++hexapose_rows;
+    // hexapose's own Newton is the reference (ratio 1) and never allocates (when counted).
+    if (!row.at("allocations_per_solve").is_null()) {
+      EXPECT_EQ(row.at("allocations_per_solve").get<double>(), 0.0);
+    }
+    EXPECT_EQ(row.at("ratio_to_hexapose").get<double>(), 1.0);
   }
-  EXPECT_EQ(rows, 4);
+  EXPECT_EQ(hexapose_rows, 4);
+  const auto& modes = json.at("assembly_modes");
+  EXPECT_TRUE(modes.at("found_home").is_boolean());
+  EXPECT_GE(modes.at("modes").get<int>(), 1);
   const io::CsvColumns csv = io::readCsvColumns(path("b.csv"), {"median_us", "success_rate", "max_iterations"});
   EXPECT_EQ(csv.rows(), 24u);
 }
@@ -70,10 +74,10 @@ TEST_F(FkBenchCli, SelectsSolversAndScenarios) {
                                   "--scenarios cold --json " +
                                   path("b.json"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  const std::string json = test::readFile(path("b.json"));
-  EXPECT_EQ(count(json, "\"solver\":"), 2u);
-  EXPECT_EQ(count(json, "\"scenario\": \"cold\""), 2u);
-  EXPECT_EQ(json.find("assembly_modes"), std::string::npos);
+  const auto json = nlohmann::json::parse(test::readFile(path("b.json")));
+  ASSERT_EQ(json.at("results").size(), 2u);
+  for (const auto& row : json.at("results")) EXPECT_EQ(row.at("scenario"), "cold");
+  EXPECT_FALSE(json.contains("assembly_modes"));
 }
 
 TEST_F(FkBenchCli, UnknownSolverIsAOneLineError) {
