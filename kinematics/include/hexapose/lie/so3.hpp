@@ -107,6 +107,30 @@ Matrix3<S> rodriguesForm(const Vector3<S>& phi, const S& alpha, const S& beta) {
   return M;
 }
 
+/// The two coefficients of Exp alone, a = sin t / t and b = (1 - cos t) / t^2 (the same values
+/// as so3Coefficients; the control-loop paths, FK's Newton step and the strapdown step, need
+/// nothing else).
+template <typename S>
+void so3ExpCoefficients(const S& t2, S* a, S* b) {
+  using std::cos;
+  using std::sin;
+  using std::sqrt;
+  if constexpr (std::is_same_v<S, float>) {
+    double ad, bd;
+    so3ExpCoefficients<double>(static_cast<double>(t2), &ad, &bd);
+    *a = static_cast<float>(ad);
+    *b = static_cast<float>(bd);
+  } else if (t2 < S(smallAngleSquared<S>())) {
+    *a = S(1) - t2 / S(6) * (S(1) - t2 / S(20) * (S(1) - t2 / S(42)));
+    *b = S(0.5) * (S(1) - t2 / S(12) * (S(1) - t2 / S(30) * (S(1) - t2 / S(56))));
+  } else {
+    const S t = sqrt(t2);
+    const S sh = sin(t / S(2)), ch = cos(t / S(2));
+    *a = S(2) * sh * ch / t;
+    *b = S(2) * sh * sh / t2;
+  }
+}
+
 /// Right Jacobian of SO(3), Jr(phi) = Jl(-phi): Exp(phi + d) = Exp(phi) Exp(Jr(phi) d).
 template <typename S>
 Matrix3<S> rightJacobianSO3(const Vector3<S>& phi) {
@@ -139,9 +163,14 @@ Matrix3<S> leftJacobianInverseSO3(const Vector3<S>& phi) {
 /// J_R_phi (optional): Jr(phi), the right-perturbation Jacobian of the result.
 template <typename S>
 Matrix3<S> expSO3(const Vector3<S>& phi, Matrix3<S>* J_R_phi = nullptr) {
-  const SO3Coefficients<S> k = so3Coefficients<S>(phi.squaredNorm());
-  if (J_R_phi != nullptr) *J_R_phi = rodriguesForm<S>(phi, -k.b, k.c);
-  return rodriguesForm<S>(phi, k.a, k.b);
+  if (J_R_phi != nullptr) {
+    const SO3Coefficients<S> k = so3Coefficients<S>(phi.squaredNorm());
+    *J_R_phi = rodriguesForm<S>(phi, -k.b, k.c);
+    return rodriguesForm<S>(phi, k.a, k.b);
+  }
+  S a, b;
+  so3ExpCoefficients<S>(phi.squaredNorm(), &a, &b);
+  return rodriguesForm<S>(phi, a, b);
 }
 
 /// Log of SO(3): rotation matrix (orthonormal) to rotation vector phi [rad] with |phi| <= pi,
