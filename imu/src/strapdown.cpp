@@ -1,5 +1,6 @@
 #include "hexapose/imu/strapdown.hpp"
 
+#include <Eigen/Geometry>  // cross
 #include <cmath>
 
 #include "hexapose/lie/so3.hpp"
