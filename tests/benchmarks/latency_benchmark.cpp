@@ -629,6 +629,7 @@ int main(int argc, char** argv) {
                 fk_by_iter[it].size());
   }
   std::printf("\n\nthe machine during the timed loops (thread):\n");
+  if (rt.cpu < 0) std::printf("  (not pinned to one CPU: its interrupts are not counted, read 0 below)\n");
   std::printf(
       "  step: %ld minor + %ld major page faults, %ld voluntary + %ld involuntary context switches, "
       "%ld interrupts on the CPU (%ld timer) in %.3f s of steps\n",
