@@ -200,10 +200,14 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
       loadAverage().c_str());
 
   if (long_seconds > 0.0) {
-    // A long record through the windowed smoother alone: the record's steps repeated (each
-    // repeat a chain break, times shifted), so memory and time per cycle are those of a long log.
+    // A long record through the windowed smoother alone: the record's steps repeated (times
+    // shifted, no chain break at the seams), windows closed only at their maximum length (the
+    // worst case: every window spills beyond memory_records), so memory and time per cycle are
+    // those of a long log without rests.
     const double rss_before = peakRssMb();
-    fusion::WindowedRtsSmoother smoother(g, fusion::SmootherOptions{});
+    fusion::SmootherOptions long_options;
+    long_options.min_window_s = long_options.max_window_s;
+    fusion::WindowedRtsSmoother smoother(g, long_options);
     long emitted = 0;
     smoother.setSink([&](double, const Pose&) { ++emitted; });
     const double span_t = steps.back().t - steps.front().t + 1.0 / rate;
@@ -213,7 +217,6 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
       const size_t i = static_cast<size_t>(c) % steps.size();
       fusion::SmootherStep s = steps[i];
       s.t += span_t * static_cast<double>(static_cast<size_t>(c) / steps.size());
-      if (i == 0) s.chain_break = true;
       smoother.push(s);
     }
     smoother.finish();

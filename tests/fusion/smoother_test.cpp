@@ -110,7 +110,82 @@ TEST(StrutSmoother, LinearGaussianEqualsBatchLeastSquares) {
   EXPECT_EQ(smoother.summary().smoothed, n - 1);
 }
 
-// --- the simulated hexapod ---------------------------------------------------------------
+// The same model over 1.2 s at 1 kHz with the velocity walking: windowed and spilled (every
+// window beyond 37 records goes to the file) give bit-identical poses to in-memory windows.
+// Fast, so that the sanitizer pass covers the spill file (the hexapod tests below are *Slow*).
+TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
+  const int n = 1200;
+  const double dt = 1e-3, r = 1e-10, q = 1e-2;
+  Geometry g = defaultMachineToolGeometry();
+  g.T_p_i = Pose{};
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal;
+  std::vector<fusion::SmootherStep> steps(n);
+  double p = 0.0, v = 0.0, pt = 0.0, vt = 0.0;
+  Eigen::Matrix2d P = Eigen::Vector2d(1e-8, 1e-4).asDiagonal();
+  for (int k = 0; k < n; ++k) {
+    fusion::SmootherStep& s = steps[k];
+    s.t = k * dt;
+    s.Phi.setIdentity();
+    s.Phi(kPos, kVel) = dt;
+    s.P_prior.setZero();
+    s.P_post.setZero();
+    if (k > 0) {
+      vt += std::sqrt(q * dt) * normal(rng);
+      pt += vt * dt;
+      p += v * dt;
+      Eigen::Matrix2d F;
+      F << 1, dt, 0, 1;
+      P = F * P * F.transpose();
+      P(1, 1) += q * dt;
+    }
+    s.x_prior.nav.t = s.x_post.nav.t = s.t;
+    s.x_prior.nav.p_b_i.x() = p, s.x_prior.nav.v_b_i.x() = v;
+    s.P_prior(kPos, kPos) = P(0, 0), s.P_prior(kPos, kVel) = s.P_prior(kVel, kPos) = P(0, 1);
+    s.P_prior(kVel, kVel) = P(1, 1);
+    const double z = pt + std::sqrt(r) * normal(rng);
+    const Eigen::Vector2d K = P.col(0) / (P(0, 0) + r);
+    const double innovation = z - p;
+    p += K[0] * innovation, v += K[1] * innovation;
+    P -= K * P.row(0);
+    s.x_post.nav.p_b_i.x() = p, s.x_post.nav.v_b_i.x() = v;
+    s.P_post(kPos, kPos) = P(0, 0), s.P_post(kPos, kVel) = s.P_post(kVel, kPos) = P(0, 1);
+    s.P_post(kVel, kVel) = P(1, 1);
+  }
+  auto run = [&](std::size_t memory_records, double max_window_s) {
+    fusion::SmootherOptions o;
+    o.max_window_s = max_window_s;
+    o.min_window_s = 0.0;
+    o.overlap_s = 0.1;
+    o.memory_records = memory_records;
+    fusion::WindowedRtsSmoother smoother(g, o);
+    std::vector<double> x;
+    smoother.setSink([&](double, const Pose& T) { x.push_back(T.p.x()); });
+    for (const auto& s : steps) smoother.push(s);
+    smoother.finish();
+    EXPECT_EQ(static_cast<int>(x.size()), n);
+    return std::make_pair(x, smoother.summary());
+  };
+  const auto [memory, memory_summary] = run(1 << 20, 0.2);
+  const auto [spilled, spilled_summary] = run(37, 0.2);
+  const auto [whole, whole_summary] = run(1 << 20, 0.0);
+  EXPECT_EQ(memory_summary.spilled_records, 0);
+  EXPECT_GT(spilled_summary.spilled_records, n / 2);
+  EXPECT_LE(spilled_summary.peak_records_in_memory, 37u);
+  EXPECT_GE(memory_summary.windows, 5);
+  EXPECT_EQ(spilled, memory);
+  // the windows' seams: within 1 % of the whole-record smoother's RMS correction
+  double d2 = 0.0, c2 = 0.0;
+  for (int k = 0; k < n; ++k) {
+    d2 += (memory[k] - whole[k]) * (memory[k] - whole[k]);
+    c2 += (whole[k] - steps[k].x_post.nav.p_b_i.x()) * (whole[k] - steps[k].x_post.nav.p_b_i.x());
+  }
+  EXPECT_LE(std::sqrt(d2), 0.01 * std::sqrt(c2));
+  EXPECT_GT(c2, 0.0);
+}
+
+// --- the simulated hexapod (test names with Slow: the sanitizer pass skips them)
+// ---------------------------------------------------------------
 fusion::CorrectorOptions nominalOptions(const sim::HexapodScenario& scenario) {
   fusion::CorrectorOptions o;
   o.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
@@ -197,7 +272,7 @@ fusion::SmootherOptions shortWindows(std::size_t memory_records, double overlap_
 // what is left is the nominal model's error against the as-built machine, which a smoother over
 // the same model cannot see: position RMS stays 0.4 % above the filter's (issue 8 asks <= and
 // 0.6x; not met, see the report), bounded here at 1 %.
-TEST(StrutSmoother, BeatsTheFilterOnTheSimulatedHexapod) {
+TEST(StrutSmootherSlow, BeatsTheFilterOnTheSimulatedHexapod) {
   const Record& r = record();
   fusion::SmootherSummary summary;
   const std::vector<Pose> smoothed = smooth(r, wholeRecord(), &summary);
@@ -219,7 +294,7 @@ TEST(StrutSmoother, BeatsTheFilterOnTheSimulatedHexapod) {
   EXPECT_EQ(summary.singular_gains, 0);
 }
 
-TEST(StrutSmoother, WindowedEqualsTheWholeRecordWithinOnePercentRms) {
+TEST(StrutSmootherSlow, WindowedEqualsTheWholeRecordWithinOnePercentRms) {
   const Record& r = record();
   fusion::SmootherSummary summary;
   const std::vector<Pose> whole = smooth(r, wholeRecord());
@@ -243,7 +318,7 @@ TEST(StrutSmoother, WindowedEqualsTheWholeRecordWithinOnePercentRms) {
   EXPECT_LE(diff.rotation_rms, 0.05 * err.rotation_rms);
 }
 
-TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnes) {
+TEST(StrutSmootherSlow, SpilledWindowsEqualInMemoryOnes) {
   const Record& r = record();
   fusion::SmootherSummary spilled_summary, memory_summary;
   const std::vector<Pose> memory = smooth(r, shortWindows(1 << 20), &memory_summary);
@@ -265,7 +340,7 @@ TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnes) {
   for (size_t k = 0; k < whole.size(); ++k) ASSERT_EQ(whole_spilled[k].p, whole[k].p) << k;
 }
 
-TEST(StrutSmoother, ChainBreaksAndPassThroughCycles) {
+TEST(StrutSmootherSlow, ChainBreaksAndPassThroughCycles) {
   const Record& r = record();
   fusion::SmootherSummary baseline;
   smooth(r, wholeRecord(), &baseline);
