@@ -1,11 +1,8 @@
-// hexapose estimate: the whole pipeline on one experiment, streamed a sample at a time
-// (experiments/estimate_run.hpp): a simulated hexapod scenario, or recorded files (IMU,
-// encoders, commanded lengths, optionally the truth) read in lock step by time. Every sample
-// goes through the controller's PoseCorrector; estimate.csv is written as the run goes; with
-// a truth the TCP error table is accumulated on the fly and printed at the end.
-#include <cmath>
+// hexapose estimate: the whole pipeline on a simulated scenario or recorded files, streamed a
+// sample at a time (experiments/estimate_run.hpp); estimate.csv is written as the run goes.
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
 
@@ -32,7 +29,7 @@ struct EstimateOptions {
   std::string out, sensor, machine, json;
   long long seed = -1;
   double strut_sigma = 0.0, platform_mass = 0.0, strut_stiffness = 0.0;
-  bool no_compliance = false;
+  bool no_compliance = false, smooth = false;
 };
 
 imu::ImuModel sixAxis(const std::string& path) {
@@ -85,30 +82,26 @@ int runEstimate(const EstimateOptions& o) {
     sim = simulated(o);
     setup = sim.setup;
   }
-  experiments::EstimateChoices choices{{}, o.no_compliance, o.strut_sigma};
+  experiments::EstimateChoices choices{{}, o.no_compliance, o.strut_sigma, o.smooth};
   if (!o.machine.empty()) choices.machine = io::loadMachine(o.machine);
   const fusion::CorrectorOptions options = experiments::estimateCorrectorOptions(setup, choices);
   std::string why;
   if (!options.isValid(&why)) throw io::InputError((o.machine.empty() ? "estimate options: " : o.machine + ": ") + why);
 
-  size_t index = 0;
-  const experiments::EstimateSource source = [&](experiments::EstimateInput* in) {
-    io::RecordRow row;
-    if (files) {
-      if (!files->next(&row)) return false;
-      *in = {row.imu, row.encoders, row.T_b_p_commanded, row.T_b_p_truth};
-    } else {
-      if (index >= sim.imu.size()) return false;
-      *in = {sim.imu[index], sim.encoders[index], sim.T_b_p_commanded[index], sim.T_b_p_truth[index]};
-      ++index;
-    }
-    return true;
+  io::RecordRow row;
+  const experiments::EstimateSource source = !files ? experiments::sourceOf(sim) : [&](experiments::EstimateInput* in) {
+    if (!files->next(&row)) return false;
+    return *in = {row.imu, row.encoders, row.T_b_p_commanded, row.T_b_p_truth}, true;
   };
-  std::unique_ptr<io::EstimateCsvWriter> writer;
+  std::unique_ptr<io::EstimateCsvWriter> writer, smoothed;  // smoothed.csv: --smooth, same columns
   if (!o.out.empty()) {
     std::filesystem::create_directories(o.out);
     writer = std::make_unique<io::EstimateCsvWriter>(o.out + "/estimate.csv", with_truth, setup.geometry.p_p_tcp);
+    if (o.smooth) {
+      smoothed = std::make_unique<io::EstimateCsvWriter>(o.out + "/smoothed.csv", with_truth, setup.geometry.p_p_tcp);
+    }
   }
+  const fusion::SmootherOptions smoother;
   io::Progress progress("hexapose estimate", from_files ? 0 : static_cast<int64_t>(sim.imu.size()));
   const auto start = std::chrono::steady_clock::now();
   experiments::EstimateSummary summary;
@@ -118,9 +111,13 @@ int runEstimate(const EstimateOptions& o) {
         [&](const experiments::EstimateInput& in, const fusion::PipelineSample& s) {
           if (writer) writer->write(s, in.T_b_p_truth);
         },
-        [&](int64_t n) { progress.update(n, files ? files->fractionRead() : -1.0); });
+        [&](int64_t n) { progress.update(n, files ? files->fractionRead() : -1.0); }, 4096,
+        o.smooth ? &smoother : nullptr,
+        [&](const fusion::PipelineSample& s, const Pose& T_b_p_truth) {
+          if (smoothed) smoothed->write(s, T_b_p_truth);
+        });
   } catch (const std::exception& e) {
-    if (writer) writer->stop(e.what());
+    for (auto* w : {writer.get(), smoothed.get()}) w ? w->stop(e.what()) : void();
     throw;
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -132,16 +129,11 @@ int runEstimate(const EstimateOptions& o) {
     return 1;
   }
   if (writer) writer->finish(summary.summaryLines(machine_source));
+  if (smoothed) smoothed->finish({"windowed RTS smoother (fusion/strut_smoother.hpp) over the filter of estimate.csv"});
   if (!summary.message.empty()) std::fprintf(stderr, "hexapose estimate: %s\n", summary.message.c_str());
   std::printf("hexapose estimate: %s; %lld samples at %.0f Hz, geometry %s\n", setup.description.c_str(),
               static_cast<long long>(summary.samples + 1), setup.rate_hz, setup.geometry.name.c_str());
-  const fusion::MachineModel& m = options.machine;
-  if (m.flex.enabled()) {
-    std::printf("machine model: %s (mean mass/stiffness %.3g s^2, strut sigma %.3g m)\n", m.source.c_str(),
-                m.flex.mass_over_stiffness.mean(), options.strut_length_sigma);
-  } else {
-    std::printf("machine model: none (no flex model; strut sigma %.3g m)\n", options.strut_length_sigma);
-  }
+  std::printf("%s\n", experiments::describeMachine(options).c_str());
   if (with_truth) std::printf("%s", fusion::errorTableText(summary.table).c_str());
   std::printf("\ncorrector %s", summary.summaryLines(machine_source)[1].c_str());  // "statuses: ok 2533 ..."
   std::printf(
@@ -149,12 +141,11 @@ int runEstimate(const EstimateOptions& o) {
       "IMU-only references and the streamed reading and writing; the controller's step alone: "
       "tests/benchmarks/corrector_benchmark)\n",
       summary.max_correction * 1e6, seconds / static_cast<double>(summary.samples) * 1e6);
-  if (writer) std::printf("wrote %s/estimate.csv\n", o.out.c_str());
+  if (writer) std::printf("wrote %s/estimate.csv%s\n", o.out.c_str(), smoothed ? " and smoothed.csv" : "");
   if (!o.json.empty()) {
-    std::FILE* f = std::fopen(o.json.c_str(), "w");
-    if (f == nullptr) throw io::InputError(o.json + ": cannot open for writing");
-    std::fputs(fusion::errorTableJson(summary.table).c_str(), f);
-    std::fclose(f);
+    if (!(std::ofstream(o.json) << fusion::errorTableJson(summary.table))) {
+      throw io::InputError(o.json + ": cannot open for writing");
+    }
     std::printf("wrote %s\n", o.json.c_str());
   }
   return summary.status_counts[static_cast<size_t>(fusion::CorrectorStatus::NonFinite)] > 0 ? 1 : 0;
@@ -185,6 +176,8 @@ Runner setup(CLI::App& sub) {
                  "machine file (hexapose commission, docs/formats.md): flex, backlash, IMU calibration and priors "
                  "(default: the nominal model from the drawing)");
   sub.add_option("--json", o->json, "write the error table as JSON, one object per row");
+  sub.add_flag("--smooth", o->smooth,
+               "also the windowed RTS smoother over the filter: OUT/smoothed.csv and a fused_smoothed row");
   auto closed = std::make_shared<ClosedLoopRequest>();  // --closed-loop (issue 10): apps/commands/closed_loop.cpp
   addClosedLoopFlags(sub, closed.get());
   return [o, closed] {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <utility>
 
 namespace hexapose::experiments {
@@ -51,6 +52,7 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   options.gyro_range = setup.imu_model.gyroscope.range;
   options.machine = choices.machine ? *choices.machine : setup.nominal;
   if (choices.no_compliance) options.machine = fusion::MachineModel{};  // no flex, sag or backlash model
+  options.keep_filter_prior = choices.smooth;
   if (choices.strut_sigma > 0.0) {
     options.strut_length_sigma = choices.strut_sigma;
   } else if (options.machine.flex.enabled() && setup.encoder_resolution > 0.0) {
@@ -59,15 +61,48 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   return options;
 }
 
+std::string describeMachine(const fusion::CorrectorOptions& options) {
+  const fusion::MachineModel& m = options.machine;
+  char text[512];
+  if (m.flex.enabled()) {
+    std::snprintf(text, sizeof text, "machine model: %s (mean mass/stiffness %.3g s^2, strut sigma %.3g m)",
+                  m.source.c_str(), m.flex.mass_over_stiffness.mean(), options.strut_length_sigma);
+  } else {
+    std::snprintf(text, sizeof text, "machine model: none (no flex model; strut sigma %.3g m)",
+                  options.strut_length_sigma);
+  }
+  return text;
+}
+
 std::vector<std::string> EstimateSummary::summaryLines(const std::string& machine_source) const {
   return fusion::estimateSummaryLines(status_counts, fused_published, samples, samples > 0 ? &last : nullptr,
                                       machine_source);
 }
 
 EstimateRun::EstimateRun(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth,
-                         double rate_hz)
-    : stepper_(geometry, options) {
+                         double rate_hz, const fusion::SmootherOptions* smoother, SmoothedSink smoothed)
+    : geometry_(geometry), stepper_(geometry, options), smoothed_sink_(std::move(smoothed)) {
   if (with_truth) table_.emplace(geometry, rate_hz);
+  if (smoother != nullptr) {
+    smoother_ = std::make_unique<fusion::WindowedRtsSmoother>(geometry, *smoother);
+    smoother_->setSink([this](double t, const Pose& T_b_p) { smoothedPose(t, T_b_p); });
+    if (with_truth) smoothed_table_.emplace(geometry, rate_hz);
+  }
+}
+
+EstimateRun::~EstimateRun() = default;
+
+void EstimateRun::smoothedPose(double t, const Pose& T_b_p) {
+  // The smoother puts out each cycle once, in time order: the forward samples before t were
+  // put out already (or never will be), so they leave the queue.
+  while (!pending_.empty() && pending_.front().sample.output.t < t) pending_.pop_front();
+  if (pending_.empty() || pending_.front().sample.output.t != t) return;
+  Pending& p = pending_.front();
+  p.sample.output.T_b_p_fused = T_b_p;
+  p.sample.output.p_b_tcp = T_b_p.act(geometry_.p_p_tcp);
+  if (smoothed_table_) smoothed_table_->add(p.T_b_p_commanded, p.sample, p.T_b_p_truth);
+  if (smoothed_sink_) smoothed_sink_(p.sample, p.T_b_p_truth);
+  pending_.pop_front();
 }
 
 bool EstimateRun::start(const EstimateInput& first, std::string* why) {
@@ -79,6 +114,10 @@ const fusion::PipelineSample& EstimateRun::push(const EstimateInput& in) {
   stepper_.step(in.imu, in.encoders, in.T_b_p_commanded, &sample_);
   max_correction_ = std::max(max_correction_, sample_.output.strut_corrections.cwiseAbs().maxCoeff());
   if (table_) table_->add(in.T_b_p_commanded, sample_, in.T_b_p_truth);
+  if (smoother_) {
+    pending_.push_back({sample_, in.T_b_p_commanded, in.T_b_p_truth});
+    smoother_->push(fusion::smootherStep(stepper_.corrector(), sample_.output));
+  }
   return sample_;
 }
 
@@ -91,13 +130,31 @@ EstimateSummary EstimateRun::finish() {
   s.max_correction = max_correction_;
   s.last = sample_.output;
   if (table_) s.table = table_->finish(&s.message);
+  if (smoother_) {
+    smoother_->finish();
+    if (smoothed_table_) {
+      fusion::ErrorRow row = smoothed_table_->finish(&s.message)[3];  // the fused slot holds the smoothed pose
+      row.id = "fused_smoothed";
+      row.estimate = "hexapose fused + windowed RTS smoother";
+      s.table.push_back(row);
+    }
+  }
   return s;
+}
+
+EstimateSource sourceOf(const SimulatedEstimate& e) {
+  return [&e, k = size_t{0}](EstimateInput* in) mutable {
+    if (k >= e.imu.size()) return false;
+    *in = {e.imu[k], e.encoders[k], e.T_b_p_commanded[k], e.T_b_p_truth[k]};
+    return ++k, true;
+  };
 }
 
 EstimateSummary runEstimate(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth,
                             double rate_hz, const EstimateSource& source, const EstimateSink& sink,
-                            const EstimateProgress& progress, int64_t progress_every) {
-  EstimateRun run(geometry, options, with_truth, rate_hz);
+                            const EstimateProgress& progress, int64_t progress_every,
+                            const fusion::SmootherOptions* smoother, const SmoothedSink& smoothed) {
+  EstimateRun run(geometry, options, with_truth, rate_hz, smoother, smoothed);
   EstimateInput in;
   EstimateSummary failed;
   if (!source(&in)) {

@@ -8,7 +8,9 @@
 /// in-memory form (fusion::runPipeline + fusion::errorTable) gives the same table.
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -17,6 +19,7 @@
 #include "hexapose/fusion/machine_model.hpp"
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/fusion/pose_corrector.hpp"
+#include "hexapose/fusion/strut_smoother.hpp"
 #include "hexapose/sim/hexapod.hpp"
 
 namespace hexapose::experiments {
@@ -66,12 +69,17 @@ struct EstimateChoices {
   std::optional<fusion::MachineModel> machine;  ///< a machine file's model; empty: setup.nominal
   bool no_compliance = false;                   ///< no flex, sag or backlash model at all
   double strut_sigma = 0.0;  ///< [m]; 0: resolution / sqrt(12) with the flex model, the default without
+  bool smooth = false;       ///< keep the filter's priors for the smoother (CorrectorOptions::keep_filter_prior)
 };
 
 /// The corrector options of an estimate: EKF noise and the IMU group delay from the IMU
 /// model at the setup's rate, the IMU ranges, the machine model, the strut sigma. The
 /// caller checks isValid().
 fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, const EstimateChoices& choices);
+
+/// The line `estimate` prints about the machine model: its source and mean mass/stiffness
+/// [s^2] with the flex model, "none" without, and the strut sigma [m].
+std::string describeMachine(const fusion::CorrectorOptions& options);
 
 /// What a run leaves after its last sample.
 struct EstimateSummary {
@@ -87,11 +95,20 @@ struct EstimateSummary {
   std::vector<std::string> summaryLines(const std::string& machine_source) const;
 };
 
+/// Receives each smoothed sample (the forward sample of that cycle with the smoothed pose as
+/// T_b_p_fused and p_b_tcp), in time order, with its truth.
+using SmoothedSink = std::function<void(const fusion::PipelineSample& smoothed, const Pose& T_b_p_truth)>;
+
 /// The run, one sample at a time: start() with sample 0 (at rest), push() every later one,
-/// finish() once. Holds O(1) state whatever the record's length.
+/// finish() once. Holds O(1) state whatever the record's length; with a smoother, O(its
+/// window) more (fusion::WindowedRtsSmoother, and the forward samples of the open window).
 class EstimateRun {
  public:
-  EstimateRun(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth, double rate_hz);
+  /// `smoother`: run fusion::WindowedRtsSmoother over the filter (options.keep_filter_prior
+  /// must be set), its poses to `smoothed`, and a fused_smoothed row in the table.
+  EstimateRun(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth, double rate_hz,
+              const fusion::SmootherOptions* smoother = nullptr, SmoothedSink smoothed = {});
+  ~EstimateRun();
   /// False, with the reason in *why, when the first sample cannot start the corrector.
   bool start(const EstimateInput& first, std::string* why = nullptr);
   /// One sample; the returned reference is valid until the next push().
@@ -99,8 +116,18 @@ class EstimateRun {
   EstimateSummary finish();
 
  private:
+  struct Pending {
+    fusion::PipelineSample sample;
+    Pose T_b_p_commanded, T_b_p_truth;
+  };
+  void smoothedPose(double t, const Pose& T_b_p);
+
+  Geometry geometry_;
   fusion::PipelineStepper stepper_;
-  std::optional<fusion::ErrorTableAccumulator> table_;
+  std::optional<fusion::ErrorTableAccumulator> table_, smoothed_table_;
+  std::unique_ptr<fusion::WindowedRtsSmoother> smoother_;
+  SmoothedSink smoothed_sink_;
+  std::deque<Pending> pending_;
   fusion::PipelineSample sample_;
   double max_correction_ = 0.0;
   bool started_ = false;
@@ -113,12 +140,16 @@ using EstimateSink = std::function<void(const EstimateInput& in, const fusion::P
 /// Called every `progress_every` samples with the count so far.
 using EstimateProgress = std::function<void(int64_t samples)>;
 
+/// The samples of a simulated experiment one by one (the experiment must outlive the source).
+EstimateSource sourceOf(const SimulatedEstimate& e);
+
 /// The whole streamed run: the first sample from `source` starts it, every later one is
 /// pushed and handed to `sink`. An exception from source or sink propagates (the samples
 /// before it have reached the sink).
 EstimateSummary runEstimate(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth,
                             double rate_hz, const EstimateSource& source, const EstimateSink& sink = {},
-                            const EstimateProgress& progress = {}, int64_t progress_every = 4096);
+                            const EstimateProgress& progress = {}, int64_t progress_every = 4096,
+                            const fusion::SmootherOptions* smoother = nullptr, const SmoothedSink& smoothed = {});
 
 /// The same run in memory (fusion::runPipeline + fusion::errorTable over the whole record):
 /// the reference the streamed run is tested against. With an empty truth no table.

@@ -72,6 +72,8 @@ class PipelineStepper {
   const std::array<int, kCorrectorStatusCount>& statusCounts() const { return status_counts_; }
   int64_t steps() const { return steps_; }
   int64_t fusedPublished() const { return fused_published_; }
+  /// The controller's corrector (e.g. for fusion::smootherStep after each step()).
+  const PoseCorrector& corrector() const { return corrector_; }
 
  private:
   Geometry geometry_;
