@@ -236,14 +236,18 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   }
   compliance_sigma_ = compliance_sigma;
   ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
-             options_.compliance_states ? compliance_sigma : StrutLengths::Zero());
+             options_.compliance_states ? compliance_sigma : StrutLengths::Zero(),
+             options_.time_offset_state ? model_.sigma.time_offset : 0.0);
   last_raw_ = sample;
   last_good_ = sample;
   last_T_b_p_ = T_b_p;
   last_w_p_ = geometry_.T_p_i.R * (cal.w_i - b.b_g);
   dw_p_.setZero();
   flex_rate_.setZero();
-  direction_.setZero();
+  side_.setZero();
+  half_play_ = 0.5 * model_.backlash;
+  half_play_sigma_ = 0.5 * model_.sigma.backlash;
+  last_motor_ = StrutLengths::Zero();
   nis_window_.setConstant(1.0);
   published_correction_.setZero();
   fallback_ = false;
@@ -254,10 +258,42 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   filter_reseeds_ = 0;
   last_reading_ = lengths;
   travel_.setZero();
+  // the seed is the commanded pose at rest: the motors' reference for the drives' play
   have_commanded_ = false;
+  if (T_b_p_seed.allFinite()) {
+    Mat66 J_seed;
+    const StrutLengths l_seed = inverseKinematics(geometry_, T_b_p_seed, nullptr, &J_seed);
+    StrutLengths sag_seed = StrutLengths::Zero();
+    if (!sagFeedForward(model_.sag, T_b_p_seed, J_seed, g_b_, &sag_seed) || !sag_seed.allFinite()) sag_seed.setZero();
+    if (l_seed.allFinite()) {
+      last_commanded_ = l_seed;
+      last_motor_ = l_seed + sag_seed;
+      have_commanded_ = true;
+    }
+  }
   period_ = 0.0;
   initialised_ = true;
   return CorrectorStatus::Ok;
+}
+
+bool PoseCorrector::playBacklash(int k, double motor_step) noexcept {
+  if (motor_step == 0.0) return false;
+  const double offset = ekf_.x().backlash[k];
+  if (side_[k] != 0) {
+    // taken up on side s (offset s h): the motor pushing on (s * step < 0) keeps it there
+    if (side_[k] * motor_step < 0.0) return false;
+    side_[k] = 0;  // reversal: the motor leaves the stop, the reading freezes
+  }
+  const double moved = offset - motor_step;
+  const double h = half_play_[k];
+  if (std::abs(moved) < h) {
+    ekf_.shiftBacklash(k, -motor_step);
+    return true;
+  }
+  // the play is taken up on the other side: the offset is +-h, as uncertain as h is known
+  side_[k] = moved > 0.0 ? 1 : -1;
+  ekf_.reseedBacklash(k, side_[k] * h, half_play_sigma_[k]);
+  return false;
 }
 
 void PoseCorrector::fillHeld(CorrectorOutput* out) const {
@@ -354,7 +390,8 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   const Pose T_pred = platformFromImu(ekf_.state());
   out->T_b_p_predicted = T_pred;
 
-  // --- the commanded pose: sag feed-forward, strut directions (backlash re-seeding)
+  // --- the commanded pose: sag feed-forward, the drives' play (backlash dead band)
+  Eigen::Matrix<bool, 6, 1> in_deadband = Eigen::Matrix<bool, 6, 1>::Constant(false);
   const bool command_ok = T_b_p_commanded.allFinite();
   StrutLengths l_commanded = last_commanded_;
   Mat66 J_cmd;
@@ -362,18 +399,23 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     l_commanded = inverseKinematics(geometry_, T_b_p_commanded, nullptr, &J_cmd);
     StrutLengths sag;
     if (sagFeedForward(model_.sag, T_b_p_commanded, J_cmd, g_b_, &sag) && sag.allFinite()) last_sag_ = sag;
+    const StrutLengths motor = l_commanded + last_sag_;
     if (have_commanded_) {
       for (int k = 0; k < 6; ++k) {
         const double d = l_commanded[k] - last_commanded_[k];
         travel_[k] += std::abs(d);
-        const int dir = d > 1e-9 ? 1 : (d < -1e-9 ? -1 : 0);
-        if (dir != 0 && direction_[k] != 0 && dir != direction_[k] && model_.backlash[k] > 0.0) {
-          // the play moves to the other side: mirror the offset, half the bound as 1-sigma
-          ekf_.reseedBacklash(k, -ekf_.x().backlash[k], 0.5 * model_.backlash[k]);
+        if (model_.backlash[k] > 0.0 && options_.backlash_play) {
+          in_deadband[k] = playBacklash(k, motor[k] - last_motor_[k]);
+        } else if (model_.backlash[k] > 0.0) {
+          const int dir = d > 1e-9 ? 1 : (d < -1e-9 ? -1 : 0);
+          if (dir != 0 && side_[k] != 0 && dir != side_[k]) {
+            ekf_.reseedBacklash(k, -ekf_.x().backlash[k], 0.5 * model_.backlash[k]);
+          }
+          if (dir != 0) side_[k] = dir;
         }
-        if (dir != 0) direction_[k] = dir;
       }
     }
+    last_motor_ = motor;
     last_commanded_ = l_commanded;
     have_commanded_ = true;
   } else {
@@ -391,9 +433,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   StrutLoadInput load;
   load.sag = last_sag_;
   StrutLengths variance = StrutLengths::Constant(options_.strut_length_sigma * options_.strut_length_sigma);
+  Mat66 J;
+  inverseKinematics(geometry_, T_pred, nullptr, &J);
   if (model_.flex.enabled()) {
-    Mat66 J;
-    inverseKinematics(geometry_, T_pred, nullptr, &J);
     const PlatformLoad pl =
         platformLoadFromImu(R_p_i * (sample.f_i - x.bias.b_a), w_p, dw_p_, geometry_.T_p_i.p, model_.flex.p_p_cg);
     StrutLengths flex_static;
@@ -414,7 +456,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       const double s_lever = model_.sigma.lever_arm.maxCoeff() * (dw_p_.norm() + w_p.squaredNorm());
       const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
       variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
-      variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
+      if (!options_.time_offset_state) variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
       if (!options_.compliance_states) {
         // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
         variance += compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
@@ -428,10 +470,35 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     }
   }
 
-  // --- six scalar updates
+  Vec6 twist_p = Vec6::Zero();
+  if (options_.time_offset_state) {
+    // the readings' rate now: J times the platform twist in p (the p origin's velocity and the
+    // rate), plus the flex rate: what a residual IMU lag tau shifts them by, per second
+    const Vec3 w_i = sample.w_i - x.bias.b_g;
+    const Vec3 v_b_p = x.nav.v_b_i + x.nav.R_b_i * w_i.cross(T_i_p_.p);
+    twist_p << T_pred.R.transpose() * v_b_p, w_p;
+    const StrutLengths rate = J * twist_p + (model_.flex.enabled() ? flex_rate_ : StrutLengths::Zero());
+    if (rate.allFinite()) load.reading_rate = rate;
+  }
+
+  // --- six scalar updates; a strut crossing its dead band reads a frozen value that says
+  // nothing of the moving platform: it is left out (normal operation, no status)
+  int deadband = 0;
+  for (int k = 0; k < 6; ++k) {
+    if (in_deadband[k] && std::isfinite(lengths[k])) {
+      lengths[k] = std::numeric_limits<double>::quiet_NaN();
+      ++deadband;
+    }
+  }
   out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis);
-  ekf_.clampBacklash(0.5 * model_.backlash);
-  int skipped = 0, rejected = 0;
+  ekf_.clampBacklash(options_.backlash_play ? StrutLengths(half_play_ + 3.0 * half_play_sigma_)
+                                            : StrutLengths(0.5 * model_.backlash));
+  for (int k = 0; k < 6 && options_.backlash_play; ++k) {
+    if (side_[k] == 0) continue;  // taken up: the offset is the half play, learned here
+    half_play_[k] = std::max(0.0, side_[k] * ekf_.x().backlash[k]);
+    half_play_sigma_[k] = std::sqrt(ekf_.covariance()(strut_ekf::kBacklash + k, strut_ekf::kBacklash + k));
+  }
+  int skipped = -deadband, rejected = 0;
   for (int k = 0; k < 6; ++k) {
     const double nis = out->nis[k];
     if (!std::isfinite(nis)) {
@@ -442,8 +509,11 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     // windowed average (exponential, window nis_window), one outlier counts at most 100
     nis_window_[k] += (std::min(nis, 100.0) - nis_window_[k]) / static_cast<double>(options_.nis_window);
   }
-  if (out->struts_used == 0) {
-    raise(&status, skipped == 6 ? CorrectorStatus::ImuOnly : CorrectorStatus::MeasurementRejected, &out->status_flags);
+  if (out->struts_used == 0 && deadband + skipped == 6 && skipped == 0) {
+    // every strut inside its dead band (the first micrometres after a start or reversal)
+  } else if (out->struts_used == 0) {
+    raise(&status, skipped + deadband == 6 ? CorrectorStatus::ImuOnly : CorrectorStatus::MeasurementRejected,
+          &out->status_flags);
   } else if (skipped + rejected > 0) {
     raise(&status, CorrectorStatus::StrutSkipped, &out->status_flags);
   }
@@ -454,7 +524,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   out->compliance_scale = StrutLengths::Ones() + ekf_.x().compliance;
 
   // --- integrity: publish the filter only while its innovations are consistent
-  const Pose T_filter = platformFromImu(ekf_.state());
+  // the navigation state lags by the residual time offset: the platform now is ahead of it
+  Pose T_filter = platformFromImu(ekf_.state());
+  if (options_.time_offset_state && twist_p.allFinite()) T_filter = retract(T_filter, ekf_.x().time_offset * twist_p);
   out->T_b_p_filter = T_filter;
   const bool consistent = (nis_window_.array() < options_.nis_threshold).all() && T_filter.allFinite();
   if (consistent) {

@@ -16,6 +16,7 @@ StrutFilterState retract(const StrutFilterState& x, const VecS& dx) noexcept {
   y.bias.b_g += dx.segment<3>(kGyroBias);
   y.backlash += dx.segment<6>(kBacklash);
   y.compliance += dx.segment<6>(kCompliance);
+  y.time_offset += dx[kTimeOffset];
   return y;
 }
 
@@ -30,7 +31,7 @@ void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const 
   // error of the compliance looks exactly like a pose offset (unobservable without motion),
   // so it is left to the pose there, as the encoders do.
   const StrutLengths dynamic = load.flex - load.sag;
-  *z = l + load.flex + x.compliance.cwiseProduct(dynamic) - load.sag + x.backlash;
+  *z = l + load.flex + x.compliance.cwiseProduct(dynamic) - load.sag + x.backlash + x.time_offset * load.reading_rate;
   if (H == nullptr) return;
   // T_b_p (+) (rho, phi): rho = R_p_i (R_b_i^T dp - [p_i_p]x dtheta), phi = R_p_i dtheta.
   const Mat3 R_p_i = geometry.T_p_i.R;
@@ -44,19 +45,21 @@ void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const 
   H->middleCols<3>(kAccelBias) = -(scale.asDiagonal() * load.d_flex_d_accel_bias);
   H->middleCols<6>(kBacklash).setIdentity();
   H->middleCols<6>(kCompliance) = dynamic.asDiagonal();
+  H->col(kTimeOffset) = load.reading_rate;
 }
 
 StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {}
 
 void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
                      const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,
-                     const StrutLengths& compliance_sigma) {
+                     const StrutLengths& compliance_sigma, double time_offset_sigma) {
   x_ = x;
   last_sample_ = sample;
   VecS sigma;
   const EkfOptions& o = options_.nav;
   sigma << Vec3::Constant(o.initial_rotation_sigma), Vec3::Constant(o.initial_velocity_sigma),
-      Vec3::Constant(o.initial_position_sigma), accel_bias_sigma, gyro_bias_sigma, backlash_sigma, compliance_sigma;
+      Vec3::Constant(o.initial_position_sigma), accel_bias_sigma, gyro_bias_sigma, backlash_sigma, compliance_sigma,
+      time_offset_sigma;
   P_ = sigma.cwiseProduct(sigma).asDiagonal();
   last_d2_ = 0.0;
   Phi_.setIdentity();
@@ -85,9 +88,9 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   // cross-covariance with the parameters change.
   const Mat15 Pnn = Phi * P_.topLeftCorner<15, 15>() * Phi.transpose();
   P_.topLeftCorner<15, 15>() = Pnn;
-  const Eigen::Matrix<double, 15, 12> Pnp = Phi * P_.topRightCorner<15, 12>();
-  P_.topRightCorner<15, 12>() = Pnp;
-  P_.bottomLeftCorner<12, 15>() = Pnp.transpose();
+  const Eigen::Matrix<double, 15, kParameters> Pnp = Phi * P_.topRightCorner<15, kParameters>();
+  P_.topRightCorner<15, kParameters>() = Pnp;
+  P_.bottomLeftCorner<kParameters, 15>() = Pnp.transpose();
   const EkfOptions& o = options_.nav;
   const double qa = q_scale * o.accel_noise_density * o.accel_noise_density * dt;
   const double qg = q_scale * o.gyro_noise_density * o.gyro_noise_density * dt;
@@ -105,6 +108,7 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
     P_(kBacklash + k, kBacklash + k) += qb;
     P_(kCompliance + k, kCompliance + k) += qc;
   }
+  P_(kTimeOffset, kTimeOffset) += options_.time_offset_random_walk * options_.time_offset_random_walk * dt;
   x_.nav = next;
   last_sample_ = sample;
   return EkfStatus::Ok;
@@ -155,6 +159,8 @@ void StrutEkf::reseedBacklash(int k, double value, double sigma) noexcept {
   P_.col(i).setZero();
   P_(i, i) = sigma * sigma;
 }
+
+void StrutEkf::shiftBacklash(int k, double delta) noexcept { x_.backlash[k] += delta; }
 
 void StrutEkf::clampBacklash(const StrutLengths& bound) noexcept {
   x_.backlash = x_.backlash.cwiseMax(-bound).cwiseMin(bound);

@@ -10,6 +10,7 @@
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/imu/gravity.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
+#include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 #include "hexapose/sim/hexapod.hpp"
 
@@ -129,10 +130,17 @@ TEST(Estimator, ExactDataGiveTheExactPoseWithAllStatesOn) {
   options.machine = fusion::nominalMachineModel(60.0, Vec3::Zero(), 1.5e7, 0.0, 5e-6, g.T_p_i.p);
   options.machine.sag = {60.0, 1.5e7};
   options.compliance_states = true;
+  options.time_offset_state = true;
   options.strut_length_sigma = 0.3e-6;
   options.ekf.accel_noise_density = 1e-4;
   options.ekf.gyro_noise_density = 1e-5;
   fusion::PoseCorrector corrector(g, options);
+  // the drives' play as the model has it (5 um: the reading follows the motor l + flex only
+  // with the play taken up on one side), centred at the start
+  const double half_play = 2.5e-6;
+  bool started = false;
+  StrutLengths reading = StrutLengths::Zero();
+  Pose T_commanded = g.T_b_p_home;  // the command the servos follow: motor l + flex = l_c + sag
   auto encoders = [&](double t) {
     const Pose T = traj.pose(t);
     Mat66 J;
@@ -143,17 +151,26 @@ TEST(Estimator, ExactDataGiveTheExactPoseWithAllStatesOn) {
     fusion::strutFlex(options.machine.flex, J,
                       fusion::platformLoadFromImu(f_p, m.w_p, m.dw_p, Vec3::Zero(), Vec3::Zero()), &flex);
     fusion::sagFeedForward(options.machine.sag, T, J, g_b, &sag);
-    return StrutLengths(l + flex - sag);
+    const StrutLengths motor = l + flex;
+    forwardKinematics(g, StrutLengths(motor - sag), T, &T_commanded);
+    if (!started) reading = motor;
+    started = true;
+    reading =
+        reading.cwiseMax(motor - StrutLengths::Constant(half_play)).cwiseMin(motor + StrutLengths::Constant(half_play));
+    return StrutLengths(reading - sag);
   };
   const double t0 = 0.25 / traj.frequency;
-  ASSERT_EQ(corrector.reset(imu::exactImuSample(t0, traj.motion(t0), mount, g_b), encoders(t0), g.T_b_p_home),
+  T_commanded = traj.pose(t0);
+  const StrutLengths z0 = encoders(t0);
+  ASSERT_EQ(corrector.reset(imu::exactImuSample(t0, traj.motion(t0), mount, g_b), z0, T_commanded),
             fusion::CorrectorStatus::Ok);
   double worst = 0.0, worst_rot = 0.0;
   int not_ok = 0;
   for (int k = 1; k <= 2000; ++k) {
     const double t = t0 + k * 1e-3;
     fusion::CorrectorOutput out;
-    if (corrector.step(imu::exactImuSample(t, traj.motion(t), mount, g_b), encoders(t), traj.pose(t), &out) !=
+    const StrutLengths z = encoders(t);
+    if (corrector.step(imu::exactImuSample(t, traj.motion(t), mount, g_b), z, T_commanded, &out) !=
         fusion::CorrectorStatus::Ok) {
       ++not_ok;
     }
@@ -165,7 +182,9 @@ TEST(Estimator, ExactDataGiveTheExactPoseWithAllStatesOn) {
   // the start transient (c moves by ~1 %, times ~10 um of dynamic flex)
   EXPECT_LT(worst, 5e-7);
   EXPECT_LT(worst_rot, 5e-7);
-  EXPECT_LT(corrector.ekf().x().backlash.cwiseAbs().maxCoeff(), 1e-7);
+  // every drive's play is taken up (the trajectory moves all struts): offsets at +-h exactly
+  for (int k = 0; k < 6; ++k) EXPECT_NEAR(std::abs(corrector.ekf().x().backlash[k]), half_play, 1e-8) << k;
+  EXPECT_LT(std::abs(corrector.ekf().x().time_offset), 1e-6);
   EXPECT_LT(corrector.ekf().x().compliance.cwiseAbs().maxCoeff(), 1e-2);
 }
 

@@ -50,7 +50,17 @@ struct CorrectorOptions {
   /// scenario, where the quantisation at rest is not white and the states fit it).
   bool compliance_states = false;
   double compliance_random_walk = 1e-3;  ///< of the relative compliance errors [1/sqrt(s)]
-  double backlash_random_walk = 1e-8;    ///< [m/sqrt(s)]
+  /// Estimate the residual IMU-to-encoder time offset (beyond imu_delay + the machine
+  /// model's time_offset) as a state, with the model's time_offset sigma as its prior, and
+  /// publish the pose advanced by it. Off by default: measured on the shipped scenarios (nominal
+  /// model, 0.35 ms true lag) it takes the navigation-grade worst error from 48 to 10 um but
+  /// costs the MEMS IMU (3.7 -> 5.6 um RMS), whose noise hides the lag it would fit.
+  bool time_offset_state = false;
+  /// Backlash as the drive's play operator (dead band crossed after each reversal, offset
+  /// +-h learned while taken up), or the older model: the offset mirrored at each commanded
+  /// reversal.
+  bool backlash_play = true;
+  double backlash_random_walk = 1e-8;  ///< [m/sqrt(s)]
   /// -3 dB frequency of the first-order low-pass on the gyro derivative (torque term) and
   /// on the flex rate (damping term) [Hz].
   double derivative_cutoff_hz = 100.0;
@@ -149,7 +159,9 @@ class PoseCorrector {
   PoseCorrector(const Geometry& geometry, const CorrectorOptions& options = {});
 
   /// Starts at rest: FK of `lengths` from `T_b_p_seed` gives the initial pose (returned
-  /// status NonFinite/ImuOnly if that FK fails). `bias` is the prior IMU bias.
+  /// status NonFinite/ImuOnly if that FK fails). `T_b_p_seed` is also taken as the commanded
+  /// pose at rest: the reference of the drives' play (pass the commanded pose). `bias` is the
+  /// prior IMU bias.
   CorrectorStatus reset(const imu::ImuSample& sample, const StrutLengths& lengths, const Pose& T_b_p_seed,
                         const imu::ImuBias& bias = {});
 
@@ -163,6 +175,8 @@ class PoseCorrector {
   const MachineModel& machine() const { return model_; }
 
  private:
+  /// The play operator of strut k for a motor step [m]: true while the strut is inside its dead band.
+  bool playBacklash(int k, double motor_step) noexcept;
   Pose platformFromImu(const imu::NavState& x) const;
   imu::ImuSample leadCompensated(const imu::ImuSample& sample) const;
   imu::ImuSample calibrated(const imu::ImuSample& sample) const;
@@ -184,7 +198,13 @@ class PoseCorrector {
   Vec3 last_w_p_ = Vec3::Zero(), dw_p_ = Vec3::Zero();
   StrutLengths last_flex_static_ = StrutLengths::Zero(), flex_rate_ = StrutLengths::Zero();
   StrutLengths last_commanded_ = StrutLengths::Zero(), last_sag_ = StrutLengths::Zero();
-  Eigen::Matrix<int, 6, 1> direction_ = Eigen::Matrix<int, 6, 1>::Zero();
+  /// Backlash as a play operator (the drive's dead band): the reading follows the motor only
+  /// with its play taken up on one side. side_ +1 / -1: taken up, offset +h / -h; 0: inside
+  /// the dead band (at rest after reset, or crossing it after a reversal).
+  Eigen::Matrix<int, 6, 1> side_ = Eigen::Matrix<int, 6, 1>::Zero();
+  StrutLengths half_play_ = StrutLengths::Zero();        ///< h: learned while taken up, else the nominal [m]
+  StrutLengths half_play_sigma_ = StrutLengths::Zero();  ///< its 1-sigma [m]
+  StrutLengths last_motor_ = StrutLengths::Zero();       ///< commanded motor-side length l_c + sag [m]
   StrutLengths nis_window_ = StrutLengths::Zero();
   StrutLengths compliance_sigma_ = StrutLengths::Zero();  ///< relative prior 1-sigma of c_k
   Vec6 published_correction_ = Vec6::Zero();

@@ -22,7 +22,9 @@ namespace strut_ekf {
 constexpr int kTheta = 0, kVel = 3, kPos = 6, kAccelBias = 9, kGyroBias = 12;
 constexpr int kBacklash = 15;    ///< six backlash offsets [m]
 constexpr int kCompliance = 21;  ///< six relative compliance errors c_k [-]
-constexpr int kStates = 27;
+constexpr int kTimeOffset = 27;  ///< residual IMU lag behind the encoders [s]
+constexpr int kStates = 28;
+constexpr int kParameters = kStates - 15;  ///< the random-walk parameter states after the navigation block
 }  // namespace strut_ekf
 
 using MatS = Eigen::Matrix<double, strut_ekf::kStates, strut_ekf::kStates>;
@@ -36,6 +38,9 @@ struct StrutFilterState {
   imu::ImuBias bias;
   StrutLengths backlash = StrutLengths::Zero();    ///< [m]
   StrutLengths compliance = StrutLengths::Zero();  ///< c_k, relative [-]
+  /// The IMU's lag behind the encoders beyond what the caller's lead already undoes [s]: the
+  /// navigation state describes the platform `time_offset` ago.
+  double time_offset = 0.0;
 };
 
 /// x (+) dx: R Exp(dtheta), the rest additive.
@@ -46,6 +51,9 @@ struct StrutLoadInput {
   StrutLengths flex = StrutLengths::Zero();  ///< flex at nominal compliance, damping included [m]
   Eigen::Matrix<double, 6, 3> d_flex_d_accel_bias = Eigen::Matrix<double, 6, 3>::Zero();  ///< [m / (m/s^2)]
   StrutLengths sag = StrutLengths::Zero();  ///< the controller's feed-forward at the commanded pose [m]
+  /// d z / d time_offset: how fast the readings move now (J times the platform twist in p,
+  /// plus the flex rate) [m/s].
+  StrutLengths reading_rate = StrutLengths::Zero();
 };
 
 /// Predicted encoder readings z(x) and their Jacobian H = dz / d dx for the IMU mount T_p_i
@@ -55,10 +63,11 @@ void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const 
                      StrutJacobian* H) noexcept;
 
 struct StrutEkfOptions {
-  EkfOptions nav;                        ///< IMU noise, bias walks and initial sigmas (gate_chi2 unused)
-  double backlash_random_walk = 1e-8;    ///< [m/sqrt(s)]
-  double compliance_random_walk = 1e-3;  ///< [1/sqrt(s)]
-  double strut_gate_chi2 = 25.0;         ///< 1-dof gate per strut (5 sigma)
+  EkfOptions nav;                         ///< IMU noise, bias walks and initial sigmas (gate_chi2 unused)
+  double backlash_random_walk = 1e-8;     ///< [m/sqrt(s)]
+  double compliance_random_walk = 1e-3;   ///< [1/sqrt(s)]
+  double time_offset_random_walk = 1e-7;  ///< [s/sqrt(s)]
+  double strut_gate_chi2 = 25.0;          ///< 1-dof gate per strut (5 sigma)
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
   bool keep_prior = false;
@@ -73,7 +82,8 @@ class StrutEkf {
   /// Starts at `x` (x.nav.t must be sample.t) with sigmas of the options' nav block, and the
   /// given 1-sigma of the backlash offsets and compliance errors.
   void reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
-             const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma, const StrutLengths& compliance_sigma);
+             const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma, const StrutLengths& compliance_sigma,
+             double time_offset_sigma = 0.0);
 
   /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
   /// IMU noise (held samples, gaps, saturation). State unchanged unless Ok.
@@ -87,6 +97,9 @@ class StrutEkf {
 
   /// A new backlash offset for strut k (after a reversal): value, 1-sigma, correlations cut.
   void reseedBacklash(int k, double value, double sigma) noexcept;
+  /// Moves backlash offset k by `delta` (the motor travelled -delta inside the dead band:
+  /// the reading stays, the offset reading - motor moves); its covariance is unchanged.
+  void shiftBacklash(int k, double delta) noexcept;
   /// Keeps each backlash offset within +-bound_k.
   void clampBacklash(const StrutLengths& bound) noexcept;
   /// Re-centres the pose on a new value (a re-seed after a long gap), velocity zeroed, the
