@@ -53,7 +53,7 @@ for name, (header, body) in files.items():
 PY
 }
 
-printf '| record | samples | wall [s] | samples/s | peak RSS [MB] | estimate.csv [MB] |\n|---|---|---|---|---|---|\n'
+printf '| record | samples | wall [s] | CPU user+sys [s] | samples/s (wall) | peak RSS [MB] | estimate.csv [MB] |\n|---|---|---|---|---|---|---|\n'
 for m in "${minutes[@]}"; do
   make_record "$m"
   rec="$dir/rec-$m"
@@ -62,8 +62,9 @@ for m in "${minutes[@]}"; do
     --geometry "$dir/base/geometry.yaml" $flex --out "$rec/out" --json "$rec/out.json" 2> "$rec/stderr.txt" > "$rec/stdout.txt"
   samples=$(($(grep -vc '^#' "$rec/imu.csv") - 1))
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, p, ":"); s = 0; for (i = 1; i <= n; i++) s = s * 60 + p[i]; print s}' "$rec/time.txt")
+  cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {printf "%.1f", s}' "$rec/time.txt")
   rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$rec/time.txt")
   size=$(du -m "$rec/out/estimate.csv" | cut -f1)
-  printf '| %s min | %d | %.1f | %.0f | %s | %s |\n' "$m" "$samples" "$wall" "$(echo "$samples / $wall" | bc -l)" "$rss" "$size"
+  printf '| %s min | %d | %.1f | %s | %.0f | %s | %s |\n' "$m" "$samples" "$wall" "$cpu" "$(echo "$samples / $wall" | bc -l)" "$rss" "$size"
   [ "${KEEP:-0}" = 1 ] || rm -rf "$rec"
 done
