@@ -1,5 +1,6 @@
 #include "cvode_integrator.hpp"
 
+#include <cmath>
 #include <cstring>
 
 namespace hexapose::sim::detail {
@@ -71,6 +72,29 @@ bool CvodeIntegrator::setStopTime(double t_stop) {
   if (!initialised_) return error_ = "integrator not initialised", false;
   if (CVodeSetStopTime(mem_, t_stop) != CV_SUCCESS) return error_ = "CVodeSetStopTime failed", false;
   return true;
+}
+
+bool CvodeIntegrator::advanceOrFail(double t, SimSummary* summary) {
+  if (advance(t)) return true;
+  *summary = {SimStatus::IntegratorFailed, steps(), error()};
+  return false;
+}
+
+bool CvodeIntegrator::checkFinite(double t, const double* ydot, SimSummary* summary) {
+  const double* y = this->y();
+  bool finite = true;
+  for (int j = 0; j < n_; ++j) finite = finite && std::isfinite(y[j]) && (ydot == nullptr || std::isfinite(ydot[j]));
+  if (finite) return true;
+  *summary = {SimStatus::NonFinite, steps(), "non-finite state at t = " + std::to_string(t) + " s"};
+  return false;
+}
+
+SimSummary CvodeIntegrator::finished() const {
+  SimSummary s;
+  s.integrator_steps = steps();
+  s.rhs_evaluations = rhsEvaluations();
+  s.error_test_failures = errorTestFailures();
+  return s;
 }
 
 long CvodeIntegrator::steps() const {

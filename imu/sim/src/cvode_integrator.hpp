@@ -38,6 +38,14 @@ class CvodeIntegrator {
   long errorTestFailures() const;
   const std::string& error() const { return error_; }
 
+  /// The plants' sampling loop in one place: advance() to t and check the state (and, when
+  /// given, its n derivatives) for NaN and infinity. On failure returns false with *summary
+  /// IntegratorFailed or NonFinite (naming t).
+  bool checkFinite(double t, const double* ydot, SimSummary* summary);
+  bool advanceOrFail(double t, SimSummary* summary);
+  /// The summary of a finished run: Ok with the integrator's counters.
+  SimSummary finished() const;
+
  private:
   static int rhsAdapter(sunrealtype t, N_Vector y, N_Vector ydot, void* self);
   int n_;

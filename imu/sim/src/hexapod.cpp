@@ -10,6 +10,7 @@
 #include "cvode_integrator.hpp"
 #include "hexapose/imu/gravity.hpp"
 #include "hexapose/kinematics/inverse.hpp"
+#include "zero_input.hpp"
 
 namespace hexapose::sim {
 namespace {
@@ -497,10 +498,7 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
       // previous cycle, whose set-point correction is still the active one. Before t = 0 the
       // machine rests in its initial state.
       const double t_imu = std::max(t - imu_lag, 0.0);
-      if (!cvode.advance(t_imu)) {
-        r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
-        return r;
-      }
+      if (!cvode.advanceOrFail(t_imu, &r.summary)) return r;
       const double* y = cvode.y();
       model.derivative(t_imu, y, dy);
       lagged.R_b_p = PlantModel::poseOf(y).R;
@@ -508,19 +506,11 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
       lagged.w_p = Eigen::Map<const Vec3>(y + 10);
       lagged.dw_p = Eigen::Map<const Vec3>(dy + 10);
     }
-    if (!cvode.advance(t)) {
-      r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
-      return r;
-    }
+    if (!cvode.advanceOrFail(t, &r.summary)) return r;
     const double* y = cvode.y();
     model.correction = pending;  // the IMU sees the acceleration right after t (new set-point)
     model.derivative(t, y, dy);
-    bool finite = true;
-    for (int j = 0; j < kStates; ++j) finite = finite && std::isfinite(y[j]) && std::isfinite(dy[j]);
-    if (!finite) {
-      r.summary = {SimStatus::NonFinite, cvode.steps(), "non-finite state at t = " + std::to_string(t) + " s"};
-      return r;
-    }
+    if (!cvode.checkFinite(t, dy, &r.summary)) return r;
     const Pose T = PlantModel::poseOf(y);
     model.command(t, &l_c, &dl_c, &sag, &T_c);
     imu::RigidMotion motion;
@@ -559,25 +549,20 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
       }
     }
   }
-  r.summary.integrator_steps = cvode.steps();
-  r.summary.rhs_evaluations = cvode.rhsEvaluations();
-  r.summary.error_test_failures = cvode.errorTestFailures();
+  r.summary = cvode.finished();
   return r;
 }
 
 std::vector<imu::ImuSample> simulateHexapodZeroInput(const HexapodScenario& s, uint64_t seed) {
   imu::ImuModel m = s.imu;
-  for (imu::SensorModel* sm : {&m.accelerometer, &m.gyroscope}) {  // 1-s means, see simulateZeroInput
-    sm->band_limit_hz = 0.0;
-    sm->quantisation = 0.0;
-    sm->voltage.adc_bits = 0;
-  }
+  m.accelerometer = detail::asLoggerMeans(m.accelerometer);
+  m.gyroscope = detail::asLoggerMeans(m.gyroscope);
   imu::RigidMotion rest;
   rest.R_b_p = s.geometry.T_b_p_home.R;
   const imu::ImuMount mount = trueImuMount(s);
   const imu::ImuSample exact = imu::exactImuSample(0.0, rest, mount, gravityOf(s.geometry));
   imu::ImuSensor sensor(m, s.zero_input_rate_hz, seed, 0.0);
-  const size_t n = static_cast<size_t>(std::floor(s.zero_input_duration * s.zero_input_rate_hz + 1e-9)) + 1;
+  const size_t n = detail::zeroInputSamples(s.zero_input_duration, s.zero_input_rate_hz);
   std::vector<imu::ImuSample> out;
   out.reserve(n);
   for (size_t i = 0; i < n; ++i) {

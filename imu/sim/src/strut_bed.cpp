@@ -5,6 +5,7 @@
 #include <random>
 
 #include "cvode_integrator.hpp"
+#include "zero_input.hpp"
 
 namespace hexapose::sim {
 namespace {
@@ -117,16 +118,10 @@ StrutRunResult runStrutTestBed(const StrutBedScenario& s, uint64_t seed, int run
   double dy[3];
   for (size_t i = 0; i < n; ++i) {
     const double t = static_cast<double>(i) * dt;
-    if (!cvode.advance(t)) {
-      r.summary = {SimStatus::IntegratorFailed, cvode.steps(), cvode.error()};
-      return r;
-    }
+    if (!cvode.advanceOrFail(t, &r.summary)) return r;
     const double* y = cvode.y();
     model.derivative(t, y, dy);
-    if (!std::isfinite(y[0] + y[1] + y[2] + dy[2])) {
-      r.summary = {SimStatus::NonFinite, cvode.steps(), "non-finite state at t = " + std::to_string(t) + " s"};
-      return r;
-    }
+    if (!cvode.checkFinite(t, dy, &r.summary)) return r;
     double x_c, v_c;
     model.command(t, &x_c, &v_c, nullptr);
     r.t.push_back(t);
@@ -138,22 +133,15 @@ StrutRunResult runStrutTestBed(const StrutBedScenario& s, uint64_t seed, int run
     r.accel.push_back(sensor.sample(t, imu::Vec3(dy[2], 0.0, s.gravity)).x());
     if (s.accelerometer.voltage.enabled) r.volts.push_back(sensor.lastVolts(0));
   }
-  r.summary.integrator_steps = cvode.steps();
-  r.summary.rhs_evaluations = cvode.rhsEvaluations();
-  r.summary.error_test_failures = cvode.errorTestFailures();
+  r.summary = cvode.finished();
   return r;
 }
 
 ZeroInputRecord simulateZeroInput(const imu::SensorModel& model, const imu::Vec3& f_case, double duration,
                                   double rate_hz, uint64_t seed) {
-  imu::SensorModel m = model;
-  // 1-s means of the fast stream: the band limit is far above the logging rate and the
-  // converter's step averages out (dithered by the noise), so neither applies.
-  m.band_limit_hz = 0.0;
-  m.quantisation = 0.0;
-  m.voltage.adc_bits = 0;
+  const imu::SensorModel m = detail::asLoggerMeans(model);
   ZeroInputRecord rec;
-  const size_t n = static_cast<size_t>(std::floor(duration * rate_hz + 1e-9)) + 1;
+  const size_t n = detail::zeroInputSamples(duration, rate_hz);
   rec.t.reserve(n);
   rec.value.reserve(n);
   imu::Sensor sensor(m, rate_hz, seed, 0.0);
