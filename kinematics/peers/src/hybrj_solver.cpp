@@ -13,6 +13,17 @@
 namespace hexapose::fk_peers::detail {
 namespace {
 
+namespace H = Eigen::HybridNonLinearSolverSpace;
+// hybrj's statuses as fk-bench reports them; any other one is Failed, "ImproperInputParameters".
+constexpr PeerOutcome<H::Status> kHybrjOutcomes[] = {
+    {H::RelativeErrorTooSmall, SolveStatus::Converged, "RelativeErrorTooSmall"},
+    {H::TooManyFunctionEvaluation, SolveStatus::MaxIterations, "TooManyFunctionEvaluation"},
+    {H::TolTooSmall, SolveStatus::Stalled, "TolTooSmall"},
+    {H::NotMakingProgressJacobian, SolveStatus::Stalled, "NotMakingProgressJacobian"},
+    {H::NotMakingProgressIterations, SolveStatus::Stalled, "NotMakingProgressIterations"},
+    {H::UserAsked, SolveStatus::NonFinite, "UserAsked(non_finite)"},
+};
+
 struct ChartFunctor {
   const Geometry* g = nullptr;
   StrutLengths lengths = StrutLengths::Zero();
@@ -44,50 +55,16 @@ class HybrjFk final : public FkSolver {
   const char* name() const override { return "eigen-hybrj"; }
 
   SolveResult solve(const StrutLengths& lengths, const Pose& seed) override {
-    namespace H = Eigen::HybridNonLinearSolverSpace;
     SolveResult out;
-    out.T_b_p = seed;
-    if (!lengths.allFinite() || !seed.allFinite()) {
-      out.status = SolveStatus::NonFinite;
-      out.detail = "non_finite_input";
-      return out;
-    }
+    if (rejectNonFiniteInput(lengths, seed, &out)) return out;
     functor_.lengths = lengths;
     functor_.R0 = seed.R;
     x_ << seed.p, 0.0, 0.0, 0.0;
     const H::Status status = solver_.solve(x_);
     out.T_b_p = chartPose(seed.R, Vec6(x_));
     out.iterations = static_cast<int>(solver_.iter) - 1;
-    switch (status) {
-      case H::RelativeErrorTooSmall:
-        out.status = SolveStatus::Converged;
-        out.detail = "RelativeErrorTooSmall";
-        break;
-      case H::TooManyFunctionEvaluation:
-        out.status = SolveStatus::MaxIterations;
-        out.detail = "TooManyFunctionEvaluation";
-        break;
-      case H::TolTooSmall:
-        out.status = SolveStatus::Stalled;
-        out.detail = "TolTooSmall";
-        break;
-      case H::NotMakingProgressJacobian:
-        out.status = SolveStatus::Stalled;
-        out.detail = "NotMakingProgressJacobian";
-        break;
-      case H::NotMakingProgressIterations:
-        out.status = SolveStatus::Stalled;
-        out.detail = "NotMakingProgressIterations";
-        break;
-      case H::UserAsked:
-        out.status = SolveStatus::NonFinite;
-        out.detail = "UserAsked(non_finite)";
-        break;
-      default:
-        out.status = SolveStatus::Failed;
-        out.detail = "ImproperInputParameters";
-        break;
-    }
+    setPeerOutcome(kHybrjOutcomes, status, {H::ImproperInputParameters, SolveStatus::Failed, "ImproperInputParameters"},
+                   &out);
     return out;
   }
 

@@ -21,6 +21,21 @@
 namespace hexapose::fk_peers::detail {
 namespace {
 
+// KINSOL's return flags as fk-bench reports them; any other flag is Failed, "KIN_FAILURE".
+constexpr PeerOutcome<int> kKinsolOutcomes[] = {
+    {KIN_SUCCESS, SolveStatus::Converged, "KIN_SUCCESS"},
+    {KIN_INITIAL_GUESS_OK, SolveStatus::Converged, "KIN_INITIAL_GUESS_OK"},
+    {KIN_STEP_LT_STPTOL, SolveStatus::Stalled, "KIN_STEP_LT_STPTOL"},
+    {KIN_MAXITER_REACHED, SolveStatus::MaxIterations, "KIN_MAXITER_REACHED"},
+    {KIN_LINESEARCH_NONCONV, SolveStatus::Stalled, "KIN_LINESEARCH_NONCONV"},
+    {KIN_MXNEWT_5X_EXCEEDED, SolveStatus::Failed, "KIN_MXNEWT_5X_EXCEEDED"},
+    {KIN_LSETUP_FAIL, SolveStatus::Singular, "KIN_LSETUP_FAIL"},
+    {KIN_LSOLVE_FAIL, SolveStatus::Singular, "KIN_LSOLVE_FAIL"},
+    {KIN_SYSFUNC_FAIL, SolveStatus::NonFinite, "KIN_SYSFUNC_FAIL"},
+    {KIN_FIRST_SYSFUNC_ERR, SolveStatus::NonFinite, "KIN_SYSFUNC_FAIL"},
+    {KIN_REPTD_SYSFUNC_ERR, SolveStatus::NonFinite, "KIN_SYSFUNC_FAIL"},
+};
+
 class KinsolFk final : public FkSolver {
  public:
   explicit KinsolFk(const Geometry& g) : g_(g) {
@@ -58,12 +73,7 @@ class KinsolFk final : public FkSolver {
 
   SolveResult solve(const StrutLengths& lengths, const Pose& seed) override {
     SolveResult out;
-    out.T_b_p = seed;
-    if (!lengths.allFinite() || !seed.allFinite()) {
-      out.status = SolveStatus::NonFinite;
-      out.detail = "non_finite_input";
-      return out;
-    }
+    if (rejectNonFiniteInput(lengths, seed, &out)) return out;
     lengths_ = lengths;
     R0_ = seed.R;
     double* u = N_VGetArrayPointer(u_);
@@ -76,47 +86,7 @@ class KinsolFk final : public FkSolver {
     KINGetNumNonlinSolvIters(mem_, &iterations);
     out.iterations = static_cast<int>(iterations);
     out.T_b_p = chartPose(R0_, Eigen::Map<const Vec6>(u));
-    switch (flag) {
-      case KIN_SUCCESS:
-        out.status = SolveStatus::Converged;
-        out.detail = "KIN_SUCCESS";
-        break;
-      case KIN_INITIAL_GUESS_OK:
-        out.status = SolveStatus::Converged;
-        out.detail = "KIN_INITIAL_GUESS_OK";
-        break;
-      case KIN_STEP_LT_STPTOL:
-        out.status = SolveStatus::Stalled;
-        out.detail = "KIN_STEP_LT_STPTOL";
-        break;
-      case KIN_MAXITER_REACHED:
-        out.status = SolveStatus::MaxIterations;
-        out.detail = "KIN_MAXITER_REACHED";
-        break;
-      case KIN_LINESEARCH_NONCONV:
-        out.status = SolveStatus::Stalled;
-        out.detail = "KIN_LINESEARCH_NONCONV";
-        break;
-      case KIN_MXNEWT_5X_EXCEEDED:
-        out.status = SolveStatus::Failed;
-        out.detail = "KIN_MXNEWT_5X_EXCEEDED";
-        break;
-      case KIN_LSETUP_FAIL:
-      case KIN_LSOLVE_FAIL:
-        out.status = SolveStatus::Singular;
-        out.detail = flag == KIN_LSETUP_FAIL ? "KIN_LSETUP_FAIL" : "KIN_LSOLVE_FAIL";
-        break;
-      case KIN_SYSFUNC_FAIL:
-      case KIN_FIRST_SYSFUNC_ERR:
-      case KIN_REPTD_SYSFUNC_ERR:
-        out.status = SolveStatus::NonFinite;
-        out.detail = "KIN_SYSFUNC_FAIL";
-        break;
-      default:
-        out.status = SolveStatus::Failed;
-        out.detail = "KIN_FAILURE";
-        break;
-    }
+    setPeerOutcome(kKinsolOutcomes, flag, {0, SolveStatus::Failed, "KIN_FAILURE"}, &out);
     return out;
   }
 

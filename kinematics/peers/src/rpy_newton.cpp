@@ -23,12 +23,7 @@ class RpyNewton final : public FkSolver {
     SolveResult out;
     Vec3 p = seed.p;
     Vec3 rpy = rpyFromRotation(seed.R);
-    out.T_b_p = seed;
-    if (!lengths.allFinite() || !seed.allFinite()) {
-      out.status = SolveStatus::NonFinite;
-      out.detail = "non_finite_input";
-      return out;
-    }
+    if (rejectNonFiniteInput(lengths, seed, &out)) return out;
     Mat66 J;
     Vec6 r;
     for (int iteration = 0;; ++iteration) {

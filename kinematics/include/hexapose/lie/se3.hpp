@@ -28,15 +28,21 @@ struct SE3 {
   SE3 operator*(const SE3& T_c_d) const { return {R * T_c_d.R, R * T_c_d.p + p}; }
 };
 
+/// [ D  U ; 0  D ]: the shape of SE(3)'s adjoint and of its Jacobians and their inverses.
+template <typename S>
+Matrix6<S> blockUpperTriangular(const Matrix3<S>& D, const Matrix3<S>& U) {
+  Matrix6<S> M;
+  M.template topLeftCorner<3, 3>() = D;
+  M.template topRightCorner<3, 3>() = U;
+  M.template bottomLeftCorner<3, 3>().setZero();
+  M.template bottomRightCorner<3, 3>() = D;
+  return M;
+}
+
 /// Ad(T) for xi = (rho, phi): T Exp(xi) T^-1 = Exp(Ad(T) xi).
 template <typename S>
 Matrix6<S> adjointSE3(const SE3<S>& T) {
-  Matrix6<S> A;
-  A.template topLeftCorner<3, 3>() = T.R;
-  A.template topRightCorner<3, 3>() = hat<S>(T.p) * T.R;
-  A.template bottomLeftCorner<3, 3>().setZero();
-  A.template bottomRightCorner<3, 3>() = T.R;
-  return A;
+  return blockUpperTriangular<S>(T.R, hat<S>(T.p) * T.R);
 }
 
 /// Barfoot's Q(rho, phi), the upper-right block of the left Jacobian of SE(3).
@@ -53,13 +59,7 @@ Matrix3<S> se3LeftQ(const Vector3<S>& rho, const Vector3<S>& phi) {
 template <typename S>
 Matrix6<S> leftJacobianSE3(const Vector6<S>& xi) {
   const Vector3<S> rho = xi.template head<3>(), phi = xi.template tail<3>();
-  Matrix6<S> J;
-  const Matrix3<S> Jl = leftJacobianSO3<S>(phi);
-  J.template topLeftCorner<3, 3>() = Jl;
-  J.template topRightCorner<3, 3>() = se3LeftQ<S>(rho, phi);
-  J.template bottomLeftCorner<3, 3>().setZero();
-  J.template bottomRightCorner<3, 3>() = Jl;
-  return J;
+  return blockUpperTriangular<S>(leftJacobianSO3<S>(phi), se3LeftQ<S>(rho, phi));
 }
 
 /// Right Jacobian of SE(3), Jr(xi) = Jl(-xi): Exp(xi + d) = Exp(xi) Exp(Jr(xi) d).
@@ -73,12 +73,7 @@ template <typename S>
 Matrix6<S> leftJacobianInverseSE3(const Vector6<S>& xi) {
   const Vector3<S> rho = xi.template head<3>(), phi = xi.template tail<3>();
   const Matrix3<S> Jli = leftJacobianInverseSO3<S>(phi);
-  Matrix6<S> J;
-  J.template topLeftCorner<3, 3>() = Jli;
-  J.template topRightCorner<3, 3>() = -(Jli * se3LeftQ<S>(rho, phi) * Jli);
-  J.template bottomLeftCorner<3, 3>().setZero();
-  J.template bottomRightCorner<3, 3>() = Jli;
-  return J;
+  return blockUpperTriangular<S>(Jli, Matrix3<S>(-(Jli * se3LeftQ<S>(rho, phi) * Jli)));
 }
 
 /// Jr(xi)^-1 = Jl(-xi)^-1 (|phi| < 2 pi): Log(T Exp(d)) = Log(T) + Jr^-1(Log T) d.
