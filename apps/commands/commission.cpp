@@ -156,6 +156,7 @@ int runCommission(const CommissionOptions& o) {
   if (o.knot_spacing > 0.0) u.options.knot_spacing = o.knot_spacing;
   if (o.imu_decimation > 0) u.options.imu_decimation = o.imu_decimation;
   if (o.max_iterations > 0) u.options.max_iterations = o.max_iterations;
+  u.options.progress = o.verbose;
   std::string why;
   if (!u.options.isValid(&why)) throw io::InputError("options: " + why);
   if (!commission::checkRecord(u.record, o.max_encoder_gap, &why)) throw io::InputError(culprit(u, why) + ": " + why);

@@ -259,6 +259,7 @@ bool IdentifyOptions::isValid(std::string* why) const {
   if (!(huber > 0.0)) return fail("huber must be > 0 sigmas");
   if (max_iterations < 1 || backlash_passes < 1 || threads < 1) return fail("iterations, passes, threads >= 1");
   if (!(unobservable_ratio > 0.0 && unobservable_ratio <= 1.0)) return fail("unobservable_ratio must be in (0, 1]");
+  if (!(function_tolerance > 0.0 && function_tolerance < 1.0)) return fail("function_tolerance must be in (0, 1)");
   return true;
 }
 
@@ -527,8 +528,7 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
   for (size_t i = 0; i < n; ++i) {
     double u;
     const size_t j = encoderSegment(P.spline, rec.t[i], &u);
-    auto* cost = new ceres::AutoDiffCostFunction<detail::EncoderResidual, 6, 6, 6, 6, 6, 6, 3, 3, 6, 6, 6>(
-        new detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc});
+    auto* cost = new detail::EncoderCost(detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc});
     problem.AddResidualBlock(cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(),
                              P.control[j + 3].data(), b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(),
                              b.backlash.data(), b.initial_play.data());
@@ -547,8 +547,7 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
       continue;
     }
     const size_t w = imuWindow(P.spline, rec.t[i] - options.filter_delay - prior.imu.time_offset);
-    auto* cost = new ceres::AutoDiffCostFunction<detail::ImuResidual, 6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3, 3, 1>(
-        new detail::ImuResidual(imuResidual(P.samples, rec, i, P.spline, w, options)));
+    auto* cost = new detail::ImuCost(imuResidual(P.samples, rec, i, P.spline, w, options));
     problem.AddResidualBlock(cost, loss, P.control[w].data(), P.control[w + 1].data(), P.control[w + 2].data(),
                              P.control[w + 3].data(), P.control[w + 4].data(), b.ba.data(), b.Sa.data(), b.bg.data(),
                              b.Sg.data(), b.mount.data(), b.lever.data(), b.offset.data());
@@ -595,10 +594,11 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
   sopt.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   sopt.max_num_iterations = options.max_iterations;
   sopt.num_threads = options.threads;
-  sopt.function_tolerance = 1e-10;
+  sopt.function_tolerance = options.function_tolerance;
   sopt.gradient_tolerance = 1e-14;
   sopt.parameter_tolerance = 1e-10;
-  sopt.logging_type = ceres::SILENT;
+  sopt.logging_type = options.progress ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  sopt.minimizer_progress_to_stdout = options.progress;
   // Nearly linear (small deviations): start with Gauss-Newton-sized steps.
   sopt.initial_trust_region_radius = 1e12;
   sopt.max_trust_region_radius = 1e16;

@@ -3,6 +3,7 @@
 /// with double by synthesizeRecord (so the forward model and the fit are one code).
 #include <ceres/jet.h>
 #include <ceres/rotation.h>
+#include <ceres/sized_cost_function.h>
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -77,31 +78,6 @@ struct Motion {
   V6<T> delta;           ///< (rho, phi)
 };
 
-/// delta, delta', delta'' from four control points at u, spacing h; the motion with the
-/// commanded f_c, w_c, dw_c (already at the right time).
-template <typename T, typename U>
-Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
-  U b[4], db[4], ddb[4];
-  basis(u, b, db, ddb);
-  V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
-  for (int m = 0; m < 4; ++m) {
-    const Eigen::Map<const V6<T>> cm(c[m]);
-    d += b[m] * cm;
-    dd += (db[m] / h) * cm;
-    ddd += (ddb[m] / (h * h)) * cm;
-  }
-  const V3<T> rho = d.template head<3>(), phi = d.template tail<3>();
-  const V3<T> drho = dd.template head<3>(), dphi = dd.template tail<3>();
-  const V3<T> ddrho = ddd.template head<3>(), ddphi = ddd.template tail<3>();
-  const V3<T> a = f_c + ddrho + 2.0 * w_c.cross(drho) + dw_c.cross(rho) + w_c.cross(w_c.cross(rho));
-  Motion<T> m;
-  m.f_p = a - phi.cross(a);
-  m.w_p = w_c - phi.cross(w_c) + dphi;
-  m.dw_p = dw_c - phi.cross(dw_c) - dphi.cross(w_c) + ddphi;
-  m.delta = d;
-  return m;
-}
-
 /// The motion from the deviation and its derivatives (d, d', d'') and the commanded motion.
 template <typename T>
 Motion<T> motionFrom(const V6<T>& d, const V6<T>& dd, const V6<T>& ddd, const V3<T>& f_c, const V3<T>& w_c,
@@ -116,6 +92,48 @@ Motion<T> motionFrom(const V6<T>& d, const V6<T>& dd, const V6<T>& ddd, const V3
   m.dw_p = dw_c - phi.cross(dw_c) - dphi.cross(w_c) + ddphi;
   m.delta = d;
   return m;
+}
+
+/// delta, delta', delta'' from four control points at u, spacing h; the motion with the
+/// commanded f_c, w_c, dw_c (already at the right time).
+template <typename T, typename U>
+Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
+  U b[4], db[4], ddb[4];
+  basis(u, b, db, ddb);
+  V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
+  for (int m = 0; m < 4; ++m) {
+    const Eigen::Map<const V6<T>> cm(c[m]);
+    d += b[m] * cm;
+    dd += (db[m] / h) * cm;
+    ddd += (ddb[m] / (h * h)) * cm;
+  }
+  return motionFrom(d, dd, ddd, f_c, w_c, dw_c);
+}
+
+/// The IMU's residuals (3 accelerometer, 3 gyro, in sigmas) from the motion of p: the
+/// specific force at the lever arm r, into the nominal IMU axes (R_i_p), through the mount
+/// rotation theta, the scale/misalignment S (column-major, as MachineModel holds it) and the bias.
+template <typename T>
+bool imuResiduals(const Motion<T>& m, const T* lever, const T* mount, const T* Sa, const T* ba, const T* Sg,
+                  const T* bg, const Mat3& R_i_p, const Vec3& f_meas, const Vec3& w_meas, const Vec3& inv_sigma_f,
+                  const Vec3& inv_sigma_w, T* out) {
+  const V3<T> r(lever[0], lever[1], lever[2]);
+  const V3<T> f_r = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
+  const V3<T> f_n = mulConst(R_i_p, f_r);
+  const V3<T> w_n = mulConst(R_i_p, m.w_p);
+  const T minus_theta[3] = {-mount[0], -mount[1], -mount[2]};
+  V3<T> f_m, w_m;
+  ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
+  ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
+  // S stored column-major (Eigen), as MachineModel holds it.
+  const Eigen::Map<const Eigen::Matrix<T, 3, 3>> S_a(Sa), S_g(Sg);
+  const V3<T> f_pred = f_m + S_a * f_m + V3<T>(ba[0], ba[1], ba[2]);
+  const V3<T> w_pred = w_m + S_g * w_m + V3<T>(bg[0], bg[1], bg[2]);
+  for (int k = 0; k < 3; ++k) {
+    out[k] = (T(f_meas[k]) - f_pred[k]) * inv_sigma_f[k];
+    out[3 + k] = (T(w_meas[k]) - w_pred[k]) * inv_sigma_w[k];
+  }
+  return true;
 }
 
 /// Encoder residual of one sample (6 values, in sigmas).
@@ -184,23 +202,7 @@ struct ImuResidual {
     const T* const c[4] = {all[seg], all[seg + 1], all[seg + 2], all[seg + 3]};
     const T u = sw - static_cast<double>(seg);
     const Motion<T> m = motionAt(c, u, h, f_c, w_c, dw_c);
-    const V3<T> r(lever[0], lever[1], lever[2]);
-    const V3<T> f_r = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
-    const V3<T> f_n = mulConst(R_i_p, f_r);
-    const V3<T> w_n = mulConst(R_i_p, m.w_p);
-    const T minus_theta[3] = {-mount[0], -mount[1], -mount[2]};
-    V3<T> f_m, w_m;
-    ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
-    ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
-    // S stored column-major (Eigen), as MachineModel holds it.
-    const Eigen::Map<const Eigen::Matrix<T, 3, 3>> S_a(Sa), S_g(Sg);
-    const V3<T> f_pred = f_m + S_a * f_m + V3<T>(ba[0], ba[1], ba[2]);
-    const V3<T> w_pred = w_m + S_g * w_m + V3<T>(bg[0], bg[1], bg[2]);
-    for (int k = 0; k < 3; ++k) {
-      out[k] = (T(f_meas[k]) - f_pred[k]) * inv_sigma_f[k];
-      out[3 + k] = (T(w_meas[k]) - w_pred[k]) * inv_sigma_w[k];
-    }
-    return true;
+    return imuResiduals(m, lever, mount, Sa, ba, Sg, bg, R_i_p, f_meas, w_meas, inv_sigma_f, inv_sigma_w, out);
   }
 };
 
@@ -262,23 +264,210 @@ struct FilteredImuResidual {
       }
     }
     const Motion<T> mo = motionFrom(d, dd, ddd, f_c, w_c, dw_c);
-    const V3<T> r(lever[0], lever[1], lever[2]);
-    const V3<T> f_r = mo.f_p + mo.dw_p.cross(r) + mo.w_p.cross(mo.w_p.cross(r));
-    const V3<T> f_n = mulConst(R_i_p, f_r);
-    const V3<T> w_n = mulConst(R_i_p, mo.w_p);
-    const T minus_theta[3] = {-mount[0], -mount[1], -mount[2]};
-    V3<T> f_m, w_m;
-    ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
-    ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
-    const Eigen::Map<const Eigen::Matrix<T, 3, 3>> S_a(Sa), S_g(Sg);
-    const V3<T> f_pred = f_m + S_a * f_m + V3<T>(ba[0], ba[1], ba[2]);
-    const V3<T> w_pred = w_m + S_g * w_m + V3<T>(bg[0], bg[1], bg[2]);
-    for (int k = 0; k < 3; ++k) {
-      out[k] = (T(f_meas[k]) - f_pred[k]) * inv_sigma_f[k];
-      out[3 + k] = (T(w_meas[k]) - w_pred[k]) * inv_sigma_w[k];
+    return imuResiduals(mo, lever, mount, Sa, ba, Sg, bg, R_i_p, f_meas, w_meas, inv_sigma_f, inv_sigma_w, out);
+  }
+};
+
+}  // namespace hexapose::commission::detail
+
+namespace hexapose::commission::detail {
+
+/// EncoderResidual with its Jacobians: by hand where the residual is linear (the deviation's
+/// J delta, the per-strut m/k, damping and play), by a 24-dimensional Jet only for the load
+/// over mass (through delta, delta', delta'' and G, p_p_cg), then chained through the spline
+/// basis. The same value as EncoderResidual (tests/commission compares the Jacobians with
+/// autodiff); about three times cheaper than autodiff over all 54 parameters.
+class EncoderCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 3, 6, 6, 6> {
+ public:
+  explicit EncoderCost(const EncoderResidual& r) : r_(r) {}
+  bool Evaluate(double const* const* p, double* out, double** jac) const override {
+    using J = ceres::Jet<double, 24>;
+    const Sample& s = *r_.s;
+    double b[4], db[4], ddb[4];
+    basis(r_.u, b, db, ddb);
+    Vec6 d = Vec6::Zero(), dd = Vec6::Zero(), ddd = Vec6::Zero();
+    for (int m = 0; m < 4; ++m) {
+      const Eigen::Map<const Vec6> c(p[m]);
+      d += b[m] * c;
+      dd += (db[m] / r_.h) * c;
+      ddd += (ddb[m] / (r_.h * r_.h)) * c;
+    }
+    V6<J> dJ, ddJ, dddJ;
+    for (int k = 0; k < 6; ++k) {
+      dJ[k] = J(d[k], k);
+      ddJ[k] = J(dd[k], 6 + k);
+      dddJ[k] = J(ddd[k], 12 + k);
+    }
+    const double *mk = p[4], *G = p[5], *cg = p[6], *tau = p[7], *backlash = p[8], *initial = p[9];
+    const Motion<J> m =
+        motionFrom(dJ, ddJ, dddJ, s.f_c.cast<J>().eval(), s.w_c.cast<J>().eval(), s.dw_c.cast<J>().eval());
+    const V3<J> r(J(cg[0], 21), J(cg[1], 22), J(cg[2], 23));
+    const V3<J> g(J(G[0], 18), J(G[1], 19), J(G[2], 20));
+    const V3<J> f_cg = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
+    V6<J> w;
+    w.template head<3>() = f_cg;
+    w.template tail<3>() = r.cross(f_cg) + g.cwiseProduct(m.dw_p) + m.w_p.cross(g.cwiseProduct(m.w_p));
+    const V6<J> F = mulConst(s.A, w);
+    const Vec6 l_dev = s.J * d;
+    const double inv = r_.inv_sigma;
+    for (int k = 0; k < 6; ++k) {
+      const double load = F[k].a - tau[k] * s.load_rate[k];
+      const bool untouched = s.untouched[k] > 0.0;
+      const double play = untouched ? initial[k] : 0.5 * backlash[k] * s.side[k];
+      out[k] = (s.observed[k] - l_dev[k] - mk[k] * load - play) * inv;
+      if (jac == nullptr) continue;
+      for (int q = 0; q < 4; ++q) {
+        if (jac[q] == nullptr) continue;
+        const double wb = b[q], wd = db[q] / r_.h, wdd = ddb[q] / (r_.h * r_.h);
+        for (int j = 0; j < 6; ++j)
+          jac[q][6 * k + j] =
+              -(wb * s.J(k, j) + mk[k] * (wb * F[k].v[j] + wd * F[k].v[6 + j] + wdd * F[k].v[12 + j])) * inv;
+      }
+      for (int blk : {4, 7, 8, 9})
+        if (jac[blk] != nullptr)
+          for (int j = 0; j < 6; ++j) jac[blk][6 * k + j] = 0.0;
+      if (jac[4] != nullptr) jac[4][6 * k + k] = -load * inv;
+      if (jac[7] != nullptr) jac[7][6 * k + k] = mk[k] * s.load_rate[k] * inv;
+      if (jac[8] != nullptr) jac[8][6 * k + k] = untouched ? 0.0 : -0.5 * s.side[k] * inv;
+      if (jac[9] != nullptr) jac[9][6 * k + k] = untouched ? -inv : 0.0;
+      for (int j = 0; j < 3; ++j) {
+        if (jac[5] != nullptr) jac[5][3 * k + j] = -mk[k] * F[k].v[18 + j] * inv;
+        if (jac[6] != nullptr) jac[6][3 * k + j] = -mk[k] * F[k].v[21 + j] * inv;
+      }
     }
     return true;
   }
+
+ private:
+  EncoderResidual r_;
+};
+
+/// ImuResidual with its Jacobians: a 25-dimensional Jet through (delta, delta', delta'',
+/// time offset, lever arm, mount rotation) up to the motion in the sensor's axes, by hand
+/// through the linear calibration (S, b) and the spline basis. The time offset moves both the
+/// commanded motion (linear between samples) and the spline (its next derivative).
+class ImuCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3, 3, 1> {
+ public:
+  explicit ImuCost(const ImuResidual& r) : r_(r) {}
+  bool Evaluate(double const* const* p, double* out, double** jac) const override {
+    using J = ceres::Jet<double, 25>;
+    const double *ba = p[5], *Sa = p[6], *bg = p[7], *Sg = p[8], *mount = p[9], *lever = p[10], *offset = p[11];
+    const double te = r_.t - r_.filter_delay - offset[0];
+    const double x = (te - r_.t_first) / r_.dt;
+    size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
+    if (i + 1 >= r_.n) i = r_.n - 2;
+    const double a = x - static_cast<double>(i);
+    const Sample& s0 = r_.cmd[i];
+    const Sample& s1 = r_.cmd[i + 1];
+    V3<J> f_c, w_c, dw_c;
+    for (int k = 0; k < 3; ++k) {
+      f_c[k] = J(s0.f_c[k] + a * (s1.f_c[k] - s0.f_c[k]));
+      f_c[k].v[18] = -(s1.f_c[k] - s0.f_c[k]) / r_.dt;
+      w_c[k] = J(s0.w_c[k] + a * (s1.w_c[k] - s0.w_c[k]));
+      w_c[k].v[18] = -(s1.w_c[k] - s0.w_c[k]) / r_.dt;
+      dw_c[k] = J(s0.dw_c[k] + a * (s1.dw_c[k] - s0.dw_c[k]));
+      dw_c[k].v[18] = -(s1.dw_c[k] - s0.dw_c[k]) / r_.dt;
+    }
+    const double sw = (te - r_.window_start) / r_.h;
+    const int seg = sw < 1.0 ? 0 : 1;
+    const double u = sw - static_cast<double>(seg);
+    double b[4], db[4], ddb[4];
+    basis(u, b, db, ddb);
+    const double dddb[4] = {-1.0, 3.0, -3.0, 1.0};
+    const double h = r_.h, h2 = h * h, h3 = h2 * h;
+    Vec6 d = Vec6::Zero(), dd = Vec6::Zero(), ddd = Vec6::Zero(), dddd = Vec6::Zero();
+    for (int m = 0; m < 4; ++m) {
+      const Eigen::Map<const Vec6> c(p[seg + m]);
+      d += b[m] * c;
+      dd += (db[m] / h) * c;
+      ddd += (ddb[m] / h2) * c;
+      dddd += (dddb[m] / h3) * c;
+    }
+    V6<J> dJ, ddJ, dddJ;
+    for (int k = 0; k < 6; ++k) {
+      dJ[k] = J(d[k], k);
+      dJ[k].v[18] = -dd[k];
+      ddJ[k] = J(dd[k], 6 + k);
+      ddJ[k].v[18] = -ddd[k];
+      dddJ[k] = J(ddd[k], 12 + k);
+      dddJ[k].v[18] = -dddd[k];
+    }
+    const Motion<J> m = motionFrom(dJ, ddJ, dddJ, f_c, w_c, dw_c);
+    const V3<J> r(J(lever[0], 19), J(lever[1], 20), J(lever[2], 21));
+    const V3<J> f_r = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
+    const V3<J> f_n = mulConst(r_.R_i_p, f_r);
+    const V3<J> w_n = mulConst(r_.R_i_p, m.w_p);
+    const J minus_theta[3] = {J(-mount[0], 22), J(-mount[1], 23), J(-mount[2], 24)};
+    V3<J> f_m, w_m;
+    ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
+    ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
+    const Eigen::Map<const Mat3> S_a(Sa), S_g(Sg);
+    Vec3 fm, wm;
+    for (int k = 0; k < 3; ++k) {
+      fm[k] = f_m[k].a;
+      wm[k] = w_m[k].a;
+    }
+    Eigen::Matrix<double, 3, 25> Df, Dw;
+    for (int k = 0; k < 3; ++k) {
+      Df.row(k) = f_m[k].v.transpose();
+      Dw.row(k) = w_m[k].v.transpose();
+    }
+    // The mount slots were seeded with d(-theta): flip them to d/d theta.
+    Df.rightCols<3>() *= -1.0;
+    Dw.rightCols<3>() *= -1.0;
+    Eigen::Matrix<double, 6, 25> D;  // d(prediction)/d(slots)
+    D.topRows<3>() = (Mat3::Identity() + S_a) * Df;
+    D.bottomRows<3>() = (Mat3::Identity() + S_g) * Dw;
+    const Vec3 f_pred = fm + S_a * fm + Eigen::Map<const Vec3>(ba);
+    const Vec3 w_pred = wm + S_g * wm + Eigen::Map<const Vec3>(bg);
+    Eigen::Matrix<double, 6, 1> inv;
+    inv << r_.inv_sigma_f, r_.inv_sigma_w;
+    for (int k = 0; k < 3; ++k) {
+      out[k] = (r_.f_meas[k] - f_pred[k]) * inv[k];
+      out[3 + k] = (r_.w_meas[k] - w_pred[k]) * inv[3 + k];
+    }
+    if (jac == nullptr) return true;
+    for (int q = 0; q < 5; ++q) {
+      if (jac[q] == nullptr) continue;
+      const int mm = q - seg;
+      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Jq(jac[q]);
+      if (mm < 0 || mm > 3) {
+        Jq.setZero();
+        continue;
+      }
+      Jq = -(b[mm] * D.middleCols<6>(0) + (db[mm] / h) * D.middleCols<6>(6) + (ddb[mm] / h2) * D.middleCols<6>(12));
+      Jq = inv.asDiagonal() * Jq;
+    }
+    auto fill = [&](int blk, int col0, int cols) {
+      if (jac[blk] == nullptr) return;
+      for (int row = 0; row < 6; ++row)
+        for (int c = 0; c < cols; ++c) jac[blk][row * cols + c] = -D(row, col0 + c) * inv[row];
+    };
+    fill(11, 18, 1);
+    fill(10, 19, 3);
+    fill(9, 22, 3);
+    for (int blk : {5, 7}) {
+      if (jac[blk] == nullptr) continue;
+      const int row0 = blk == 5 ? 0 : 3;
+      Eigen::Map<Eigen::Matrix<double, 6, 3, Eigen::RowMajor>> Jb(jac[blk]);
+      Jb.setZero();
+      for (int k = 0; k < 3; ++k) Jb(row0 + k, k) = -inv[row0 + k];
+    }
+    for (int blk : {6, 8}) {
+      if (jac[blk] == nullptr) continue;
+      const int row0 = blk == 6 ? 0 : 3;
+      const Vec3& x_m = blk == 6 ? fm : wm;
+      Eigen::Map<Eigen::Matrix<double, 6, 9, Eigen::RowMajor>> JS(jac[blk]);
+      JS.setZero();
+      // S column-major: entry (row k, col c) at k + 3 c multiplies x_m[c] into row k.
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) JS(row0 + k, k + 3 * c) = -x_m[c] * inv[row0 + k];
+    }
+    return true;
+  }
+
+ private:
+  ImuResidual r_;
 };
 
 }  // namespace hexapose::commission::detail
