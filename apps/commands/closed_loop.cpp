@@ -3,30 +3,22 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
-#include "common.hpp"
 #include "hexapose/experiments/closed_loop.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
+#include "plot_script.hpp"
 
 namespace hexapose::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// A JSON number, or null for a non-finite value (an infinite margin: no feedback gain).
-std::string jsonNumber(double x) {
-  if (!std::isfinite(x)) return "null";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", x);
-  return text;
-}
 
 void printTable(const std::vector<experiments::TcpErrorRow>& table) {
   std::printf("TCP error of the machine, true TCP against the commanded TCP:\n\n");
@@ -43,26 +35,33 @@ void printTable(const std::vector<experiments::TcpErrorRow>& table) {
 
 void writeJson(const std::string& path, const std::string& scenario, uint64_t seed,
                const experiments::ClosedLoopResult& r) {
-  std::ofstream j(path);
-  if (!j) throw io::InputError(path + ": cannot open for writing");
-  j << "{\n  \"scenario\": \"" << scenario << "\",\n  \"seed\": " << seed << ",\n  \"machine\": \"" << r.machine.source
-    << "\",\n";
-  j << "  \"margins\": {\"gain_margin_db\": " << jsonNumber(r.margins.gain_margin_db)
-    << ", \"gain_margin_hz\": " << jsonNumber(r.margins.gain_margin_hz)
-    << ", \"phase_margin_deg\": " << jsonNumber(r.margins.phase_margin_deg)
-    << ", \"phase_margin_hz\": " << jsonNumber(r.margins.phase_margin_hz) << "},\n";
-  j << "  \"speed_x_real_time\": {\"open_loop\": " << jsonNumber(r.open_loop_speed_cpu)
-    << ", \"closed_loop\": " << jsonNumber(r.closed_loop_speed_cpu) << ", \"clock\": \"cpu\"},\n  \"rows\": [\n";
-  for (size_t i = 0; i < r.table.size(); ++i) {
-    const auto& row = r.table[i];
-    j << "    {\"estimate\": \"" << row.name << "\", \"pos_rms_m\": " << jsonNumber(row.pos_rms_m)
-      << ", \"pos_max_m\": " << jsonNumber(row.pos_max_m) << ", \"rot_rms_rad\": " << jsonNumber(row.rot_rms_rad)
-      << ", \"rot_max_rad\": " << jsonNumber(row.rot_max_rad)
-      << ", \"contour_rms_m\": " << jsonNumber(row.contour_rms_m) << "}" << (i + 1 < r.table.size() ? "," : "") << "\n";
+  // NaN and infinity (an infinite margin: no feedback gain) are written as null.
+  nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+  for (const auto& row : r.table) {
+    rows.push_back({{"estimate", row.name},
+                    {"pos_rms_m", row.pos_rms_m},
+                    {"pos_max_m", row.pos_max_m},
+                    {"rot_rms_rad", row.rot_rms_rad},
+                    {"rot_max_rad", row.rot_max_rad},
+                    {"contour_rms_m", row.contour_rms_m}});
   }
-  j << "  ]\n}\n";
-  j.close();
-  if (!j) throw io::InputError(path + ": cannot write");
+  const nlohmann::ordered_json j = {
+      {"scenario", scenario},
+      {"seed", seed},
+      {"machine", r.machine.source},
+      {"margins",
+       {{"gain_margin_db", r.margins.gain_margin_db},
+        {"gain_margin_hz", r.margins.gain_margin_hz},
+        {"phase_margin_deg", r.margins.phase_margin_deg},
+        {"phase_margin_hz", r.margins.phase_margin_hz}}},
+      {"speed_x_real_time",
+       {{"open_loop", r.open_loop_speed_cpu}, {"closed_loop", r.closed_loop_speed_cpu}, {"clock", "cpu"}}},
+      {"rows", rows}};
+  std::ofstream out(path);
+  if (!out) throw io::InputError(path + ": cannot open for writing");
+  out << j.dump(2) << "\n";
+  out.close();
+  if (!out) throw io::InputError(path + ": cannot write");
 }
 
 void writeCsv(const std::string& path, const experiments::ClosedLoopResult& r, const Vec3& p_p_tcp) {
@@ -181,12 +180,7 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
   if (!q.plots.empty()) {
     fs::create_directories(q.plots);
     writeCsv((fs::path(q.plots) / "closed_loop.csv").string(), r, p_p_tcp);
-    const std::string script = (shippedDir(ShippedData::Plots) / "closed_loop_plots.py").string();
-    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + q.plots + "'";
-    if (std::system(cmd.c_str()) != 0) {
-      std::fprintf(stderr, "hexapose estimate --closed-loop: the plot script failed: %s\n", cmd.c_str());
-      return 1;
-    }
+    if (!runPlotScript("hexapose estimate --closed-loop", "closed_loop_plots.py", q.plots)) return 1;
     std::printf("figures in %s\n", q.plots.c_str());
   }
   return 0;

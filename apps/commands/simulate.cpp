@@ -81,15 +81,18 @@ void writeSeries(const std::string& path, const std::vector<std::string>& column
   w.close();
 }
 
+// t, a and, for a voltage sensor, volts.
+void writeAccel(const std::string& path, const std::vector<double>& t, const std::vector<double>& a,
+                const std::vector<double>& volts, const std::vector<std::string>& comments) {
+  if (volts.empty()) return writeSeries(path, {"t", "a"}, {&t, &a}, comments);
+  writeSeries(path, {"t", "a", "volts"}, {&t, &a, &volts}, comments);
+}
+
 double writeStrutRun(const io::ScenarioConfig& c, const fs::path& dir, uint64_t seed, int run) {
   const sim::StrutRunResult r = sim::runStrutTestBed(*c.strut_bed, seed, run);
   if (!r.summary.ok()) throw std::runtime_error("run " + std::to_string(run + 1) + ": " + r.summary.message);
   const auto comments = header(c, run, seed, r.time_since_power_on);
-  if (r.volts.empty()) {
-    writeSeries((dir / "accel.csv").string(), {"t", "a"}, {&r.t, &r.accel}, comments);
-  } else {
-    writeSeries((dir / "accel.csv").string(), {"t", "a", "volts"}, {&r.t, &r.accel, &r.volts}, comments);
-  }
+  writeAccel((dir / "accel.csv").string(), r.t, r.accel, r.volts, comments);
   writeSeries((dir / "motion-truth.csv").string(), {"t", "a", "v", "x"}, {&r.t, &r.a, &r.v, &r.x}, comments);
   writeSeries((dir / "encoder.csv").string(), {"t", "x"}, {&r.t, &r.encoder}, comments);
   writeSeries((dir / "commanded.csv").string(), {"t", "x"}, {&r.t, &r.commanded}, comments);
@@ -123,11 +126,7 @@ void writeZeroInput(const io::ScenarioConfig& c, const fs::path& dir, uint64_t s
                                                           s.zero_input_duration, s.zero_input_rate_hz, zseed);
     std::vector<double> a(z.t.size());
     for (size_t i = 0; i < a.size(); ++i) a[i] = z.value[i].x();
-    if (z.volts.empty()) {
-      writeSeries((dir / "zero-input.csv").string(), {"t", "a"}, {&z.t, &a}, comments);
-    } else {
-      writeSeries((dir / "zero-input.csv").string(), {"t", "a", "volts"}, {&z.t, &a, &z.volts}, comments);
-    }
+    writeAccel((dir / "zero-input.csv").string(), z.t, a, z.volts, comments);
   } else {
     writeImu((dir / "zero-input.csv").string(), sim::simulateHexapodZeroInput(*c.hexapod, zseed), comments);
   }
@@ -143,15 +142,14 @@ int runSimulate(const SimulateOptions& o) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw io::InputError(o.out + ": cannot create the output folder: " + ec.message());
-  fs::copy_file(c.path, dir / "scenario.yaml", fs::copy_options::overwrite_existing, ec);
-  if (!ec) fs::copy_file(c.sensor_path, dir / "sensor.yaml", fs::copy_options::overwrite_existing, ec);
-  if (!ec && !c.geometry_path.empty()) {
-    fs::copy_file(c.geometry_path, dir / "geometry.yaml", fs::copy_options::overwrite_existing, ec);
+  const std::pair<std::string, const char*> copies[] = {{c.path, "scenario.yaml"},
+                                                        {c.sensor_path, "sensor.yaml"},
+                                                        {c.geometry_path, "geometry.yaml"},
+                                                        {c.plant_path, "plant.yaml"}};
+  for (const auto& [from, to] : copies) {
+    if (!from.empty() && !fs::copy_file(from, dir / to, fs::copy_options::overwrite_existing, ec) && ec)
+      throw io::InputError(o.out + ": cannot copy the scenario files: " + ec.message());
   }
-  if (!ec && !c.plant_path.empty()) {
-    fs::copy_file(c.plant_path, dir / "plant.yaml", fs::copy_options::overwrite_existing, ec);
-  }
-  if (ec) throw io::InputError(o.out + ": cannot copy the scenario files: " + ec.message());
 
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto start = std::chrono::steady_clock::now();
@@ -159,9 +157,7 @@ int runSimulate(const SimulateOptions& o) {
   writeZeroInput(c, dir, seed);
   double simulated = 0.0;
   for (int run = 0; run < runs; ++run) {
-    char name[32];
-    std::snprintf(name, sizeof name, "run-%02d", run + 1);
-    const fs::path run_dir = dir / name;
+    const fs::path run_dir = dir / ((run < 9 ? "run-0" : "run-") + std::to_string(run + 1));  // run-01, ...
     fs::create_directories(run_dir, ec);
     if (ec) throw io::InputError(run_dir.string() + ": cannot create: " + ec.message());
     simulated +=

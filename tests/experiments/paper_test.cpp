@@ -57,7 +57,7 @@ TEST(PaperZero, ZeroInputRecordIsSeededAndSpansThePowerOnHours) {
   s.zero_input_duration = 600.0;
   const auto a = experiments::paperZeroInput(s, 7), b = experiments::paperZeroInput(s, 7),
              c = experiments::paperZeroInput(s, 8);
-  ASSERT_EQ(a.t.size(), 600u);
+  ASSERT_EQ(a.t.size(), 601u);  // both ends, 1 Hz
   EXPECT_EQ(a.a, b.a);
   EXPECT_NE(a.a, c.a);
   EXPECT_EQ(a.t.front(), 0.0);  // from power-on
@@ -84,7 +84,8 @@ TEST(PaperTargets, EachTargetFlipsAtItsBound) {
   EXPECT_FALSE(t.row2_met || t.row3_met || t.row4_met || t.row5_met || t.high_met);
 }
 
-TEST(PaperRun, TwoRunsGiveTheRowsAndAreDeterministic) {
+// About 1 s in Release: "Slow" in the name labels it slow (the sanitizer pass skips it).
+TEST(PaperRunSlow, TwoRunsGiveTheRowsAndAreDeterministic) {
   const sim::StrutBedScenario s = strut100();
   experiments::PaperOptions o;
   o.runs = 2;
