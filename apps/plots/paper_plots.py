@@ -14,34 +14,33 @@ import matplotlib.pyplot as plt  # noqa: E402
 from plot_csv import read_csv  # noqa: E402  (beside this script)
 
 
+def velocity_figure(folder, t, run, name, title, curves):
+    """One velocity-over-time figure: curves are (column, style, label)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for column, style, label in curves:
+        ax.plot(t, run[column], style, label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("velocity [m/s]")
+    ax.set_title(title)
+    ax.legend()
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, name), dpi=120)
+
+
 def main(folder):
     run = read_csv(os.path.join(folder, "run1.csv"))
     rms = read_csv(os.path.join(folder, "rms.csv"))
     t = run["t"]
     mm = lambda xs: [1e3 * x for x in xs]  # noqa: E731
 
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(t, run["v_true"], "k", label="truth (laser-like)")
-    ax.plot(t, run["v_none"], "r", label="integrated, no correction")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("velocity [m/s]")
-    ax.set_title("Fig. 6 analogue: velocity without correction (run 1)")
-    ax.legend()
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "fig6-velocity-uncorrected.png"), dpi=120)
-
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(t, run["v_true"], "k", label="truth")
-    ax.plot(t, run["v_linear"], "b--", label="velocity reconstruction, eqs. (8)-(9)")
-    ax.plot(t, run["v_full"], "g:", label="FIR + bias model + reconstruction")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("velocity [m/s]")
-    ax.set_title("Fig. 7 analogue: velocity with correction (run 1)")
-    ax.legend()
-    ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(os.path.join(folder, "fig7-velocity-corrected.png"), dpi=120)
+    velocity_figure(
+        folder, t, run, "fig6-velocity-uncorrected.png", "Fig. 6 analogue: velocity without correction (run 1)",
+        [("v_true", "k", "truth (laser-like)"), ("v_none", "r", "integrated, no correction")])
+    velocity_figure(
+        folder, t, run, "fig7-velocity-corrected.png", "Fig. 7 analogue: velocity with correction (run 1)",
+        [("v_true", "k", "truth"), ("v_linear", "b--", "velocity reconstruction, eqs. (8)-(9)"),
+         ("v_full", "g:", "FIR + bias model + reconstruction")])
 
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7, 7), sharex=True)
     top.plot(t, mm(run["x_true"]), "k", label="truth")
