@@ -41,19 +41,6 @@ namespace {
 // estimator were the larger part of a solve's time (fk-bench, issue 3). The fixed-count loops
 // in this file carry `#pragma GCC unroll 6`: -O2 does not unroll them fully by itself, and
 // unrolled they make a tracking solve ~30 % faster.
-// max_j sum_i |m_ij|: the 1-norm of a 6x6 matrix.
-inline double matrixNorm1(const double (&m)[6][6]) noexcept {
-  double norm = 0.0;
-#pragma GCC unroll 6
-  for (int j = 0; j < 6; ++j) {
-    double s = 0.0;
-#pragma GCC unroll 6
-    for (int i = 0; i < 6; ++i) s += std::abs(m[i][j]);
-    norm = std::max(norm, s);
-  }
-  return norm;
-}
-
 struct Lu6 {
   double a[6][6];          // L (unit, below the diagonal) and U
   double inv_pivot[6];     // 1 / U_ii
@@ -64,7 +51,14 @@ struct Lu6 {
 
   // Factorises J and overwrites b with the solution x of J x = b.
   void factorSolve(const double (&J)[6][6], double (&b)[6]) noexcept {
-    norm1 = matrixNorm1(J);
+    norm1 = 0.0;
+#pragma GCC unroll 6
+    for (int j = 0; j < 6; ++j) {
+      double s = 0.0;
+#pragma GCC unroll 6
+      for (int i = 0; i < 6; ++i) s += std::abs(J[i][j]);
+      norm1 = std::max(norm1, s);
+    }
 #pragma GCC unroll 6
     for (int i = 0; i < 6; ++i) {
       perm[i] = i;
@@ -142,7 +136,14 @@ struct Lu6 {
 #pragma GCC unroll 6
       for (int j = 0; j < 6; ++j) x[i][j] *= inv_pivot[i];
     }
-    const double inv_norm = matrixNorm1(x);
+    double inv_norm = 0.0;
+#pragma GCC unroll 6
+    for (int j = 0; j < 6; ++j) {
+      double s = 0.0;
+#pragma GCC unroll 6
+      for (int i = 0; i < 6; ++i) s += std::abs(x[i][j]);
+      inv_norm = std::max(inv_norm, s);
+    }
     if (!(inv_norm > 0.0) || !std::isfinite(inv_norm) || !(norm1 > 0.0)) return 0.0;
     return 1.0 / (norm1 * inv_norm);
   }
