@@ -78,8 +78,10 @@ struct IdentifyOptions {
   std::vector<double> imu_filter;
   double huber = 4.0;  ///< Huber threshold in sigmas
   int max_iterations = 20;
-  /// Relative cost change that ends a pass (the cost is ~0.5 per residual at the optimum).
-  double function_tolerance = 1e-10;
+  /// Relative cost change that ends a pass (the cost is ~0.5 per residual at the optimum; on
+  /// the short record 1e-6 instead of 1e-10 takes 25 instead of 38 iterations and moves no
+  /// estimate by more than 0.03 sigma).
+  double function_tolerance = 1e-6;
   int backlash_passes = 2;  ///< recompute the play's sides with the new backlash
   int threads = 2;
   double unobservable_ratio = 0.5;  ///< posterior / prior sigma above which a parameter is unobservable
