@@ -245,6 +245,7 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   dw_p_.setZero();
   flex_rate_.setZero();
   side_.setZero();
+  taken_up_.setConstant(false);
   half_play_ = 0.5 * model_.backlash;
   half_play_sigma_ = 0.5 * model_.sigma.backlash;
   last_motor_ = StrutLengths::Zero();
@@ -288,10 +289,14 @@ bool PoseCorrector::playBacklash(int k, double motor_step) noexcept {
   const double h = half_play_[k];
   if (std::abs(moved) < h) {
     ekf_.shiftBacklash(k, -motor_step);
-    return true;
+    // After a reversal the reading is known to stay for 2h: the strut is left out. In the
+    // first motion after a reset the offset at rest is unknown (its prior is as wide as the
+    // play): the strut stays in with that prior rather than leaving the IMU alone.
+    return taken_up_[k];
   }
   // the play is taken up on the other side: the offset is +-h, as uncertain as h is known
   side_[k] = moved > 0.0 ? 1 : -1;
+  taken_up_[k] = true;
   ekf_.reseedBacklash(k, side_[k] * h, half_play_sigma_[k]);
   return false;
 }

@@ -63,7 +63,7 @@ TEST(Estimator, NeverWorseThanTheEncodersOnEveryShippedHexapodScenario) {
     if (entry.path().extension() != ".yaml") continue;
     const io::ScenarioConfig config = io::loadScenario(entry.path().string());
     if (!config.hexapod) continue;
-    // not met yet on these two, see DISABLED_NeverWorseOnContourAndCommissioning below
+    // the two long records (60 s each) run in NeverWorseOnContourAndCommissioningSlow below
     const std::string file = entry.path().filename().string();
     if (file == "hexapod-contour.yaml" || file == "commissioning.yaml") continue;
     ++scenarios;
@@ -82,13 +82,12 @@ TEST(Estimator, NeverWorseThanTheEncodersOnEveryShippedHexapodScenario) {
   EXPECT_GE(scenarios, 1);
 }
 
-// Issue 8 asks for this on every shipped scenario. Measured not met (Release, nominal model):
-// hexapod-contour (60 s circle), seeds 1-20: fused position max 23.2 um against the
-// encoders' 21.3 and rotation max 34.7 urad against 31.1 (the RMS values are below); the
-// error grows slowly over the record. commissioning.yaml seed 4001: rotation RMS 21.0145
-// urad against 21.0077 (0.03 % worse; seeds 7 and 11 pass). The gyro noise in the attitude
-// (rot hp20 about 2x the encoders') is the weak part.
-TEST(Estimator, DISABLED_NeverWorseOnContourAndCommissioning) {
+// The two 60 s records (Release about 11 s; "Slow": the sanitizer pass skips it). Before the
+// play-operator backlash model this failed: contour maxima 23.2 um / 34.7 urad against the
+// encoders' 21.3 / 31.1; measured after it (seed of the file): contour 5.85 / 11.69 um,
+// 15.6 / 25.0 urad; commissioning 5.51 / 26.9 um, 14.1 / 58.4 urad (encoders 14.8 / 97.3 um,
+// 21.0 / 89.7 urad).
+TEST(Estimator, NeverWorseOnContourAndCommissioningSlow) {
   for (const char* name : {"hexapod-contour.yaml", "commissioning.yaml"}) {
     const io::ScenarioConfig config = io::loadScenario(kConfig + "/scenarios/" + name);
     ASSERT_TRUE(config.hexapod);
@@ -103,8 +102,9 @@ TEST(Estimator, DISABLED_NeverWorseOnContourAndCommissioning) {
 }
 
 TEST(Estimator, Hexapod100mmWithTheNominalModel) {
-  // Measured (seed 2003, as-built truth): fused 2.35 um RMS / 7.53 um max against the
-  // encoders' 13.2 / 60.4; hp20 0.39 um against 1.08 um.
+  // Measured (seed 2003, as-built truth): fused 3.58 um RMS / 10.1 um max against the
+  // encoders' 13.2 / 60.4 (2.35 / 7.5 with the older mirrored-offset backlash model, which
+  // failed on the contour and with a navigation-grade IMU).
   const sim::HexapodScenario scenario = *io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml").hexapod;
   const Outcome o = estimate(scenario, 2003);
   const fusion::ErrorRow& enc = o.row("encoder_fk");

@@ -202,6 +202,7 @@ class PoseCorrector {
   /// with its play taken up on one side. side_ +1 / -1: taken up, offset +h / -h; 0: inside
   /// the dead band (at rest after reset, or crossing it after a reversal).
   Eigen::Matrix<int, 6, 1> side_ = Eigen::Matrix<int, 6, 1>::Zero();
+  Eigen::Matrix<bool, 6, 1> taken_up_ = Eigen::Matrix<bool, 6, 1>::Constant(false);  ///< once since reset
   StrutLengths half_play_ = StrutLengths::Zero();        ///< h: learned while taken up, else the nominal [m]
   StrutLengths half_play_sigma_ = StrutLengths::Zero();  ///< its 1-sigma [m]
   StrutLengths last_motor_ = StrutLengths::Zero();       ///< commanded motor-side length l_c + sag [m]
