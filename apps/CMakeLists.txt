@@ -1,5 +1,6 @@
 find_package(yaml-cpp REQUIRED GLOBAL)
 find_package(CLI11 2.1 REQUIRED GLOBAL)
+find_package(nlohmann_json 3 REQUIRED)  # JSON outputs of fk-bench, paper, estimate --closed-loop
 
 # io: CSV and YAML at the edges (used by apps and app tests, never by the math).
 file(GLOB _io_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/io/src/*.cpp")
@@ -15,7 +16,7 @@ hexapose_install_module(io DEPENDS kinematics imu sim fusion PACKAGES "yaml-cpp"
 file(GLOB _command_sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/commands/*.cpp")
 add_executable(hexapose hexapose.cpp ${_command_sources})
 target_include_directories(hexapose PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(hexapose PRIVATE hexapose::io hexapose::imu_fit CLI11::CLI11 Ceres::ceres
+target_link_libraries(hexapose PRIVATE hexapose::io hexapose::imu_fit CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_compile_definitions(hexapose PRIVATE HEXAPOSE_VERSION="${PROJECT_VERSION}")
 # estimate --closed-loop (issue 10): the plant with the controller in its servo cycle.

@@ -1,6 +1,7 @@
 # One GoogleTest executable per module folder (tests/<module>/*_test.cpp), with the shared
 # helpers of tests/common; one Google Benchmark program per tests/benchmarks/*_benchmark.cpp.
 find_package(GTest REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # apps tests parse the JSON outputs
 include(GoogleTest)
 
 # tests/common: helpers for every test program (numeric Jacobians, the allocation counter).
@@ -29,10 +30,10 @@ set(_test_libs_sim hexapose::sim hexapose::io)
 set(_test_libs_fusion hexapose::fusion hexapose::sim hexapose::io)
 set(_test_libs_soak hexapose::fusion)
 set(_test_libs_io hexapose::io)
-set(_test_libs_apps hexapose::io)
+set(_test_libs_apps hexapose::io nlohmann_json::nlohmann_json)  # fk_bench_test parses the JSON
 set(_test_libs_capi hexapose::capi hexapose::io)
 set(_test_libs_commission hexapose::commission hexapose::io)
-set(_test_libs_experiments hexapose::experiments hexapose::io)
+set(_test_libs_experiments hexapose::experiments hexapose::imu_fit hexapose::io)  # paper_test: the eq. (2) fit
 
 if(HEXAPOSE_BUILD_TESTS)
   # Every folder tests/<name>/ with *_test.cpp files is one test program (new folders are
@@ -81,7 +82,7 @@ if(HEXAPOSE_BUILD_BENCHMARKS)
     get_filename_component(_name ${_source} NAME_WE)
     add_executable(${_name} ${_source})
     target_link_libraries(${_name} PRIVATE benchmark::benchmark hexapose_test_common
-      hexapose::kinematics hexapose::imu hexapose::imu_fit hexapose::sim hexapose::fusion)
+      hexapose::kinematics hexapose::imu hexapose::imu_fit hexapose::sim hexapose::fusion hexapose::io)
     # CI builds every benchmark and runs it briefly, so a broken one fails the run.
     add_test(NAME ${_name}.brief COMMAND ${_name} --benchmark_min_time=0.002)
   endforeach()

@@ -6,6 +6,7 @@
 #include <numbers>
 
 #include "hexapose/fusion/zero_phase.hpp"
+#include "hexapose/imu/sensor_tuning.hpp"
 
 namespace hexapose::fusion {
 
@@ -451,8 +452,7 @@ TriadNoise triadNoise(const imu::SensorModel& m, double rate_hz) {
     const imu::AxisErrors& a = m.axis[static_cast<size_t>(k)];
     const double q_white = m.quantisation / std::sqrt(12.0 * rate_hz);
     n.white = std::max(n.white, std::hypot(a.white_density, q_white));
-    const double gm_walk = a.correlation_time > 0.0 ? a.bias_instability * std::sqrt(2.0 / a.correlation_time) : 0.0;
-    n.walk = std::max(n.walk, std::hypot(a.random_walk, gm_walk));
+    n.walk = std::max(n.walk, imu::equivalentBiasRandomWalk(a));  // sqrt(K^2 + 2 B^2 / tau)
     n.bias = std::max(n.bias, std::abs(a.bias) + a.bias_instability);
   }
   return n;

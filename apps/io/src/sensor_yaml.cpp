@@ -6,6 +6,7 @@
 #include <set>
 #include <vector>
 
+#include "hexapose/imu/sensor_tuning.hpp"
 #include "hexapose/io/errors.hpp"
 
 namespace hexapose::io {
@@ -154,7 +155,7 @@ imu::SensorModel parseSection(const YamlView& view, int axes, bool gyro) {
     if (c0_v || c1_v) {
       if (!m.voltage.enabled) drift->fail("c0_v / c1_v need a voltage output (voltage: ...)");
       for (int k = 0; k < axes; ++k) {
-        if (c0_v) c0[k] = ((*c0_v)[k] - m.voltage.zero_output) / m.voltage.sensitivity;
+        if (c0_v) c0[k] = imu::voltsToSi(m.voltage, (*c0_v)[k]);
         if (c1_v) c1[k] = (*c1_v)[k] / m.voltage.sensitivity;
       }
     }
