@@ -11,8 +11,3 @@ hexapose_install_module(lie PACKAGES "Eigen3 3.4 NO_MODULE")
 hexapose_module(NAME kinematics PUBLIC_LIBS hexapose::lie)
 hexapose_install_module(kinematics DEPENDS lie PACKAGES "Eigen3 3.4 NO_MODULE")
 add_subdirectory(peers)
-
-# Bridge until imu/CMakeLists.txt lists hexapose::lie itself (PUBLIC_LIBS Eigen3::Eigen
-# hexapose::lie, DEPENDS lie: the change requested of its owner). imu is added after this
-# folder, so the link is deferred to the end of the top-level CMakeLists.txt.
-cmake_language(DEFER DIRECTORY ${PROJECT_SOURCE_DIR} CALL target_link_libraries hexapose_imu PUBLIC hexapose::lie)
