@@ -84,13 +84,26 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   Phi.block<3, 3>(kVel, kTheta) = -R * hat(f) * dt;
   Phi.block<3, 3>(kVel, kAccelBias) = -R * dt;
   Phi.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
-  // The parameter blocks are random walks (Phi = I there): only the navigation block and its
-  // cross-covariance with the parameters change.
-  const Mat15 Pnn = Phi * P_.topLeftCorner<15, 15>() * Phi.transpose();
-  P_.topLeftCorner<15, 15>() = Pnn;
-  const Eigen::Matrix<double, 15, kParameters> Pnp = Phi * P_.topRightCorner<15, kParameters>();
-  P_.topRightCorner<15, kParameters>() = Pnp;
-  P_.bottomLeftCorner<kParameters, 15>() = Pnp.transpose();
+  // P <- Phi P Phi^T with Phi = I + A, A nonzero in five 3x3 blocks only (above; the parameter
+  // blocks are random walks, Phi = I there): first N = P Phi^T = P + P A^T (the theta, v, p
+  // columns change), then Phi N = N + A N (the same rows), each a kStates x 3 by 3x3 product.
+  // The dense 15x15 form went through Eigen's blocked GEMM: 36 k instructions per call
+  // (callgrind).
+  const Mat3 A_tt = Phi.block<3, 3>(kTheta, kTheta) - Mat3::Identity();
+  const Mat3 A_vt = Phi.block<3, 3>(kVel, kTheta);
+  const Mat3 A_va = Phi.block<3, 3>(kVel, kAccelBias);
+  {
+    const Eigen::Matrix<double, kStates, 3> P_t = P_.middleCols<3>(kTheta), P_v = P_.middleCols<3>(kVel);
+    P_.middleCols<3>(kTheta) += P_t * A_tt.transpose() - dt * P_.middleCols<3>(kGyroBias);
+    P_.middleCols<3>(kVel) += P_t * A_vt.transpose() + P_.middleCols<3>(kAccelBias) * A_va.transpose();
+    P_.middleCols<3>(kPos) += dt * P_v;
+  }
+  {
+    const Eigen::Matrix<double, 3, kStates> N_t = P_.middleRows<3>(kTheta), N_v = P_.middleRows<3>(kVel);
+    P_.middleRows<3>(kTheta) += A_tt * N_t - dt * P_.middleRows<3>(kGyroBias);
+    P_.middleRows<3>(kVel) += A_vt * N_t + A_va * P_.middleRows<3>(kAccelBias);
+    P_.middleRows<3>(kPos) += dt * N_v;
+  }
   const EkfOptions& o = options_.nav;
   const double qa = q_scale * o.accel_noise_density * o.accel_noise_density * dt;
   const double qg = q_scale * o.gyro_noise_density * o.gyro_noise_density * dt;
@@ -135,7 +148,12 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     }
     const RowS h = H.row(k);
     const double r = z[k] - z_pred[k] - h.dot(dx);
-    const VecS PHt = P_ * h.transpose();
+    // P h^T over the nonzero entries of h (pose, accelerometer bias, this strut's backlash and
+    // compliance, the time offset); P * h^T went through Eigen's GEMV dispatch.
+    VecS PHt = VecS::Zero();
+    for (int j = 0; j < kStates; ++j) {
+      if (h[j] != 0.0) PHt += P_.col(j) * h[j];
+    }
     const double S = h.dot(PHt) + variance[k];
     if (!(S > 0.0) || !std::isfinite(S)) continue;
     const double d2 = r * r / S;
@@ -144,7 +162,7 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     if (!(d2 <= options_.strut_gate_chi2)) continue;
     const VecS K = PHt / S;
     dx += K * r;
-    P_.noalias() -= K * PHt.transpose();
+    for (int j = 0; j < kStates; ++j) P_.col(j) -= K * PHt[j];  // rank one, column by column
     ++used;
   }
   P_ = 0.5 * (P_ + P_.transpose());
