@@ -13,7 +13,7 @@ using namespace strut_ekf;
 
 namespace {
 
-constexpr int kStateDoubles = 33;  // R (9, column-major), v, p, b_a, b_g, backlash (6), compliance (6)
+constexpr int kStateDoubles = 34;  // R (9, column-major), v, p, b_a, b_g, backlash (6), compliance (6), time offset
 
 void packState(const StrutFilterState& x, double* d) {
   Eigen::Map<Mat3>{d} = x.nav.R_b_i;
@@ -23,6 +23,7 @@ void packState(const StrutFilterState& x, double* d) {
   Eigen::Map<Vec3>{d + 18} = x.bias.b_g;
   Eigen::Map<StrutLengths>{d + 21} = x.backlash;
   Eigen::Map<StrutLengths>{d + 27} = x.compliance;
+  d[33] = x.time_offset;
 }
 
 StrutFilterState unpackState(const double* d, double t) {
@@ -35,6 +36,7 @@ StrutFilterState unpackState(const double* d, double t) {
   x.bias.b_g = Eigen::Map<const Vec3>(d + 18);
   x.backlash = Eigen::Map<const StrutLengths>(d + 21);
   x.compliance = Eigen::Map<const StrutLengths>(d + 27);
+  x.time_offset = d[33];
   return x;
 }
 
@@ -48,6 +50,7 @@ VecS minus(const StrutFilterState& y, const StrutFilterState& x) {
   d.segment<3>(kGyroBias) = y.bias.b_g - x.bias.b_g;
   d.segment<6>(kBacklash) = y.backlash - x.backlash;
   d.segment<6>(kCompliance) = y.compliance - x.compliance;
+  d[kTimeOffset] = y.time_offset - x.time_offset;
   return d;
 }
 
