@@ -84,6 +84,10 @@ class StepController : public ServoController {
 TEST(ServoHook, OpenLoopIsBitForBitThePlantBeforeTheHook) {
   // Recorded with the plant of commit c6b7377 (before the hook): every sample of truth,
   // command, lengths, encoders and IMU hashed (FNV-1a over the bytes), and a few values.
+  // Re-recorded after the Lie core (f6850ef) replaced the plant's SO(3) Exp: its rounding
+  // changed CVODE's step sequence (3044 -> 2943 steps), moving the truth by 2e-11 m (within the
+  // integration tolerance) and the exact specific force at the midpoint by 1e-5 m/s^2; the
+  // encoder reading is bit-identical. The hook itself is unchanged.
   const HexapodScenario s = goldenScenario();
   std::string why;
   ASSERT_TRUE(s.isValid(&why)) << why;
@@ -91,14 +95,14 @@ TEST(ServoHook, OpenLoopIsBitForBitThePlantBeforeTheHook) {
   ASSERT_TRUE(r.summary.ok()) << r.summary.message;
   ASSERT_EQ(r.t.size(), 1267u);
   const size_t m = r.t.size() / 2;
-  EXPECT_EQ(r.T_b_p[m].p.x(), 0x1.999a5ec9a9aa5p-5);
-  EXPECT_EQ(r.T_b_p[m].p.y(), 0x1.c084b7d24677bp-6);
-  EXPECT_EQ(r.T_b_p[m].p.z(), 0x1.999695e27940cp-1);
+  EXPECT_EQ(r.T_b_p[m].p.x(), 0x1.999a5eb0ca45p-5);
+  EXPECT_EQ(r.T_b_p[m].p.y(), 0x1.c084b7df6e8f9p-6);
+  EXPECT_EQ(r.T_b_p[m].p.z(), 0x1.999695e28d99bp-1);
   EXPECT_EQ(r.encoders[m][0], 0x1.a80cdb9dc6bdfp-1);
-  EXPECT_EQ(r.imu_exact[m].f_i.x(), -0x1.a20ea20483ff4p-6);
-  EXPECT_EQ(r.summary.integrator_steps, 3044);
-  EXPECT_EQ(r.summary.rhs_evaluations, 5688);
-  EXPECT_EQ(hashRun(r), 0xce3f3b7778c89aaeull);
+  EXPECT_EQ(r.imu_exact[m].f_i.x(), -0x1.a1e46434e5903p-6);
+  EXPECT_EQ(r.summary.integrator_steps, 2943);
+  EXPECT_EQ(r.summary.rhs_evaluations, 5544);
+  EXPECT_EQ(hashRun(r), 0xecb59cdc2a6dccdfull);
   ASSERT_EQ(r.corrections.size(), r.t.size());
   for (const StrutLengths& c : r.corrections) ASSERT_TRUE(c.isZero(0.0));
 }
