@@ -1,7 +1,7 @@
 #include "hexapose/io/accel_csv.hpp"
 
-#include "hexapose/io/csv.hpp"
 #include "hexapose/imu/sensor_tuning.hpp"
+#include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 
 namespace hexapose::io {
@@ -33,8 +33,7 @@ AccelRecord readAccelCsv(const std::string& path, const imu::SensorModel* sensor
     r.volts = std::move(c.columns[1]);
     r.lines = std::move(c.lines);
     r.a.resize(r.volts.size());
-    for (size_t k = 0; k < r.volts.size(); ++k)
-      r.a[k] = imu::voltsToSi(sensor->voltage, r.volts[k]);
+    for (size_t k = 0; k < r.volts.size(); ++k) r.a[k] = imu::voltsToSi(sensor->voltage, r.volts[k]);
     r.from_volts = true;
   }
   if (r.t.size() < min_samples) {
