@@ -68,7 +68,7 @@ TEST(CommissionCosts, EncoderJacobianMatchesAutodiff) {
     const EncoderResidual r{&s, 0.002, std::uniform_real_distribution<double>(0, 1)(rng), 1e6};
     EncoderCost analytic(r);
     ceres::AutoDiffCostFunction<EncoderResidual, 6, 6, 6, 6, 6, 6, 3, 3, 6, 6, 6> autodiff(
-        new EncoderResidual(r), ceres::DO_NOT_TAKE_OWNERSHIP);
+        new EncoderResidual(r));  // owned: deleted with it
     std::vector<std::vector<double>> params;
     for (int q = 0; q < 4; ++q) {
       const Vec6 c = rand<6>(1e-4);
@@ -108,7 +108,7 @@ TEST(CommissionCosts, ImuJacobianMatchesAutodiff) {
     r.inv_sigma_w = Vec3(1e4, 2e4, 1e4);
     ImuCost analytic(r);
     ceres::AutoDiffCostFunction<ImuResidual, 6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3, 3, 1> autodiff(
-        new ImuResidual(r), ceres::DO_NOT_TAKE_OWNERSHIP);
+        new ImuResidual(r));  // owned: deleted with it
     std::vector<std::vector<double>> params;
     for (int q = 0; q < 5; ++q) {
       const Vec6 c = rand<6>(1e-4);
