@@ -28,6 +28,7 @@ list(APPEND CMAKE_MODULE_PATH "${HEXAPOSE_ROOT}/cmake")
 find_package(Ceres 2.1 REQUIRED)
 find_package(SUNDIALS 6.4 REQUIRED COMPONENTS kinsol nvecserial sunmatrixdense sunlinsoldense)
 find_package(CLI11 2.1 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)  # the hexapose command writes its JSON with it (fuzz_cli links the command)
 
 set(HEXAPOSE_FUZZ_TARGETS)
 function(hexapose_fuzz_target name source)
