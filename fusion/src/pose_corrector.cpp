@@ -409,15 +409,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       for (int k = 0; k < 6; ++k) {
         const double d = l_commanded[k] - last_commanded_[k];
         travel_[k] += std::abs(d);
-        if (model_.backlash[k] > 0.0 && options_.backlash_play) {
-          in_deadband[k] = playBacklash(k, motor[k] - last_motor_[k]);
-        } else if (model_.backlash[k] > 0.0) {
-          const int dir = d > 1e-9 ? 1 : (d < -1e-9 ? -1 : 0);
-          if (dir != 0 && side_[k] != 0 && dir != side_[k]) {
-            ekf_.reseedBacklash(k, -ekf_.x().backlash[k], 0.5 * model_.backlash[k]);
-          }
-          if (dir != 0) side_[k] = dir;
-        }
+        if (model_.backlash[k] > 0.0) in_deadband[k] = playBacklash(k, motor[k] - last_motor_[k]);
       }
     }
     last_motor_ = motor;
@@ -490,31 +482,31 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   // nothing of the moving platform: it is left out (normal operation, no status)
   int deadband = 0;
   for (int k = 0; k < 6; ++k) {
-    if (in_deadband[k] && std::isfinite(lengths[k])) {
+    in_deadband[k] = in_deadband[k] && std::isfinite(lengths[k]);
+    if (in_deadband[k]) {
       lengths[k] = std::numeric_limits<double>::quiet_NaN();
       ++deadband;
     }
   }
   out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis);
-  ekf_.clampBacklash(options_.backlash_play ? StrutLengths(half_play_ + 3.0 * half_play_sigma_)
-                                            : StrutLengths(0.5 * model_.backlash));
-  for (int k = 0; k < 6 && options_.backlash_play; ++k) {
+  ekf_.clampBacklash(half_play_ + 3.0 * half_play_sigma_);
+  for (int k = 0; k < 6; ++k) {
     if (side_[k] == 0) continue;  // taken up: the offset is the half play, learned here
     half_play_[k] = std::max(0.0, side_[k] * ekf_.x().backlash[k]);
     half_play_sigma_[k] = std::sqrt(ekf_.covariance()(strut_ekf::kBacklash + k, strut_ekf::kBacklash + k));
   }
-  int skipped = -deadband, rejected = 0;
+  int skipped = 0, rejected = 0;  // skipped: left out for a cause (a NaN, a frozen encoder), not the dead band
   for (int k = 0; k < 6; ++k) {
     const double nis = out->nis[k];
     if (!std::isfinite(nis)) {
-      ++skipped;
+      if (!in_deadband[k]) ++skipped;
       continue;
     }
     if (nis > options_.strut_gate_chi2) ++rejected;
     // windowed average (exponential, window nis_window), one outlier counts at most 100
     nis_window_[k] += (std::min(nis, 100.0) - nis_window_[k]) / static_cast<double>(options_.nis_window);
   }
-  if (out->struts_used == 0 && deadband + skipped == 6 && skipped == 0) {
+  if (out->struts_used == 0 && deadband == 6) {
     // every strut inside its dead band (the first micrometres after a start or reversal)
   } else if (out->struts_used == 0) {
     raise(&status, skipped + deadband == 6 ? CorrectorStatus::ImuOnly : CorrectorStatus::MeasurementRejected,

@@ -56,10 +56,6 @@ struct CorrectorOptions {
   /// model, 0.35 ms true lag) it takes the navigation-grade worst error from 48 to 10 um but
   /// costs the MEMS IMU (3.7 -> 5.6 um RMS), whose noise hides the lag it would fit.
   bool time_offset_state = false;
-  /// Backlash as the drive's play operator (dead band crossed after each reversal, offset
-  /// +-h learned while taken up), or the older model: the offset mirrored at each commanded
-  /// reversal.
-  bool backlash_play = true;
   double backlash_random_walk = 1e-8;  ///< [m/sqrt(s)]
   /// -3 dB frequency of the first-order low-pass on the gyro derivative (torque term) and
   /// on the flex rate (damping term) [Hz].
