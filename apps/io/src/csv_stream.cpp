@@ -42,25 +42,32 @@ void TimeCheck::check(double t, const std::string& path, long line, const char* 
   ++rows_;
 }
 
+TimedCsvStream::TimedCsvStream(std::string path, std::vector<std::string> columns, double max_gap_factor)
+    : reader_(std::move(path), std::move(columns)), time_(max_gap_factor) {}
+
+bool TimedCsvStream::nextRow(std::span<double> c) {
+  if (!reader_.next(c)) return endOrEmpty(reader_, rows_);
+  time_.check(c[0], reader_.path(), reader_.line());
+  return true;
+}
+
 ImuCsvStream::ImuCsvStream(std::string path, double max_gap_factor)
-    : reader_(std::move(path), kImuColumns), time_(max_gap_factor) {}
+    : TimedCsvStream(std::move(path), kImuColumns, max_gap_factor) {}
 
 bool ImuCsvStream::next(imu::ImuSample* sample) {
   double c[7];
-  if (!reader_.next(c)) return endOrEmpty(reader_, rows_);
-  time_.check(c[0], reader_.path(), reader_.line());
+  if (!nextRow(c)) return false;
   *sample = {c[0], Vec3(c[1], c[2], c[3]), Vec3(c[4], c[5], c[6])};
-  ++rows_;
+  accept();
   return true;
 }
 
 LengthsCsvStream::LengthsCsvStream(std::string path, double max_gap_factor)
-    : reader_(std::move(path), kLengthColumns), time_(max_gap_factor) {}
+    : TimedCsvStream(std::move(path), kLengthColumns, max_gap_factor) {}
 
 bool LengthsCsvStream::next(double* t, StrutLengths* lengths) {
   double c[7];
-  if (!reader_.next(c)) return endOrEmpty(reader_, rows_);
-  time_.check(c[0], reader_.path(), reader_.line());
+  if (!nextRow(c)) return false;
   for (int k = 0; k < 6; ++k) {
     if (!(c[k + 1] > 0.0)) {
       throwAt(reader_.path(), reader_.line(), "l" + std::to_string(k + 1) + " must be a positive length in m");
@@ -68,17 +75,16 @@ bool LengthsCsvStream::next(double* t, StrutLengths* lengths) {
     (*lengths)[k] = c[k + 1];
   }
   *t = c[0];
-  ++rows_;
+  accept();
   return true;
 }
 
 PoseCsvStream::PoseCsvStream(std::string path, double max_gap_factor)
-    : reader_(std::move(path), kPoseColumns), time_(max_gap_factor) {}
+    : TimedCsvStream(std::move(path), kPoseColumns, max_gap_factor) {}
 
 bool PoseCsvStream::next(double* t, Pose* T_b_p) {
   double c[8];
-  if (!reader_.next(c)) return endOrEmpty(reader_, rows_);
-  time_.check(c[0], reader_.path(), reader_.line());
+  if (!nextRow(c)) return false;
   const Eigen::Quaterniond q(c[4], c[5], c[6], c[7]);
   if (std::abs(q.norm() - 1.0) > 1e-6) {
     throwAt(reader_.path(), reader_.line(),
@@ -87,7 +93,7 @@ bool PoseCsvStream::next(double* t, Pose* T_b_p) {
   }
   *t = c[0];
   *T_b_p = Pose::fromQuaternion(q, Vec3(c[1], c[2], c[3]));
-  ++rows_;
+  accept();
   return true;
 }
 

@@ -8,6 +8,7 @@
 /// whose row counts differ.
 #include <cstdint>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "hexapose/fusion/pipeline.hpp"
@@ -33,55 +34,52 @@ class TimeCheck {
   int64_t rows_ = 0;
 };
 
-/// Six-axis IMU CSV `t, ax, ay, az, wx, wy, wz` (s, m/s^2, rad/s), t strictly increasing.
-class ImuCsvStream {
+/// What the record streams share: the reader of one file, its time check and the count of
+/// accepted rows.
+class TimedCsvStream {
  public:
-  explicit ImuCsvStream(std::string path, double max_gap_factor = 0.0);
-  /// Next row; false at the end of the file (InputError when the file had no data row).
-  bool next(imu::ImuSample* sample);
   long line() const { return reader_.line(); }
   const std::string& path() const { return reader_.path(); }
   const CsvReader& reader() const { return reader_; }
   double firstInterval() const { return time_.firstInterval(); }
   int64_t rows() const { return rows_; }
 
- private:
+ protected:
+  TimedCsvStream(std::string path, std::vector<std::string> columns, double max_gap_factor);
+  /// The next row into `c` (one value per column) with its time checked; false at the end of
+  /// the file (InputError when the file had no data row). Call accept() once the row's own
+  /// checks passed.
+  bool nextRow(std::span<double> c);
+  void accept() { ++rows_; }
+
   CsvReader reader_;
+
+ private:
   TimeCheck time_;
   int64_t rows_ = 0;
 };
 
+/// Six-axis IMU CSV `t, ax, ay, az, wx, wy, wz` (s, m/s^2, rad/s), t strictly increasing.
+class ImuCsvStream : public TimedCsvStream {
+ public:
+  explicit ImuCsvStream(std::string path, double max_gap_factor = 0.0);
+  /// Next row; false at the end of the file (InputError when the file had no data row).
+  bool next(imu::ImuSample* sample);
+};
+
 /// Strut lengths CSV `t, l1..l6` (s, m): t strictly increasing, every length > 0.
-class LengthsCsvStream {
+class LengthsCsvStream : public TimedCsvStream {
  public:
   explicit LengthsCsvStream(std::string path, double max_gap_factor = 0.0);
   bool next(double* t, StrutLengths* lengths);
-  long line() const { return reader_.line(); }
-  const std::string& path() const { return reader_.path(); }
-  const CsvReader& reader() const { return reader_; }
-  int64_t rows() const { return rows_; }
-
- private:
-  CsvReader reader_;
-  TimeCheck time_;
-  int64_t rows_ = 0;
 };
 
 /// Pose trajectory CSV `t, x, y, z, qw, qx, qy, qz` (s, m, unit q_b_p): t strictly
 /// increasing, quaternion norm within 1e-6 of 1.
-class PoseCsvStream {
+class PoseCsvStream : public TimedCsvStream {
  public:
   explicit PoseCsvStream(std::string path, double max_gap_factor = 0.0);
   bool next(double* t, Pose* T_b_p);
-  long line() const { return reader_.line(); }
-  const std::string& path() const { return reader_.path(); }
-  const CsvReader& reader() const { return reader_; }
-  int64_t rows() const { return rows_; }
-
- private:
-  CsvReader reader_;
-  TimeCheck time_;
-  int64_t rows_ = 0;
 };
 
 /// Throws InputError naming `path_b:line_b` when |t_a - t_b| > 1e-9 s (row `row`, 1-based).
