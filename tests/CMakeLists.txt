@@ -83,6 +83,9 @@ if(HEXAPOSE_BUILD_BENCHMARKS)
     add_executable(${_name} ${_source})
     target_link_libraries(${_name} PRIVATE benchmark::benchmark hexapose_test_common
       hexapose::kinematics hexapose::imu hexapose::imu_fit hexapose::sim hexapose::fusion hexapose::io)
+    if(TARGET hexapose::experiments)  # closed_loop_benchmark: runClosedLoop
+      target_link_libraries(${_name} PRIVATE hexapose::experiments)
+    endif()
     # CI builds every benchmark and runs it briefly, so a broken one fails the run.
     add_test(NAME ${_name}.brief COMMAND ${_name} --benchmark_min_time=0.002)
   endforeach()
