@@ -16,8 +16,11 @@ echo "== release build (-O2 -DNDEBUG), tests and brief benchmarks"
 bash scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release
 ctest --test-dir build/release -j 2 --output-on-failure
 
+# -g1 (line tables: every sanitizer report still names file:line) instead of -g: the full
+# debug info of the Eigen-heavy code took 35-45 % of this build's CPU time (three TUs measured,
+# GCC 12: 32 -> 20, 33 -> 18, 34 -> 22 s), the largest phase of the run.
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build, tests"
-bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
   -DHEXAPOSE_SANITIZE=ON -DHEXAPOSE_BUILD_BENCHMARKS=OFF
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan -j 2 --output-on-failure -LE slow
