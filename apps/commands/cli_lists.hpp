@@ -8,7 +8,18 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
+#include "hexapose/io/errors.hpp"
+
 namespace hexapose::apps {
+
+/// The enumerator a flag names, from the enum's one table (enum_table.hpp); anything else is
+/// an InputError naming the flag, what it got and the names allowed.
+template <NamedEnum E>
+E parseFlag(const std::string& flag, const std::string& text) {
+  if (const auto value = parseEnum<E>(text)) return *value;
+  throw io::InputError(flag + ": expected one of " + enumChoices<E>() + ", got '" + text + "'");
+}
 
 /// The items of a comma-separated list, blanks around each trimmed, empty items dropped.
 inline std::vector<std::string> splitList(const std::string& text) {

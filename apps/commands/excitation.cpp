@@ -66,10 +66,10 @@ int runExcitation(const ExcitationCliOptions& o) {
     std::fprintf(f, "  - position_m: [%.9f, %.9f, %.9f]\n", m.position.x(), m.position.y(), m.position.z());
     std::fprintf(f, "    rpy_deg: [%.9f, %.9f, %.9f]\n", m.rpy.x() / kDeg, m.rpy.y() / kDeg, m.rpy.z() / kDeg);
     if (m.profile.shape == sim::ProfileShape::JerkLimited) {
-      std::fprintf(f, "    profile: {shape: jerk-limited, v_max: %g, a_max: %g, j_max: %g}\n", m.profile.v_max,
-                   m.profile.a_max, m.profile.j_max);
+      std::fprintf(f, "    profile: {shape: %s, v_max: %g, a_max: %g, j_max: %g}\n", toString(m.profile.shape),
+                   m.profile.v_max, m.profile.a_max, m.profile.j_max);
     } else {
-      std::fprintf(f, "    profile: {shape: quintic, duration_s: %.9f}\n", m.profile.duration);
+      std::fprintf(f, "    profile: {shape: %s, duration_s: %.9f}\n", toString(m.profile.shape), m.profile.duration);
     }
     std::fprintf(f, "    dwell_s: %.9f\n", m.dwell);
   }

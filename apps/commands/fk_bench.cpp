@@ -65,13 +65,11 @@ int runBenchCli(const BenchCli& o) {
 
   std::vector<fk_peers::Scenario> scenarios;
   if (o.scenarios.empty()) {
-    scenarios.assign(fk_peers::allScenarios().begin(), fk_peers::allScenarios().end());
+    const auto all = enumValues<fk_peers::Scenario>();
+    scenarios.assign(all.begin(), all.end());
   } else {
-    for (const auto& name : splitList(o.scenarios)) {
-      const auto s = fk_peers::scenarioFromString(name);
-      if (!s) throw io::InputError("--scenarios: unknown scenario '" + name + "' (known: tracking, cold, imu, stress)");
-      scenarios.push_back(*s);
-    }
+    for (const auto& name : splitList(o.scenarios))
+      scenarios.push_back(parseFlag<fk_peers::Scenario>("--scenarios", name));
   }
 
   const std::string machine = machineDescription();
@@ -122,7 +120,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--seed", o->seed, "random seed of the poses and seeds")->capture_default_str();
   sub.add_option("--rounds", o->rounds, "timed passes over all poses")->capture_default_str();
   sub.add_option("--solvers", o->solvers, "comma list of solvers (default all): " + joinNames(fk_peers::solverNames()));
-  sub.add_option("--scenarios", o->scenarios, "comma list of scenarios (default all): tracking, cold, imu, stress");
+  sub.add_option("--scenarios", o->scenarios,
+                 "comma list of scenarios (default all): " + enumChoices<fk_peers::Scenario>());
   sub.add_option("--json", o->json, "write the results as JSON to this file");
   sub.add_option("--csv", o->csv, "write the results as CSV to this file ('-' is stdout)");
   sub.add_option("--imu-position-error", o->imu_position, "imu scenario seed error [m]")->capture_default_str();

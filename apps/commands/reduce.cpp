@@ -43,10 +43,8 @@ int runReduce(const ReduceCliOptions& o) {
   ro.fir.cutoff_hz = o.cutoff;
   ro.fir.transition_hz = o.transition;
   ro.fir.stopband_attenuation_db = o.attenuation;
-  if (!imu::parseIntegrationRule(o.integrator.c_str(), &ro.rule))
-    throw io::InputError("--integrator: expected rectangle, trapezoid or simpson, got '" + o.integrator + "'");
-  if (!imu::parseReconstructionMethod(o.reconstruct.c_str(), &ro.method))
-    throw io::InputError("--reconstruct: expected none, linear, quadratic or smoother, got '" + o.reconstruct + "'");
+  ro.rule = parseFlag<imu::IntegrationRule>("--integrator", o.integrator);
+  ro.method = parseFlag<imu::ReconstructionMethod>("--reconstruct", o.reconstruct);
   if (o.window == "auto") {
     ro.detect_window = true;
   } else if (!o.window.empty()) {
@@ -135,10 +133,8 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--cutoff", o->cutoff, "FIR cut-off, centre of the transition band [Hz]")->capture_default_str();
   sub.add_option("--transition", o->transition, "FIR transition width [Hz]")->capture_default_str();
   sub.add_option("--attenuation", o->attenuation, "FIR stopband attenuation [dB]")->capture_default_str();
-  sub.add_option("--integrator", o->integrator, "rectangle | trapezoid | simpson")->capture_default_str();
-  sub.add_option("--reconstruct", o->reconstruct,
-                 "none | linear (eqs. 8-9) | quadratic (eqs. 4-5, end displacement from --encoder) | smoother")
-      ->capture_default_str();
+  sub.add_option("--integrator", o->integrator, enumHelp<imu::IntegrationRule>())->capture_default_str();
+  sub.add_option("--reconstruct", o->reconstruct, enumHelp<imu::ReconstructionMethod>())->capture_default_str();
   sub.add_option("--window", o->window,
                  "move window T0,T1 [s], or 'auto' (detected from rest before and after); default: the whole record, "
                  "which must start and end at rest");

@@ -23,39 +23,39 @@ integrator: {method: adams, relative_tolerance: 1.0e-7, absolute_tolerance: 1.0e
 moves:
   - position_m: [0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.030000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, -0.030000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.680000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.620000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [3.000000000, 0.000000000, 0.000000000]
@@ -95,59 +95,59 @@ moves:
     dwell_s: 0.150000000
   - position_m: [0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 1.500000000
   - position_m: [0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.030000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, -0.030000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.680000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.620000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [3.000000000, 0.000000000, 0.000000000]
@@ -187,59 +187,59 @@ moves:
     dwell_s: 0.150000000
   - position_m: [0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 3, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 3, j_max: 100}
     dwell_s: 1.500000000
   - position_m: [0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.030000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, -0.030000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.680000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.620000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [3.000000000, 0.000000000, 0.000000000]
@@ -279,59 +279,59 @@ moves:
     dwell_s: 0.150000000
   - position_m: [0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 6, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 6, j_max: 100}
     dwell_s: 1.500000000
   - position_m: [0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.030000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.030000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, -0.030000000, 0.650000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.680000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.620000000]
     rpy_deg: [0.000000000, -0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [3.000000000, 0.000000000, 0.000000000]
@@ -371,21 +371,21 @@ moves:
     dwell_s: 0.150000000
   - position_m: [0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.021000000, 0.021000000, 0.629000000]
     rpy_deg: [2.100000000, -2.100000000, -2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [-0.021000000, -0.021000000, 0.671000000]
     rpy_deg: [-2.100000000, 2.100000000, 2.100000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 0.150000000
   - position_m: [0.000000000, 0.000000000, 0.650000000]
     rpy_deg: [0.000000000, 0.000000000, 0.000000000]
-    profile: {shape: jerk-limited, v_max: 0.2, a_max: 1, j_max: 100}
+    profile: {shape: jerk_limited, v_max: 0.2, a_max: 1, j_max: 100}
     dwell_s: 10.151577185

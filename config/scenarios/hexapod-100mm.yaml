@@ -15,7 +15,7 @@ sample_rate_hz: 1000
 rest_before_s: 0.5
 moves:
   - offset_m: [0.100, 0.0, 0.0]
-    profile: {shape: jerk-limited, v_max: 0.25, a_max: 3.0, j_max: 60.0}
+    profile: {shape: jerk_limited, v_max: 0.25, a_max: 3.0, j_max: 60.0}
     dwell_s: 1.5
 power_on_s: 7200
 run_interval_s: 60

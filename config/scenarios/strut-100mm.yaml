@@ -16,7 +16,7 @@ rest_after_s: 1.0
 move:
   distance_m: 0.100
   start_m: 0.0
-  profile: {shape: jerk-limited, v_max: 0.4, a_max: 10.0, j_max: 250.0}
+  profile: {shape: jerk_limited, v_max: 0.4, a_max: 10.0, j_max: 250.0}
 stroke_m: {min: -0.01, max: 0.20}
 carriage: {mass_kg: 4.0, mode_hz: 40.0, damping_ratio: 0.03, servo_bandwidth_hz: 30.0}
 vibration:                      # drive vibration, amplitude at peak speed

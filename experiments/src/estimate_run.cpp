@@ -187,7 +187,7 @@ EstimateSummary runEstimateInMemory(const Geometry& geometry, const fusion::Corr
     return s;
   }
   s.ok = true;
-  for (int k = 0; k < fusion::kCorrectorStatusCount; ++k) s.status_counts[static_cast<size_t>(k)] = r.status_counts[k];
+  s.status_counts = r.status_counts;
   s.samples = static_cast<int64_t>(r.samples.size());
   for (const fusion::PipelineSample& p : r.samples) {
     s.fused_published += p.output.fused_published ? 1 : 0;

@@ -134,20 +134,6 @@ double encoderSigma(const sim::StrutBedScenario& s) {
   return std::sqrt(s.encoder.resolution * s.encoder.resolution / 12.0 + 0.25 * s.encoder.backlash * s.encoder.backlash);
 }
 
-const char* toString(PaperStatus status) {
-  switch (status) {
-    case PaperStatus::Ok:
-      return "ok";
-    case PaperStatus::InvalidInput:
-      return "invalid-input";
-    case PaperStatus::SimulationFailed:
-      return "simulation-failed";
-    case PaperStatus::ReductionFailed:
-      return "reduction-failed";
-  }
-  return "unknown";
-}
-
 std::vector<std::string> PaperFirstRun::columns() const {
   return {"t",      "v_true",   "x_true", "v_none",     "v_linear",        "v_full",
           "x_none", "x_linear", "x_full", "x_smoother", "x_encoder_aided", "x_encoder"};

@@ -7,26 +7,6 @@
 
 namespace hexapose::fusion {
 
-const char* toString(CardPipelineStatus status) {
-  switch (status) {
-    case CardPipelineStatus::Ok:
-      return "ok";
-    case CardPipelineStatus::TooShort:
-      return "too-short";
-    case CardPipelineStatus::SizeMismatch:
-      return "size-mismatch";
-    case CardPipelineStatus::NonFinite:
-      return "non-finite";
-    case CardPipelineStatus::BadTime:
-      return "bad-time";
-    case CardPipelineStatus::StartFkFailed:
-      return "start-fk-failed";
-    case CardPipelineStatus::InvalidOptions:
-      return "invalid-options";
-  }
-  return "unknown";
-}
-
 bool CardPipelineOptions::isValid(std::string* why) const {
   auto fail = [why](const char* m) {
     if (why != nullptr) *why = m;
@@ -144,8 +124,11 @@ CardPipelineResult cardPipeline(const Geometry& geometry, std::span<const imu::I
   nav[0].R_b_i = T_b_i0.R;
   nav[0].p_b_i = T_b_i0.p;
   for (std::size_t k = 1; k < n; ++k) {
-    if (imu::strapdownStep(nav[k - 1], imu[k - 1], imu[k], g_b, &nav[k], r.bias) != imu::StrapdownStatus::Ok) {
-      return failed(CardPipelineStatus::NonFinite, "strapdown failed at sample " + std::to_string(k));
+    const imu::StrapdownStatus s = imu::strapdownStep(nav[k - 1], imu[k - 1], imu[k], g_b, &nav[k], r.bias);
+    if (s != imu::StrapdownStatus::Ok) {
+      const auto status =
+          s == imu::StrapdownStatus::BadTimeStep ? CardPipelineStatus::BadTime : CardPipelineStatus::NonFinite;
+      return failed(status, std::string("strapdown at sample ") + std::to_string(k) + ": " + imu::toString(s));
     }
   }
 

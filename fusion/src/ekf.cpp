@@ -3,6 +3,8 @@
 #include <Eigen/Cholesky>
 #include <cmath>
 
+#include "hexapose/core/ensure.hpp"
+
 namespace hexapose::fusion {
 namespace {
 constexpr int kTheta = 0, kVel = 3, kPos = 6, kBa = 9, kBg = 12;
@@ -25,21 +27,7 @@ bool EkfOptions::isValid(std::string* why) const {
   return true;
 }
 
-const char* toString(EkfStatus status) {
-  switch (status) {
-    case EkfStatus::Ok:
-      return "ok";
-    case EkfStatus::Rejected:
-      return "rejected";
-    case EkfStatus::NonFinite:
-      return "non_finite";
-    case EkfStatus::BadTimeStep:
-      return "bad_time_step";
-  }
-  return "unknown";
-}
-
-PoseEkf::PoseEkf(const EkfOptions& options) : options_(options) {}
+PoseEkf::PoseEkf(const EkfOptions& options) : options_(options) { HEXAPOSE_ENSURE_VALID(options); }
 
 void PoseEkf::reset(const imu::NavState& state, const imu::ImuSample& sample, const imu::ImuBias& bias) {
   state_ = state;
@@ -95,8 +83,9 @@ EkfStatus PoseEkf::updatePose(const Pose& T_b_i_measured, const Mat66& R_meas) n
   S.topRows<3>() = PHt.middleRows<3>(kTheta);
   S.bottomRows<3>() = PHt.middleRows<3>(kPos);
   S += R_meas;
+  if (!S.allFinite()) return EkfStatus::NonFinite;
   const Eigen::LLT<Mat66> llt(S);
-  if (llt.info() != Eigen::Success) return EkfStatus::NonFinite;
+  if (llt.info() != Eigen::Success) return EkfStatus::NotPositiveDefinite;
   last_d2_ = r.dot(llt.solve(r));
   if (!std::isfinite(last_d2_)) return EkfStatus::NonFinite;
   if (last_d2_ > options_.gate_chi2) return EkfStatus::Rejected;

@@ -77,7 +77,7 @@ MachineModel nominalMachineModel(double platform_mass, const Vec3& platform_iner
 }
 
 PlatformLoad platformLoadFromImu(const Vec3& f_p_imu, const Vec3& w_p, const Vec3& dw_p, const Vec3& p_p_imu,
-                                 const Vec3& p_p_cg) {
+                                 const Vec3& p_p_cg) noexcept {
   const Vec3 r = p_p_cg - p_p_imu;
   PlatformLoad load;
   load.f_p_cg = f_p_imu + dw_p.cross(r) + w_p.cross(w_p.cross(r));

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <numbers>
 
+#include "hexapose/core/ensure.hpp"
 #include "hexapose/fusion/zero_phase.hpp"
 #include "hexapose/imu/sensor_tuning.hpp"
 
@@ -23,7 +24,9 @@ PipelineStepper::PipelineStepper(const Geometry& geometry, const CorrectorOption
       options_(options),
       corrector_(geometry, options),
       imu_only_(options.ekf),
-      T_i_p_(geometry.T_p_i.inverse()) {}
+      T_i_p_(geometry.T_p_i.inverse()) {
+  HEXAPOSE_ENSURE_VALID(options);
+}
 
 bool PipelineStepper::reset(const imu::ImuSample& imu, const StrutLengths& encoders, const Pose& T_b_p_commanded,
                             std::string* why) {
@@ -72,7 +75,7 @@ PipelineResult runPipeline(const Geometry& geometry, const CorrectorOptions& opt
   for (size_t k = 1; k < n; ++k) {
     stepper.step(data.imu[k], data.encoders[k], data.T_b_p_commanded[k], &result.samples[k - 1]);
   }
-  for (int s = 0; s < kCorrectorStatusCount; ++s) result.status_counts[s] = stepper.statusCounts()[s];
+  result.status_counts = stepper.statusCounts();
   return result;
 }
 
@@ -363,11 +366,9 @@ std::vector<ErrorRow> ErrorTableAccumulator::finish(std::string* why) {
 }
 
 std::vector<std::string> estimateSummaryLines(const PipelineResult& result, const std::string& machine_source) {
-  std::array<int, kCorrectorStatusCount> counts{};
-  for (int s = 0; s < kCorrectorStatusCount; ++s) counts[static_cast<size_t>(s)] = result.status_counts[s];
   int64_t fused = 0;
   for (const PipelineSample& s : result.samples) fused += s.output.fused_published ? 1 : 0;
-  return estimateSummaryLines(counts, fused, static_cast<int64_t>(result.samples.size()),
+  return estimateSummaryLines(result.status_counts, fused, static_cast<int64_t>(result.samples.size()),
                               result.samples.empty() ? nullptr : &result.samples.back().output, machine_source);
 }
 

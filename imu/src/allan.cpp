@@ -80,18 +80,6 @@ std::vector<AllanPoint> allanDeviation(std::span<const double> samples, double d
   return acc.compute(dt, points_per_decade);
 }
 
-const char* toString(AllanFitStatus status) {
-  switch (status) {
-    case AllanFitStatus::Ok:
-      return "ok";
-    case AllanFitStatus::TooFewPoints:
-      return "too-few-points";
-    case AllanFitStatus::NonFinite:
-      return "non-finite";
-  }
-  return "unknown";
-}
-
 AllanFit fitAllan(std::span<const AllanPoint> points) {
   AllanFit fit;
   std::vector<const AllanPoint*> use;

@@ -6,26 +6,6 @@ namespace hexapose::imu {
 
 double BiasModel::evaluate(double t) const { return c0 + c1 * std::exp(-(t - t0) / time_constant); }
 
-const char* toString(BiasFitStatus status) {
-  switch (status) {
-    case BiasFitStatus::Converged:
-      return "converged";
-    case BiasFitStatus::NoConvergence:
-      return "no_convergence";
-    case BiasFitStatus::TooShort:
-      return "too_short";
-    case BiasFitStatus::NonFinite:
-      return "non_finite";
-    case BiasFitStatus::NonMonotonicTime:
-      return "non_monotonic_time";
-    case BiasFitStatus::InvalidOptions:
-      return "invalid_options";
-    case BiasFitStatus::Degenerate:
-      return "degenerate";
-  }
-  return "unknown";
-}
-
 bool BiasFitOptions::isValid(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why != nullptr) *why = m;

@@ -5,34 +5,6 @@
 
 namespace hexapose::imu {
 
-const char* toString(SeriesStatus status) {
-  switch (status) {
-    case SeriesStatus::Ok:
-      return "ok";
-    case SeriesStatus::TooShort:
-      return "too_short";
-    case SeriesStatus::SizeMismatch:
-      return "size_mismatch";
-    case SeriesStatus::NonFinite:
-      return "non_finite";
-    case SeriesStatus::NonMonotonicTime:
-      return "non_monotonic_time";
-    case SeriesStatus::InvalidOptions:
-      return "invalid_options";
-    case SeriesStatus::NoRestBefore:
-      return "no_rest_before";
-    case SeriesStatus::NoRestAfter:
-      return "no_rest_after";
-    case SeriesStatus::NoMove:
-      return "no_move";
-    case SeriesStatus::OutsideRecord:
-      return "outside_record";
-    case SeriesStatus::Diverged:
-      return "diverged";
-  }
-  return "unknown";
-}
-
 SeriesCheck validateSeries(std::span<const double> t, std::span<const double> y, std::size_t min_samples) noexcept {
   if (!y.empty() && y.size() != t.size()) return {SeriesStatus::SizeMismatch, 0};
   if (t.size() < min_samples) return {SeriesStatus::TooShort, t.size()};
@@ -44,28 +16,6 @@ SeriesCheck validateSeries(std::span<const double> t, std::span<const double> y,
     if (!std::isfinite(y[k])) return {SeriesStatus::NonFinite, k};
   }
   return {};
-}
-
-const char* toString(IntegrationRule rule) {
-  switch (rule) {
-    case IntegrationRule::Rectangle:
-      return "rectangle";
-    case IntegrationRule::Trapezoid:
-      return "trapezoid";
-    case IntegrationRule::Simpson:
-      return "simpson";
-  }
-  return "unknown";
-}
-
-bool parseIntegrationRule(const char* text, IntegrationRule* rule) {
-  for (IntegrationRule r : {IntegrationRule::Rectangle, IntegrationRule::Trapezoid, IntegrationRule::Simpson}) {
-    if (std::strcmp(text, toString(r)) == 0) {
-      *rule = r;
-      return true;
-    }
-  }
-  return false;
 }
 
 std::size_t minimumSamples(IntegrationRule rule) { return rule == IntegrationRule::Simpson ? 3 : 2; }

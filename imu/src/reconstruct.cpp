@@ -134,31 +134,6 @@ SeriesCheck resampleLinear(std::span<const double> t_src, std::span<const double
   return {};
 }
 
-const char* toString(ReconstructionMethod method) {
-  switch (method) {
-    case ReconstructionMethod::None:
-      return "none";
-    case ReconstructionMethod::Linear:
-      return "linear";
-    case ReconstructionMethod::Quadratic:
-      return "quadratic";
-    case ReconstructionMethod::Smoother:
-      return "smoother";
-  }
-  return "unknown";
-}
-
-bool parseReconstructionMethod(const char* text, ReconstructionMethod* method) {
-  for (ReconstructionMethod m : {ReconstructionMethod::None, ReconstructionMethod::Linear,
-                                 ReconstructionMethod::Quadratic, ReconstructionMethod::Smoother}) {
-    if (std::strcmp(text, toString(m)) == 0) {
-      *method = m;
-      return true;
-    }
-  }
-  return false;
-}
-
 bool ReduceOptions::isValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why != nullptr) *why = m;

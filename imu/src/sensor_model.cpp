@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "hexapose/core/ensure.hpp"
 #include "hexapose/lie/so3.hpp"
 
 namespace hexapose::imu {
@@ -79,6 +80,8 @@ SensorModel idealSensor(int axes) {
 
 Sensor::Sensor(const SensorModel& model, double rate_hz, uint64_t seed, double time_since_power_on)
     : model_(model), dt_(1.0 / rate_hz), rate_hz_(rate_hz), t_on_(time_since_power_on), rng_(seed) {
+  std::string why;
+  HEXAPOSE_ENSURE(model.isValid(rate_hz, &why), "sensor model: " + why);
   const Mat3 R_mount = lie::expSO3<double>(model.mount_rotation);
   M_ = (Mat3::Identity() + model.scale_misalignment) * R_mount.transpose();
   for (int k = 0; k < model_.axes; ++k) {

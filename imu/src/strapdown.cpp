@@ -7,18 +7,6 @@
 
 namespace hexapose::imu {
 
-const char* toString(StrapdownStatus status) {
-  switch (status) {
-    case StrapdownStatus::Ok:
-      return "ok";
-    case StrapdownStatus::NonFinite:
-      return "non_finite";
-    case StrapdownStatus::BadTimeStep:
-      return "bad_time_step";
-  }
-  return "unknown";
-}
-
 StrapdownStatus strapdownStep(const NavState& x0, const ImuSample& s0, const ImuSample& s1, const Vec3& g_b,
                               NavState* x1, const ImuBias& bias) noexcept {
   const double dt = s1.t - s0.t;

@@ -1,7 +1,6 @@
 #include "hexapose/kinematics/assembly_modes.hpp"
 
 #include <Eigen/Eigenvalues>
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <random>
@@ -20,16 +19,6 @@ bool AssemblyModeOptions::isValid(std::string* why) const {
   std::string newton_why;
   if (!newton.isValid(&newton_why)) return fail("newton: " + newton_why);
   return true;
-}
-
-double scaledSingularValueRatio(const Geometry& g, const Pose& T_b_p) {
-  Mat66 J;
-  inverseKinematics(g, T_b_p, nullptr, &J);
-  const double scale = g.P_p.colwise().norm().maxCoeff();
-  if (scale > 0.0) J.rightCols<3>() /= scale;
-  const Eigen::JacobiSVD<Mat66> svd(J);
-  const auto& s = svd.singularValues();
-  return s(0) > 0.0 ? s(5) / s(0) : 0.0;
 }
 
 namespace {
@@ -119,7 +108,7 @@ AssemblyModes allAssemblyModes(const Geometry& g, const StrutLengths& lengths, c
       mode.status = s.status;
       mode.residual = s.residual;
       mode.rcond = s.rcond;
-      mode.singular_value_ratio = scaledSingularValueRatio(g, T);
+      mode.singular_value_ratio = singularValueRatio(g, T);
       result.modes.push_back(mode);
       result.last_new_start = result.starts - 1;
     }

@@ -8,20 +8,6 @@
 
 namespace hexapose {
 
-const char* toString(FkStatus status) {
-  switch (status) {
-    case FkStatus::Converged:
-      return "converged";
-    case FkStatus::MaxIterations:
-      return "max_iterations";
-    case FkStatus::Singular:
-      return "singular";
-    case FkStatus::NonFinite:
-      return "non_finite";
-  }
-  return "unknown";
-}
-
 bool FkOptions::isValid(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why != nullptr) *why = m;

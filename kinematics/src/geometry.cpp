@@ -1,6 +1,5 @@
 #include "hexapose/kinematics/geometry.hpp"
 
-#include <Eigen/SVD>
 #include <cmath>
 #include <numbers>
 
@@ -40,8 +39,7 @@ bool isValid(const Geometry& g, std::string* why) {
   if (!g.T_b_p_home.allFinite() || !g.T_p_i.allFinite() || !g.p_p_tcp.allFinite() || !g.R_level_b.allFinite()) {
     return fail(why, "home_pose, imu, tcp or base attitude contain a non-finite value");
   }
-  Mat66 J;
-  const StrutLengths home = inverseKinematics(g, g.T_b_p_home, nullptr, &J);
+  const StrutLengths home = inverseKinematics(g, g.T_b_p_home);
   if (const unsigned bad = strokeViolations(g, home)) {
     for (int k = 0; k < 6; ++k) {
       if (bad & (1u << k)) {
@@ -51,13 +49,7 @@ bool isValid(const Geometry& g, std::string* why) {
       }
     }
   }
-  // Scale the rotational columns by a characteristic length so the ratio is unit-free.
-  const double scale = g.P_p.colwise().norm().maxCoeff();
-  Mat66 Js = J;
-  if (scale > 0.0) Js.rightCols<3>() /= scale;
-  const Eigen::JacobiSVD<Mat66> svd(Js);
-  const auto& s = svd.singularValues();
-  const double ratio = s(5) / s(0);
+  const double ratio = singularValueRatio(g, g.T_b_p_home);
   if (!(ratio > 1e-9)) {
     return fail(why, "geometry is singular at its home pose (Jacobian singular-value ratio " + std::to_string(ratio) +
                          "): the struts cannot hold the platform");

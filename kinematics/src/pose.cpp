@@ -28,9 +28,9 @@ Eigen::Quaterniond Pose::quaternion() const {
   return q;
 }
 
-Pose retract(const Pose& T, const Vec6& xi) { return {T.R * expSO3(xi.tail<3>()), T.p + T.R * xi.head<3>()}; }
+Pose retract(const Pose& T, const Vec6& xi) noexcept { return {T.R * expSO3(xi.tail<3>()), T.p + T.R * xi.head<3>()}; }
 
-Vec6 poseError(const Pose& T_ref, const Pose& T) {
+Vec6 poseError(const Pose& T_ref, const Pose& T) noexcept {
   Vec6 xi;
   xi.head<3>() = T_ref.R.transpose() * (T.p - T_ref.p);
   xi.tail<3>() = logSO3(T_ref.R.transpose() * T.R);

@@ -14,8 +14,6 @@
 namespace hexapose::python {
 namespace {
 
-constexpr int kFkStatusCount = 4;  // FkStatus::Converged .. NonFinite
-
 FkOptions fkOptions(double tolerance, int max_iterations) {
   FkOptions options;
   options.residual_tolerance = tolerance;
@@ -74,8 +72,8 @@ py::tuple fk(const Geometry& geometry, const Array& lengths, const py::object& s
     }
   }
   // One Python string per status value, shared by every row that has it.
-  std::array<py::str, kFkStatusCount> names;
-  for (int s = 0; s < kFkStatusCount; ++s) names[s] = py::str(toString(static_cast<FkStatus>(s)));
+  EnumArray<FkStatus, py::str> names;
+  for (const FkStatus s : enumValues<FkStatus>()) names[s] = py::str(toString(s));
   py::list status_list(n);
   for (py::ssize_t i = 0; i < n; ++i) {
     PyList_SET_ITEM(status_list.ptr(), i, names[statuses[static_cast<size_t>(i)]].inc_ref().ptr());

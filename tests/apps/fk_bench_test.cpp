@@ -91,7 +91,8 @@ TEST_F(FkBenchCli, UnknownSolverIsAOneLineError) {
 TEST_F(FkBenchCli, UnknownScenarioAndBadPosesAreErrors) {
   auto r = test::runCommand(kExe + " fk-bench --scenarios warm");
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.output.find("unknown scenario 'warm'"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--scenarios: expected one of tracking, cold, imu, stress, got 'warm'"), std::string::npos)
+      << r.output;
   r = test::runCommand(kExe + " fk-bench --poses 0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("poses"), std::string::npos) << r.output;

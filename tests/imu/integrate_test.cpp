@@ -99,10 +99,9 @@ TEST(Integrate, BadInputsGiveAStatusNamingTheSample) {
 }
 
 TEST(Integrate, ParsesRuleNames) {
-  IntegrationRule r;
-  EXPECT_TRUE(parseIntegrationRule("simpson", &r));
-  EXPECT_EQ(r, IntegrationRule::Simpson);
-  EXPECT_FALSE(parseIntegrationRule("euler", &r));
+  EXPECT_EQ(parseEnum<IntegrationRule>("simpson"), IntegrationRule::Simpson);
+  EXPECT_FALSE(parseEnum<IntegrationRule>("euler").has_value());
+  EXPECT_EQ(enumChoices<IntegrationRule>(), "rectangle, trapezoid, simpson");
 }
 
 }  // namespace

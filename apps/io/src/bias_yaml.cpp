@@ -14,7 +14,7 @@ void writeBiasYaml(const std::string& path, const BiasFile& file) {
   y << std::setprecision(17);
   y << "# hexapose bias-fit: zero-input drift model, equation (2) of the paper\n";
   y << "model: exponential-drift   # y(t) = c0 + c1 exp(-(t - t0_s) / time_constant_s)\n";
-  y << "unit: " << (file.unit == BiasUnit::Volts ? "V" : "m/s^2") << "\n";
+  y << "unit: " << toString(file.unit) << "\n";
   y << "c0: " << file.model.c0 << "\n";
   y << "c1: " << file.model.c1 << "\n";
   y << "time_constant_s: " << file.model.time_constant << "\n";
@@ -39,14 +39,8 @@ BiasFile loadBiasYaml(const std::string& path) {
   const std::string model = root["model"].asString();
   if (model != "exponential-drift") root["model"].fail("expected 'exponential-drift', got '" + model + "'");
   BiasFile f;
-  const std::string unit = root["unit"].asString();
-  if (unit == "V") {
-    f.unit = BiasUnit::Volts;
-  } else if (unit == "m/s^2") {
-    f.unit = BiasUnit::MetresPerSecond2;
-  } else {
-    root["unit"].fail("expected 'm/s^2' or 'V', got '" + unit + "'");
-  }
+  f.unit = root["unit"].asEnum<BiasUnit>();
+  if (root.has("status")) root["status"].asEnum<imu::BiasFitStatus>();  // a status bias-fit writes
   f.model.c0 = root["c0"].asDouble();
   f.model.c1 = root["c1"].asDouble();
   f.model.time_constant = root["time_constant_s"].asDouble();

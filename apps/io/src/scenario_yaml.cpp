@@ -38,14 +38,7 @@ double nonNegative(const YamlView& map, const std::string& key, double fallback)
 sim::ProfileSpec parseProfile(const YamlView& v) {
   v.allowKeys({"shape", "duration_s", "v_max", "a_max", "j_max"});
   sim::ProfileSpec p;
-  const std::string shape = v.getString("shape", "jerk-limited");
-  if (shape == "quintic") {
-    p.shape = sim::ProfileShape::Quintic;
-  } else if (shape == "jerk-limited") {
-    p.shape = sim::ProfileShape::JerkLimited;
-  } else {
-    v["shape"].fail("expected 'quintic' or 'jerk-limited', got '" + shape + "'");
-  }
+  p.shape = v.getEnum("shape", sim::ProfileShape::JerkLimited);
   p.duration = positive(v, "duration_s", p.duration);
   p.v_max = positive(v, "v_max", p.v_max);
   p.a_max = positive(v, "a_max", p.a_max);
@@ -64,14 +57,7 @@ sim::EncoderModel parseEncoder(const YamlView& v) {
 sim::IntegratorOptions parseIntegrator(const YamlView& v) {
   v.allowKeys({"method", "relative_tolerance", "absolute_tolerance", "max_step_s"});
   sim::IntegratorOptions o;
-  const std::string method = v.getString("method", "bdf");
-  if (method == "bdf") {
-    o.method = sim::IntegratorMethod::Bdf;
-  } else if (method == "adams") {
-    o.method = sim::IntegratorMethod::Adams;
-  } else {
-    v["method"].fail("expected 'bdf' or 'adams', got '" + method + "'");
-  }
+  o.method = v.getEnum("method", sim::IntegratorMethod::Bdf);
   o.relative_tolerance = positive(v, "relative_tolerance", o.relative_tolerance);
   o.absolute_tolerance = positive(v, "absolute_tolerance", o.absolute_tolerance);
   o.max_step = nonNegative(v, "max_step_s", o.max_step);

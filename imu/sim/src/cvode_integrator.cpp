@@ -3,10 +3,13 @@
 #include <cmath>
 #include <cstring>
 
+#include "hexapose/core/ensure.hpp"
+
 namespace hexapose::sim::detail {
 
 CvodeIntegrator::CvodeIntegrator(int n, Rhs rhs, void* user, const IntegratorOptions& options)
     : n_(n), rhs_(rhs), user_(user), options_(options) {
+  HEXAPOSE_ENSURE_VALID(options);
   SUNContext_Create(nullptr, &ctx_);
   y_ = N_VNew_Serial(n_, ctx_);
 }

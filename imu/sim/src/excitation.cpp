@@ -82,26 +82,6 @@ class Designer {
 
 }  // namespace
 
-const char* toString(ExcitationStatus status) {
-  switch (status) {
-    case ExcitationStatus::Ok:
-      return "ok";
-    case ExcitationStatus::InvalidOptions:
-      return "invalid options";
-    case ExcitationStatus::InvalidGeometry:
-      return "invalid geometry";
-    case ExcitationStatus::TooShort:
-      return "too short";
-    case ExcitationStatus::OutsideStroke:
-      return "outside the stroke";
-    case ExcitationStatus::ActuatorLimit:
-      return "actuator limit";
-    case ExcitationStatus::TooFewReversals:
-      return "too few reversals";
-  }
-  return "unknown";
-}
-
 bool ExcitationOptions::isValid(std::string* why) const {
   auto fail = [&](const std::string& m) {
     if (why != nullptr) *why = m;

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "hexapose/core/ensure.hpp"
+
 namespace hexapose::sim {
 
 bool ProfileSpec::isValid(std::string* why) const {
@@ -21,6 +23,7 @@ bool ProfileSpec::isValid(std::string* why) const {
 }
 
 Profile::Profile(double distance, const ProfileSpec& spec) : shape_(spec.shape), distance_(distance) {
+  HEXAPOSE_ENSURE_VALID(spec);
   if (shape_ == ProfileShape::Quintic) {
     duration_ = distance > 0.0 ? spec.duration : 0.0;
     v_peak_ = 1.875 * distance / spec.duration;

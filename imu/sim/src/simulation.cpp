@@ -16,18 +16,6 @@ bool IntegratorOptions::isValid(std::string* why) const {
   return true;
 }
 
-const char* toString(SimStatus status) {
-  switch (status) {
-    case SimStatus::Ok:
-      return "ok";
-    case SimStatus::IntegratorFailed:
-      return "integrator-failed";
-    case SimStatus::NonFinite:
-      return "non-finite";
-  }
-  return "unknown";
-}
-
 bool EncoderModel::isValid(std::string* why) const {
   if (!(resolution >= 0.0 && backlash >= 0.0) || !std::isfinite(resolution + backlash)) {
     if (why != nullptr) *why = "encoder resolution and backlash must be >= 0 m";

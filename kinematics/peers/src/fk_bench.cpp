@@ -13,60 +13,6 @@
 
 namespace hexapose::fk_peers {
 
-const char* toString(Scenario scenario) {
-  switch (scenario) {
-    case Scenario::Tracking:
-      return "tracking";
-    case Scenario::Cold:
-      return "cold";
-    case Scenario::Imu:
-      return "imu";
-    case Scenario::Stress:
-      return "stress";
-  }
-  return "unknown";
-}
-
-std::optional<Scenario> scenarioFromString(std::string_view name) {
-  for (Scenario s : allScenarios()) {
-    if (name == toString(s)) return s;
-  }
-  return std::nullopt;
-}
-
-std::span<const Scenario> allScenarios() {
-  static constexpr std::array<Scenario, 4> kAll = {Scenario::Tracking, Scenario::Cold, Scenario::Imu, Scenario::Stress};
-  return kAll;
-}
-
-const char* toString(CaseKind kind) {
-  switch (kind) {
-    case CaseKind::Workspace:
-      return "workspace";
-    case CaseKind::StrokeEdge:
-      return "stroke_edge";
-    case CaseKind::NearSingular:
-      return "near_singular";
-  }
-  return "unknown";
-}
-
-const char* toString(Outcome outcome) {
-  switch (outcome) {
-    case Outcome::Success:
-      return "success";
-    case Outcome::ReportedFailure:
-      return "reported_failure";
-    case Outcome::Inaccurate:
-      return "inaccurate";
-    case Outcome::OtherSolution:
-      return "other_solution";
-    case Outcome::SilentFailure:
-      return "silent_failure";
-  }
-  return "unknown";
-}
-
 bool ScenarioOptions::isValid(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why != nullptr) *why = m;
@@ -98,10 +44,6 @@ bool BenchOptions::isValid(std::string* why) const {
   }
   if (max_examples < 0) return fail("max_examples must be >= 0");
   return true;
-}
-
-double singularValueRatio(const Geometry& geometry, const Pose& T_b_p) {
-  return scaledSingularValueRatio(geometry, T_b_p);
 }
 
 namespace {

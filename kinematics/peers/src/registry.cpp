@@ -4,24 +4,6 @@
 
 namespace hexapose::fk_peers {
 
-const char* toString(SolveStatus status) {
-  switch (status) {
-    case SolveStatus::Converged:
-      return "converged";
-    case SolveStatus::Stalled:
-      return "stalled";
-    case SolveStatus::MaxIterations:
-      return "max_iterations";
-    case SolveStatus::Singular:
-      return "singular";
-    case SolveStatus::NonFinite:
-      return "non_finite";
-    case SolveStatus::Failed:
-      return "failed";
-  }
-  return "unknown";
-}
-
 namespace {
 constexpr std::array<const char*, 6> kNames = {"hexapose", "ceres-analytic", "ceres-autodiff",
                                                "kinsol",   "eigen-hybrj",    "rpy-newton"};

@@ -25,6 +25,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/imu/bias_model.hpp"
 #include "hexapose/sim/strut_bed.hpp"
 
@@ -84,7 +85,14 @@ enum class PaperStatus {
   SimulationFailed,  ///< a run's plant integration failed
   ReductionFailed,   ///< a row's reduction failed on a run
 };
-const char* toString(PaperStatus status);
+inline constexpr EnumName<PaperStatus> kPaperStatusNames[] = {
+    {PaperStatus::Ok, "ok"},
+    {PaperStatus::InvalidInput, "invalid_input"},
+    {PaperStatus::SimulationFailed, "simulation_failed"},
+    {PaperStatus::ReductionFailed, "reduction_failed"},
+};
+HEXAPOSE_ENUM_TABLE(PaperStatus, kPaperStatusNames, ReductionFailed);
+using ::hexapose::toString;
 
 struct PaperResult {
   PaperStatus status = PaperStatus::Ok;

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/imu/imu_types.hpp"
 #include "hexapose/imu/strapdown.hpp"
 #include "hexapose/kinematics/forward.hpp"
@@ -56,7 +57,17 @@ enum class CardPipelineStatus {
   StartFkFailed,  ///< FK of the first encoder sample did not converge
   InvalidOptions,
 };
-const char* toString(CardPipelineStatus status);
+inline constexpr EnumName<CardPipelineStatus> kCardPipelineStatusNames[] = {
+    {CardPipelineStatus::Ok, "ok"},
+    {CardPipelineStatus::TooShort, "too_short"},
+    {CardPipelineStatus::SizeMismatch, "size_mismatch"},
+    {CardPipelineStatus::NonFinite, "non_finite"},
+    {CardPipelineStatus::BadTime, "bad_time"},
+    {CardPipelineStatus::StartFkFailed, "start_fk_failed"},
+    {CardPipelineStatus::InvalidOptions, "invalid_options"},
+};
+HEXAPOSE_ENUM_TABLE(CardPipelineStatus, kCardPipelineStatusNames, InvalidOptions);
+using ::hexapose::toString;
 
 struct CardPipelineResult {
   CardPipelineStatus status = CardPipelineStatus::InvalidOptions;

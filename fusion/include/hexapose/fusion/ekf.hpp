@@ -14,6 +14,7 @@
 /// Every call is allocation-free and noexcept (fixed-size Eigen only).
 #include <string>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/imu/strapdown.hpp"
 #include "hexapose/kinematics/pose.hpp"
 
@@ -44,12 +45,24 @@ enum class EkfStatus {
   Rejected,     ///< measurement failed the chi-square gate; state unchanged
   NonFinite,    ///< NaN or Inf in the input; state unchanged
   BadTimeStep,  ///< sample not after the previous one; state unchanged
+  /// The innovation covariance H P H^T + R failed its Cholesky factorisation (not positive
+  /// definite: a covariance lost its definiteness); state unchanged. Never folded into NonFinite.
+  NotPositiveDefinite,
 };
 
-const char* toString(EkfStatus status);
+inline constexpr EnumName<EkfStatus> kEkfStatusNames[] = {
+    {EkfStatus::Ok, "ok"},
+    {EkfStatus::Rejected, "rejected"},
+    {EkfStatus::NonFinite, "non_finite"},
+    {EkfStatus::BadTimeStep, "bad_time_step"},
+    {EkfStatus::NotPositiveDefinite, "not_positive_definite"},
+};
+HEXAPOSE_ENUM_TABLE(EkfStatus, kEkfStatusNames, NotPositiveDefinite);
+using ::hexapose::toString;
 
 class PoseEkf {
  public:
+  /// Options must pass isValid (HEXAPOSE_ENSURE: a programmer error otherwise).
   explicit PoseEkf(const EkfOptions& options = {});
 
   /// Starts at `state` (its time must be sample.t) with the first IMU sample and a bias guess;

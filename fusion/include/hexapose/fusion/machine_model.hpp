@@ -46,7 +46,7 @@ struct StrutFlexModel {
   Vec3 inertia_over_mass = Vec3::Zero();    ///< principal inertia about the CoM in p over m [m^2]
   Vec3 p_p_cg = Vec3::Zero();               ///< centre of mass of the moving platform in p [m]
   Vec6 damping_time = Vec6::Zero();         ///< c_k / k_k per strut [s]
-  bool enabled() const { return (mass_over_stiffness.array() > 0.0).any(); }
+  bool enabled() const noexcept { return (mass_over_stiffness.array() > 0.0).any(); }
 };
 
 /// The controller's gravity-sag feed-forward: sag = J^-T (-m R_b_p^T g_b, 0) / k at the
@@ -55,7 +55,7 @@ struct StrutFlexModel {
 struct SagFeedForward {
   double mass = 0.0;       ///< [kg]
   double stiffness = 0.0;  ///< [N/m]
-  bool enabled() const { return mass > 0.0 && stiffness > 0.0; }
+  bool enabled() const noexcept { return mass > 0.0 && stiffness > 0.0; }
 };
 
 /// IMU intrinsics and mount, relative to the nominal sensor file and geometry.
@@ -120,7 +120,7 @@ struct PlatformLoad {
 /// + w x (w x (r_cg - r_i)), with f_p_imu = R_p_i f_i (already calibrated), r_i the IMU lever
 /// arm and r_cg the CoM, both in p.
 PlatformLoad platformLoadFromImu(const Vec3& f_p_imu, const Vec3& w_p, const Vec3& dw_p, const Vec3& p_p_imu,
-                                 const Vec3& p_p_cg);
+                                 const Vec3& p_p_cg) noexcept;
 
 /// Static strut flex F_k / k_k [m] (the damping term is the caller's: it needs the flex's
 /// rate) for the load, at the pose whose Jacobian J = d lengths / d xi (right perturbation)

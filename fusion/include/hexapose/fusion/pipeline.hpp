@@ -32,8 +32,8 @@ struct PipelineSample {
 };
 
 struct PipelineResult {
-  std::vector<PipelineSample> samples;            ///< n - 1 entries, for samples 1..n-1
-  int status_counts[kCorrectorStatusCount] = {};  ///< per CorrectorStatus
+  std::vector<PipelineSample> samples;                     ///< n - 1 entries, for samples 1..n-1
+  std::array<int, kCorrectorStatusCount> status_counts{};  ///< per CorrectorStatus
   bool ok() const { return !samples.empty(); }
   std::string message;  ///< why the run could not start, when !ok()
 };

@@ -13,6 +13,8 @@
 #include <span>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
+
 namespace hexapose::imu {
 
 struct AllanPoint {
@@ -51,7 +53,13 @@ enum class AllanFitStatus {
   TooFewPoints,  ///< fewer than 3 usable points
   NonFinite,
 };
-const char* toString(AllanFitStatus status);
+inline constexpr EnumName<AllanFitStatus> kAllanFitStatusNames[] = {
+    {AllanFitStatus::Ok, "ok"},
+    {AllanFitStatus::TooFewPoints, "too_few_points"},
+    {AllanFitStatus::NonFinite, "non_finite"},
+};
+HEXAPOSE_ENUM_TABLE(AllanFitStatus, kAllanFitStatusNames, NonFinite);
+using ::hexapose::toString;
 
 /// The fitted noise terms. A term the data does not support is 0.
 struct AllanFit {

@@ -12,6 +12,8 @@
 #include <span>
 #include <string>
 
+#include "hexapose/core/enum_table.hpp"
+
 namespace hexapose::imu {
 
 /// The fitted model; evaluate() gives the bias at time t [s] since the record start.
@@ -51,7 +53,17 @@ enum class BiasFitStatus {
   Degenerate,
 };
 
-const char* toString(BiasFitStatus status);
+inline constexpr EnumName<BiasFitStatus> kBiasFitStatusNames[] = {
+    {BiasFitStatus::Converged, "converged"},
+    {BiasFitStatus::NoConvergence, "no_convergence"},
+    {BiasFitStatus::TooShort, "too_short"},
+    {BiasFitStatus::NonFinite, "non_finite"},
+    {BiasFitStatus::NonMonotonicTime, "non_monotonic_time"},
+    {BiasFitStatus::InvalidOptions, "invalid_options"},
+    {BiasFitStatus::Degenerate, "degenerate"},
+};
+HEXAPOSE_ENUM_TABLE(BiasFitStatus, kBiasFitStatusNames, Degenerate);
+using ::hexapose::toString;
 
 struct BiasFitOptions {
   int max_iterations = 200;

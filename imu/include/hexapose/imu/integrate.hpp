@@ -9,6 +9,8 @@
 #include <cstddef>
 #include <span>
 
+#include "hexapose/core/enum_table.hpp"
+
 namespace hexapose::imu {
 
 /// Outcome of a numerical function of the 1-D chain.
@@ -26,7 +28,21 @@ enum class SeriesStatus {
   Diverged,          ///< a filter covariance lost positive definiteness or became non-finite
 };
 
-const char* toString(SeriesStatus status);
+inline constexpr EnumName<SeriesStatus> kSeriesStatusNames[] = {
+    {SeriesStatus::Ok, "ok"},
+    {SeriesStatus::TooShort, "too_short"},
+    {SeriesStatus::SizeMismatch, "size_mismatch"},
+    {SeriesStatus::NonFinite, "non_finite"},
+    {SeriesStatus::NonMonotonicTime, "non_monotonic_time"},
+    {SeriesStatus::InvalidOptions, "invalid_options"},
+    {SeriesStatus::NoRestBefore, "no_rest_before"},
+    {SeriesStatus::NoRestAfter, "no_rest_after"},
+    {SeriesStatus::NoMove, "no_move"},
+    {SeriesStatus::OutsideRecord, "outside_record"},
+    {SeriesStatus::Diverged, "diverged"},
+};
+HEXAPOSE_ENUM_TABLE(SeriesStatus, kSeriesStatusNames, Diverged);
+using ::hexapose::toString;
 
 /// Status plus the index of the offending sample (0 when not applicable).
 struct SeriesCheck {
@@ -51,9 +67,13 @@ enum class IntegrationRule {
   Simpson,
 };
 
-const char* toString(IntegrationRule rule);
-/// Parses "rectangle", "trapezoid", "simpson"; returns false for anything else.
-bool parseIntegrationRule(const char* text, IntegrationRule* rule);
+inline constexpr EnumName<IntegrationRule> kIntegrationRuleNames[] = {
+    {IntegrationRule::Rectangle, "rectangle"},
+    {IntegrationRule::Trapezoid, "trapezoid"},
+    {IntegrationRule::Simpson, "simpson"},
+};
+HEXAPOSE_ENUM_TABLE(IntegrationRule, kIntegrationRuleNames, Simpson);
+using ::hexapose::toString;
 
 /// Minimum record length for a rule: 2 samples (rectangle, trapezoid), 3 (Simpson).
 std::size_t minimumSamples(IntegrationRule rule);

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/imu/bias_model.hpp"
 #include "hexapose/imu/fir.hpp"
 #include "hexapose/imu/integrate.hpp"
@@ -67,8 +68,14 @@ enum class ReconstructionMethod {
   Quadratic,  ///< eqs. (4)-(5) with the end displacement from the encoder
   Smoother,   ///< Kalman + RTS (smoother.hpp); fuses the encoder when one is given
 };
-const char* toString(ReconstructionMethod method);
-bool parseReconstructionMethod(const char* text, ReconstructionMethod* method);
+inline constexpr EnumName<ReconstructionMethod> kReconstructionMethodNames[] = {
+    {ReconstructionMethod::None, "none"},
+    {ReconstructionMethod::Linear, "linear", nullptr, "eqs. 8-9"},
+    {ReconstructionMethod::Quadratic, "quadratic", nullptr, "eqs. 4-5, end displacement from --encoder"},
+    {ReconstructionMethod::Smoother, "smoother"},
+};
+HEXAPOSE_ENUM_TABLE(ReconstructionMethod, kReconstructionMethodNames, Smoother);
+using ::hexapose::toString;
 
 /// The chain of the paper; defaults are its full chain (filter, bias removal when a model
 /// is given, trapezoid integration, linear reconstruction over the whole record).

@@ -10,6 +10,7 @@
 ///   v1 = v0 + (a0 + a1) dt / 2
 ///   p1 = p0 + v0 dt + (a0 / 3 + a1 / 6) dt^2                   (exact for linear a(t))
 /// so constant acceleration and constant rate are integrated exactly.
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/imu/imu_types.hpp"
 
 namespace hexapose::imu {
@@ -34,7 +35,13 @@ enum class StrapdownStatus {
   BadTimeStep,  ///< s1.t <= s0.t, or s0.t differs from the state's time
 };
 
-const char* toString(StrapdownStatus status);
+inline constexpr EnumName<StrapdownStatus> kStrapdownStatusNames[] = {
+    {StrapdownStatus::Ok, "ok"},
+    {StrapdownStatus::NonFinite, "non_finite"},
+    {StrapdownStatus::BadTimeStep, "bad_time_step"},
+};
+HEXAPOSE_ENUM_TABLE(StrapdownStatus, kStrapdownStatusNames, BadTimeStep);
+using ::hexapose::toString;
 
 /// Integrates `x0` (at s0.t) to s1.t. Writes *x1 only when the status is Ok. Allocation-free.
 StrapdownStatus strapdownStep(const NavState& x0, const ImuSample& s0, const ImuSample& s1, const Vec3& g_b,

@@ -62,7 +62,4 @@ struct AssemblyModes {
 AssemblyModes allAssemblyModes(const Geometry& geometry, const StrutLengths& lengths,
                                const AssemblyModeOptions& options = {});
 
-/// The unit-free conditioning figure of AssemblyMode::singular_value_ratio at T_b_p.
-double scaledSingularValueRatio(const Geometry& geometry, const Pose& T_b_p);
-
 }  // namespace hexapose

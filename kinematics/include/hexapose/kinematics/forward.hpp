@@ -8,6 +8,7 @@
 /// The solve allocates nothing and throws nothing: it is safe in a 1 kHz control loop.
 #include <string>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/kinematics/geometry.hpp"
 
 namespace hexapose {
@@ -19,7 +20,13 @@ enum class FkStatus {
   NonFinite,      ///< NaN or Inf in the lengths or the seed, or produced on the way
 };
 
-const char* toString(FkStatus status);
+inline constexpr EnumName<FkStatus> kFkStatusNames[] = {
+    {FkStatus::Converged, "converged"},
+    {FkStatus::MaxIterations, "max_iterations"},
+    {FkStatus::Singular, "singular"},
+    {FkStatus::NonFinite, "non_finite"},
+};
+HEXAPOSE_ENUM_TABLE(FkStatus, kFkStatusNames, NonFinite);
 
 struct FkOptions {
   double residual_tolerance = 1e-12;  ///< on max_k |l_k(T) - l_k| [m]

@@ -15,11 +15,18 @@
 #include <optional>
 #include <string>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/imu/bias_model.hpp"
 
 namespace hexapose::io {
 
 enum class BiasUnit { MetresPerSecond2, Volts };
+/// Named by their unit symbols (the key `unit:` of the file).
+inline constexpr EnumName<BiasUnit> kBiasUnitNames[] = {
+    {BiasUnit::MetresPerSecond2, "m/s^2"},
+    {BiasUnit::Volts, "V"},
+};
+HEXAPOSE_ENUM_TABLE(BiasUnit, kBiasUnitNames, Volts);
 
 struct BiasFile {
   imu::BiasModel model;

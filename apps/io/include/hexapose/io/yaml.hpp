@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
+
 namespace hexapose::io {
 
 class YamlView {
@@ -50,6 +52,19 @@ class YamlView {
   long getInt(const std::string& key, long fallback) const;
   bool getBool(const std::string& key, bool fallback) const;
   std::string getString(const std::string& key, const std::string& fallback) const;
+
+  /// The enumerator this scalar names, from the enum's one table (enum_table.hpp: its name or
+  /// an older alias); anything else throws `file:line: key: expected one of a, b, got 'x'`.
+  template <NamedEnum E>
+  E asEnum() const {
+    const std::string text = asString();
+    if (const auto value = parseEnum<E>(text)) return *value;
+    fail("expected one of " + enumChoices<E>() + ", got '" + text + "'");
+  }
+  template <NamedEnum E>
+  E getEnum(const std::string& key, E fallback) const {
+    return has(key) ? (*this)[key].asEnum<E>() : fallback;
+  }
 
   /// Throws InputError `file:line: key 'path': message`.
   [[noreturn]] void fail(const std::string& message) const;

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/kinematics/geometry.hpp"
 #include "hexapose/sim/hexapod.hpp"
 
@@ -48,7 +49,17 @@ enum class ExcitationStatus {
   ActuatorLimit,    ///< a commanded strut exceeds the speed or acceleration limit
   TooFewReversals,  ///< a strut reverses fewer than min_reversals times
 };
-const char* toString(ExcitationStatus status);
+inline constexpr EnumName<ExcitationStatus> kExcitationStatusNames[] = {
+    {ExcitationStatus::Ok, "ok"},
+    {ExcitationStatus::InvalidOptions, "invalid_options"},
+    {ExcitationStatus::InvalidGeometry, "invalid_geometry"},
+    {ExcitationStatus::TooShort, "too_short"},
+    {ExcitationStatus::OutsideStroke, "outside_stroke"},
+    {ExcitationStatus::ActuatorLimit, "actuator_limit"},
+    {ExcitationStatus::TooFewReversals, "too_few_reversals"},
+};
+HEXAPOSE_ENUM_TABLE(ExcitationStatus, kExcitationStatusNames, TooFewReversals);
+using ::hexapose::toString;
 
 /// What the designed sequence does to the machine (from the commanded trajectory).
 struct ExcitationStats {

@@ -8,9 +8,17 @@
 #include <array>
 #include <string>
 
+#include "hexapose/core/enum_table.hpp"
+
 namespace hexapose::sim {
 
 enum class ProfileShape { Quintic, JerkLimited };
+/// `jerk-limited` is the spelling before the one vocabulary; files with it still read.
+inline constexpr EnumName<ProfileShape> kProfileShapeNames[] = {
+    {ProfileShape::Quintic, "quintic"},
+    {ProfileShape::JerkLimited, "jerk_limited", "jerk-limited"},
+};
+HEXAPOSE_ENUM_TABLE(ProfileShape, kProfileShapeNames, JerkLimited);
 
 /// What a scenario says about a move's profile.
 struct ProfileSpec {

@@ -2,9 +2,17 @@
 /// Options and outcomes shared by the plant simulations of hexapose::sim.
 #include <string>
 
+#include "hexapose/core/ensure.hpp"
+#include "hexapose/core/enum_table.hpp"
+
 namespace hexapose::sim {
 
 enum class IntegratorMethod { Bdf, Adams };
+inline constexpr EnumName<IntegratorMethod> kIntegratorMethodNames[] = {
+    {IntegratorMethod::Bdf, "bdf"},
+    {IntegratorMethod::Adams, "adams"},
+};
+HEXAPOSE_ENUM_TABLE(IntegratorMethod, kIntegratorMethodNames, Adams);
 
 /// CVODE settings (SUNDIALS 6.4). Scenario files set them (`integrator:`).
 struct IntegratorOptions {
@@ -20,7 +28,13 @@ enum class SimStatus {
   IntegratorFailed,  ///< CVODE returned an error (the summary's message says which)
   NonFinite,         ///< a NaN or Inf appeared in the state
 };
-const char* toString(SimStatus status);
+inline constexpr EnumName<SimStatus> kSimStatusNames[] = {
+    {SimStatus::Ok, "ok"},
+    {SimStatus::IntegratorFailed, "integrator_failed"},
+    {SimStatus::NonFinite, "non_finite"},
+};
+HEXAPOSE_ENUM_TABLE(SimStatus, kSimStatusNames, NonFinite);
+using ::hexapose::toString;
 
 struct SimSummary {
   SimStatus status = SimStatus::Ok;
@@ -43,7 +57,7 @@ struct EncoderModel {
 /// Running encoder state (hysteresis of the backlash).
 class Encoder {
  public:
-  explicit Encoder(const EncoderModel& model = {}) : model_(model) {}
+  explicit Encoder(const EncoderModel& model = {}) : model_(model) { HEXAPOSE_ENSURE_VALID(model); }
   /// The reading for motor-side length `motor` [m].
   double read(double motor);
 

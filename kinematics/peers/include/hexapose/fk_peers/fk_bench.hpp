@@ -12,6 +12,7 @@
 #include <string_view>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/fk_peers/solver.hpp"
 #include "hexapose/kinematics/assembly_modes.hpp"
 
@@ -24,9 +25,14 @@ enum class Scenario {
   Stress,    ///< near the stroke limits (seed home) and near singular poses (seed as imu)
 };
 
-const char* toString(Scenario scenario);
-std::optional<Scenario> scenarioFromString(std::string_view name);
-std::span<const Scenario> allScenarios();
+inline constexpr EnumName<Scenario> kScenarioNames[] = {
+    {Scenario::Tracking, "tracking"},
+    {Scenario::Cold, "cold"},
+    {Scenario::Imu, "imu"},
+    {Scenario::Stress, "stress"},
+};
+HEXAPOSE_ENUM_TABLE(Scenario, kScenarioNames, Stress);
+using ::hexapose::toString;
 
 struct ScenarioOptions {
   int poses = 1000;                             ///< cases per scenario
@@ -48,7 +54,12 @@ struct ScenarioOptions {
 };
 
 enum class CaseKind { Workspace, StrokeEdge, NearSingular };
-const char* toString(CaseKind kind);
+inline constexpr EnumName<CaseKind> kCaseKindNames[] = {
+    {CaseKind::Workspace, "workspace"},
+    {CaseKind::StrokeEdge, "stroke_edge"},
+    {CaseKind::NearSingular, "near_singular"},
+};
+HEXAPOSE_ENUM_TABLE(CaseKind, kCaseKindNames, NearSingular);
 
 struct BenchCase {
   Pose T_b_p_true;
@@ -62,10 +73,6 @@ struct BenchCase {
 /// hard poses and may return fewer than options.poses when the geometry has few of them.
 std::vector<BenchCase> makeScenario(const Geometry& geometry, Scenario scenario, const ScenarioOptions& options);
 
-/// sigma_min / sigma_max of d_lengths_d_pose with the rotation columns divided by the largest
-/// platform-joint radius (unit-free; 0 at a singularity).
-double singularValueRatio(const Geometry& geometry, const Pose& T_b_p);
-
 /// How one solve ended, judged against the truth and the lengths (never on the claim alone).
 enum class Outcome {
   Success,          ///< claimed converged, pose within tolerance of the truth, lengths reproduced
@@ -77,7 +84,14 @@ enum class Outcome {
                     ///< inaccurate_bound (another assembly mode)
   SilentFailure,    ///< claimed converged, but the pose does not reproduce the lengths
 };
-const char* toString(Outcome outcome);
+inline constexpr EnumName<Outcome> kOutcomeNames[] = {
+    {Outcome::Success, "success"},
+    {Outcome::ReportedFailure, "reported_failure"},
+    {Outcome::Inaccurate, "inaccurate"},
+    {Outcome::OtherSolution, "other_solution"},
+    {Outcome::SilentFailure, "silent_failure"},
+};
+HEXAPOSE_ENUM_TABLE(Outcome, kOutcomeNames, SilentFailure);
 
 struct BenchOptions {
   int rounds = 5;                  ///< timed passes over all cases (after one untimed pass)

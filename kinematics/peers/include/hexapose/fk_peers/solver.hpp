@@ -16,6 +16,7 @@
 #include <span>
 #include <string_view>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/kinematics/geometry.hpp"
 
 namespace hexapose::fk_peers {
@@ -30,7 +31,13 @@ enum class SolveStatus {
   Failed,         ///< any other failure the solver reports
 };
 
-const char* toString(SolveStatus status);
+inline constexpr EnumName<SolveStatus> kSolveStatusNames[] = {
+    {SolveStatus::Converged, "converged"},          {SolveStatus::Stalled, "stalled"},
+    {SolveStatus::MaxIterations, "max_iterations"}, {SolveStatus::Singular, "singular"},
+    {SolveStatus::NonFinite, "non_finite"},         {SolveStatus::Failed, "failed"},
+};
+HEXAPOSE_ENUM_TABLE(SolveStatus, kSolveStatusNames, Failed);
+using ::hexapose::toString;
 
 struct SolveResult {
   Pose T_b_p;  ///< last iterate (the solution when Converged)
