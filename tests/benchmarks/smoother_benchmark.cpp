@@ -24,6 +24,7 @@
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/fusion/strut_smoother.hpp"
 #include "hexapose/sim/hexapod.hpp"
+#include "nominal_options.hpp"
 #if __has_include("hexapose/io/scenario_yaml.hpp")
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
@@ -50,21 +51,6 @@ std::string loadAverage() {
   std::string s = text;
   while (!s.empty() && (s.back() == '\n')) s.pop_back();
   return s;
-}
-
-fusion::CorrectorOptions nominalOptions(const sim::HexapodScenario& scenario) {
-  fusion::CorrectorOptions o;
-  o.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
-  o.imu_delay = fusion::imuGroupDelay(scenario.imu, scenario.sample_rate_hz);
-  o.accel_range = scenario.imu.accelerometer.range;
-  o.gyro_range = scenario.imu.gyroscope.range;
-  const sim::HexapodNominal d = scenario.nominal();  // the drawing, never the as-built truth
-  o.machine = fusion::nominalMachineModel(d.platform_mass, d.platform_inertia, d.strut_stiffness, d.strut_damping,
-                                          d.encoder_backlash, d.T_p_i.p);
-  o.machine.sag = {d.sag_mass, d.sag_stiffness};
-  o.strut_length_sigma = d.encoder_resolution / std::sqrt(12.0);
-  o.keep_filter_prior = true;
-  return o;
 }
 
 void printRow(const fusion::ErrorRow& r) {
@@ -111,7 +97,7 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
   }
   const Geometry& g = scenario.geometry;
   const size_t n = run.imu.size();
-  fusion::CorrectorOptions options = nominalOptions(scenario);
+  fusion::CorrectorOptions options = test::nominalOptions(scenario, true);
   options.compliance_states = compliance_states;
   fusion::PoseCorrector corrector(g, options);
   if (corrector.reset(run.imu[0], run.encoders[0], run.T_b_p_commanded[0]) != fusion::CorrectorStatus::Ok) {

@@ -17,39 +17,18 @@
 #include "hexapose/io/estimate_csv.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/kinematics/inverse.hpp"
+#include "scratch_files.hpp"
 
 namespace hexapose {
 namespace {
 
-std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "hexapose-streamed-estimate-test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
+const std::string kScratch = "hexapose-streamed-estimate-test";
+std::string scratch(const std::string& name) { return test::scratchPath(kScratch, name); }
 std::string writeFile(const std::string& name, const std::string& text) {
-  const std::string path = scratch(name);
-  std::ofstream(path, std::ios::binary) << text;
-  return path;
+  return test::writeScratchFile(kScratch, name, text);
 }
-
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-template <class Read>
-std::string inputError(Read&& read) {
-  try {
-    read();
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return {};
-}
+using test::inputError;
+using test::readFile;
 
 /// A recorded experiment on disk: the short move's IMU, encoders, commanded lengths (IK of
 /// the commanded poses) and truth, with `imu_line` (if > 0) replaced by a malformed row.

@@ -13,27 +13,12 @@
 #include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 #include "hexapose/sim/hexapod.hpp"
+#include "nominal_options.hpp"
 
 namespace hexapose {
 namespace {
 
 const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
-
-/// The options `hexapose estimate` builds for a scenario: sensor noise, band-limit delay,
-/// ranges, the nominal machine model, the encoder's resolution / sqrt(12).
-fusion::CorrectorOptions nominalOptions(const sim::HexapodScenario& scenario) {
-  fusion::CorrectorOptions o;
-  o.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
-  o.imu_delay = fusion::imuGroupDelay(scenario.imu, scenario.sample_rate_hz);
-  o.accel_range = scenario.imu.accelerometer.range;
-  o.gyro_range = scenario.imu.gyroscope.range;
-  const sim::HexapodNominal d = scenario.nominal();
-  o.machine = fusion::nominalMachineModel(d.platform_mass, d.platform_inertia, d.strut_stiffness, d.strut_damping,
-                                          d.encoder_backlash, d.T_p_i.p);
-  o.machine.sag = {d.sag_mass, d.sag_stiffness};
-  o.strut_length_sigma = d.encoder_resolution / std::sqrt(12.0);
-  return o;
-}
 
 struct Outcome {
   std::vector<fusion::ErrorRow> rows;
@@ -50,8 +35,8 @@ Outcome estimate(const sim::HexapodScenario& scenario, uint64_t seed) {
   const sim::HexapodRunResult run = sim::runHexapod(scenario, seed, 0);
   EXPECT_TRUE(run.summary.ok()) << run.summary.message;
   Outcome o;
-  o.result =
-      fusion::runPipeline(scenario.geometry, nominalOptions(scenario), {run.imu, run.encoders, run.T_b_p_commanded});
+  o.result = fusion::runPipeline(scenario.geometry, test::nominalOptions(scenario),
+                                 {run.imu, run.encoders, run.T_b_p_commanded});
   EXPECT_TRUE(o.result.ok()) << o.result.message;
   o.rows = fusion::errorTable(scenario.geometry, o.result, run.T_b_p, run.T_b_p_commanded, scenario.sample_rate_hz);
   return o;
@@ -218,7 +203,7 @@ struct AtRest {
 
 fusion::CorrectorOptions restOptions() {
   const sim::HexapodScenario scenario = *io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml").hexapod;
-  fusion::CorrectorOptions o = nominalOptions(scenario);
+  fusion::CorrectorOptions o = test::nominalOptions(scenario);
   o.imu_delay = 0.0;
   return o;
 }

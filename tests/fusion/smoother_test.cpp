@@ -11,6 +11,7 @@
 #include "hexapose/fusion/strut_smoother.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/sim/hexapod.hpp"
+#include "nominal_options.hpp"
 
 namespace hexapose {
 namespace {
@@ -186,21 +187,6 @@ TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
 
 // --- the simulated hexapod (test names with Slow: the sanitizer pass skips them)
 // ---------------------------------------------------------------
-fusion::CorrectorOptions nominalOptions(const sim::HexapodScenario& scenario) {
-  fusion::CorrectorOptions o;
-  o.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
-  o.imu_delay = fusion::imuGroupDelay(scenario.imu, scenario.sample_rate_hz);
-  o.accel_range = scenario.imu.accelerometer.range;
-  o.gyro_range = scenario.imu.gyroscope.range;
-  const sim::HexapodNominal d = scenario.nominal();  // the drawing, never the as-built truth
-  o.machine = fusion::nominalMachineModel(d.platform_mass, d.platform_inertia, d.strut_stiffness, d.strut_damping,
-                                          d.encoder_backlash, d.T_p_i.p);
-  o.machine.sag = {d.sag_mass, d.sag_stiffness};
-  o.strut_length_sigma = d.encoder_resolution / std::sqrt(12.0);
-  o.keep_filter_prior = true;
-  return o;
-}
-
 struct Record {
   sim::HexapodScenario scenario;
   sim::HexapodRunResult run;
@@ -215,7 +201,7 @@ const Record& record() {
     r.scenario = *io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml").hexapod;
     r.run = sim::runHexapod(r.scenario, 2003, 0);
     EXPECT_TRUE(r.run.summary.ok()) << r.run.summary.message;
-    fusion::PoseCorrector corrector(r.scenario.geometry, nominalOptions(r.scenario));
+    fusion::PoseCorrector corrector(r.scenario.geometry, test::nominalOptions(r.scenario, true));
     EXPECT_EQ(corrector.reset(r.run.imu[0], r.run.encoders[0], r.run.T_b_p_commanded[0]), fusion::CorrectorStatus::Ok);
     fusion::CorrectorOutput out;
     for (size_t k = 1; k < r.run.imu.size(); ++k) {

@@ -10,32 +10,16 @@
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/csv_stream.hpp"
 #include "hexapose/io/errors.hpp"
+#include "scratch_files.hpp"
 
 namespace hexapose {
 namespace {
 
-std::string scratch(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / "hexapose-csv-stream-test";
-  std::filesystem::create_directories(dir);
-  return (dir / name).string();
-}
-
+const std::string kScratch = "hexapose-csv-stream-test";
 std::string writeFile(const std::string& name, const std::string& text) {
-  const std::string path = scratch(name);
-  std::ofstream(path, std::ios::binary) << text;
-  return path;
+  return test::writeScratchFile(kScratch, name, text);
 }
-
-template <class Read>
-std::string inputError(Read&& read) {
-  try {
-    read();
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return {};
-}
+using test::inputError;
 
 std::string lengthRows(int n, double t0 = 0.0) {
   std::string text = "t,l1,l2,l3,l4,l5,l6\n";

@@ -13,29 +13,16 @@
 #include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/peer_nga.hpp"
 #include "hexapose/io/yaml.hpp"
+#include "scratch_files.hpp"
 
 namespace {
 using namespace hexapose;
 
+const std::string kScratch = "hexapose-io-regression";
 std::string writeFile(const std::string& name, const std::string& text) {
-  const auto dir = std::filesystem::temp_directory_path() / "hexapose-io-regression";
-  std::filesystem::create_directories(dir);
-  const std::string path = (dir / name).string();
-  std::ofstream(path, std::ios::binary) << text;
-  return path;
+  return test::writeScratchFile(kScratch, name, text);
 }
-
-// Returns the InputError message (fails the test when none, or another exception, is thrown).
-template <class Read>
-std::string inputError(Read&& read) {
-  try {
-    read();
-  } catch (const io::InputError& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "expected an InputError";
-  return {};
-}
+using test::inputError;
 
 // fuzz_peer_nga: a header claiming 10^12 samples made the reader reserve 8 TB up front
 // (AddressSanitizer: allocation-size-too-big; std::bad_alloc in a release build, a message

@@ -72,6 +72,16 @@ void parseZeroInput(const YamlView& v, double* duration, double* rate) {
   *rate = positive(v, "rate_hz", *rate);
 }
 
+// The keys both kinds of scenario share: encoder, power-on clock, zero-input record, integrator.
+template <class Scenario>
+void parseRunKeys(const YamlView& root, Scenario* s) {
+  if (auto e = root.optional("encoder")) s->encoder = parseEncoder(*e);
+  s->power_on_time = nonNegative(root, "power_on_s", s->power_on_time);
+  s->run_interval = nonNegative(root, "run_interval_s", s->run_interval);
+  if (auto z = root.optional("zero_input")) parseZeroInput(*z, &s->zero_input_duration, &s->zero_input_rate_hz);
+  if (auto i = root.optional("integrator")) s->integrator = parseIntegrator(*i);
+}
+
 void checkRate(const YamlView& root, double rate, const imu::SensorModel& m, const std::string& what) {
   if (m.band_limit_hz > 0.0 && rate < 2.0 * m.band_limit_hz) {
     const YamlView key = root.has("sample_rate_hz") ? root["sample_rate_hz"] : root;
@@ -134,11 +144,7 @@ sim::StrutBedScenario parseStrutBed(const YamlView& root, const SensorConfig& se
       }
     }
   }
-  if (auto e = root.optional("encoder")) s.encoder = parseEncoder(*e);
-  s.power_on_time = nonNegative(root, "power_on_s", s.power_on_time);
-  s.run_interval = nonNegative(root, "run_interval_s", s.run_interval);
-  if (auto z = root.optional("zero_input")) parseZeroInput(*z, &s.zero_input_duration, &s.zero_input_rate_hz);
-  if (auto i = root.optional("integrator")) s.integrator = parseIntegrator(*i);
+  parseRunKeys(root, &s);
   std::string why;
   if (!s.isValid(&why)) root.fail("invalid scenario: " + why);
   return s;
@@ -297,11 +303,7 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
     s.servo_bandwidth_hz = positive(*p, "servo_bandwidth_hz", s.servo_bandwidth_hz);
     s.gravity_compensation = p->getBool("gravity_compensation", s.gravity_compensation);
   }
-  if (auto e = root.optional("encoder")) s.encoder = parseEncoder(*e);
-  s.power_on_time = nonNegative(root, "power_on_s", s.power_on_time);
-  s.run_interval = nonNegative(root, "run_interval_s", s.run_interval);
-  if (auto z = root.optional("zero_input")) parseZeroInput(*z, &s.zero_input_duration, &s.zero_input_rate_hz);
-  if (auto i = root.optional("integrator")) s.integrator = parseIntegrator(*i);
+  parseRunKeys(root, &s);
   std::string why;
   if (!s.isValid(&why)) {
     YamlView at = (why.find("stroke") != std::string::npos && root.has("moves")) ? root["moves"] : root;
