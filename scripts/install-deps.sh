@@ -7,6 +7,7 @@ packages=(
   libeigen3-dev libceres-dev libsundials-dev libgeographiclib-dev libyaml-cpp-dev libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev clang-format
   python3 python3-numpy python3-matplotlib python3-dev python3-pytest pybind11-dev nlohmann-json3-dev
+  libfccp-dev
   clang libclang-rt-14-dev libfuzzer-14-dev linuxcnc-uspace-dev
 )
 missing=()
