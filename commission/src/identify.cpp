@@ -2,13 +2,18 @@
 
 #include <ceres/ceres.h>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
+#include "banded_covariance.hpp"
+#include "hexapose/commission/chunks.hpp"
+#include "hexapose/imu/gravity.hpp"
 #include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 #include "residuals.hpp"
@@ -264,56 +269,114 @@ bool IdentifyOptions::isValid(std::string* why) const {
 }
 
 bool checkRecord(const CommissioningRecord& rec, double max_encoder_gap, std::string* why) {
-  auto fail = [&](const std::string& m) {
-    if (why != nullptr) *why = m;
+  const RecordSources& src = rec.sources;
+  auto fail = [&](const std::string& file, const std::string& m) {
+    if (why != nullptr) *why = file.empty() ? m : file + ": " + m;
     return false;
   };
+  const std::string stroke_files = src.geometry.empty() ? src.commanded : src.geometry + " / " + src.commanded;
+  const std::string gap_files = src.geometry.empty() ? src.encoders : src.encoders + " / " + src.geometry;
   const size_t n = rec.t.size();
-  if (n < 3) return fail("the record has fewer than 3 samples");
+  if (n < 3) return fail(src.encoders, "the record has fewer than 3 samples");
   if (rec.encoders.size() != n) {
-    return fail("the encoder record has " + std::to_string(rec.encoders.size()) + " samples, the commanded " +
-                std::to_string(rec.commanded.size()) + ", the clock " + std::to_string(n) + ": they must match");
+    return fail(src.encoders, "the encoder record has " + std::to_string(rec.encoders.size()) +
+                                  " samples, the commanded " + std::to_string(rec.commanded.size()) + ", the clock " +
+                                  std::to_string(n) + ": they must match");
   }
   if (rec.commanded.size() != n) {
-    return fail("the commanded record has " + std::to_string(rec.commanded.size()) + " samples, the encoders " +
-                std::to_string(n) + ": they must match");
+    return fail(src.commanded, "the commanded record has " + std::to_string(rec.commanded.size()) +
+                                   " samples, the encoders " + std::to_string(n) + ": they must match");
   }
   if (rec.imu.size() != n) {
-    return fail("the IMU record has " + std::to_string(rec.imu.size()) + " samples, the encoders " + std::to_string(n) +
-                ": they must match");
+    return fail(src.imu, "the IMU record has " + std::to_string(rec.imu.size()) + " samples, the encoders " +
+                             std::to_string(n) + ": they must match");
   }
   const double dt = (rec.t.back() - rec.t.front()) / static_cast<double>(n - 1);
-  if (!(dt > 0.0)) return fail("the clock does not advance");
-  if (rec.t.back() - rec.t.front() < 1.0) return fail("the record is shorter than 1 s");
+  if (!(dt > 0.0)) return fail(src.encoders, "the clock does not advance");
+  if (rec.t.back() - rec.t.front() < 1.0) return fail(src.encoders, "the record is shorter than 1 s");
   for (size_t i = 0; i < n; ++i) {
     if (!std::isfinite(rec.t[i]) || std::abs(rec.t[i] - (rec.t.front() + dt * static_cast<double>(i))) > 0.01 * dt) {
-      return fail(at("encoder clock", i) + " at t = " + std::to_string(rec.t[i]) + " s is not on the uniform " +
-                  std::to_string(dt) + " s grid");
+      return fail(src.encoders, at("encoder clock", i) + " at t = " + std::to_string(rec.t[i]) +
+                                    " s is not on the uniform " + std::to_string(dt) + " s grid");
     }
     if (std::abs(rec.imu[i].t - rec.t[i]) > 0.01 * dt) {
-      return fail(at("IMU", i) + " is stamped t = " + std::to_string(rec.imu[i].t) + " s, the encoders " +
-                  std::to_string(rec.t[i]) + " s: the records must share one clock");
+      return fail(src.imu, at("IMU", i) + " is stamped t = " + std::to_string(rec.imu[i].t) + " s, the encoders " +
+                               std::to_string(rec.t[i]) + " s: the records must share one clock");
     }
-    if (!rec.encoders[i].allFinite()) return fail(at("encoder", i) + " is not finite");
-    if (!rec.commanded[i].allFinite()) return fail(at("commanded", i) + " is not finite");
-    if (!rec.imu[i].f_i.allFinite() || !rec.imu[i].w_i.allFinite()) return fail(at("IMU", i) + " is not finite");
+    if (!rec.encoders[i].allFinite()) return fail(src.encoders, at("encoder", i) + " is not finite");
+    if (!rec.commanded[i].allFinite()) return fail(src.commanded, at("commanded", i) + " is not finite");
+    if (!rec.imu[i].f_i.allFinite() || !rec.imu[i].w_i.allFinite())
+      return fail(src.imu, at("IMU", i) + " is not finite");
     if (const unsigned bad = strokeViolations(rec.geometry, rec.commanded[i])) {
       int k = 0;
       while (!(bad & (1u << k))) ++k;
-      return fail(at("commanded", i) + " puts strut " + std::to_string(k + 1) + " at " +
-                  std::to_string(rec.commanded[i][k]) + " m, outside the geometry's stroke [" +
-                  std::to_string(rec.geometry.strut_min) + ", " + std::to_string(rec.geometry.strut_max) + "] m");
+      return fail(stroke_files, at("commanded", i) + " puts strut " + std::to_string(k + 1) + " at " +
+                                    std::to_string(rec.commanded[i][k]) + " m, outside the geometry's stroke [" +
+                                    std::to_string(rec.geometry.strut_min) + ", " +
+                                    std::to_string(rec.geometry.strut_max) + "] m");
     }
     for (int k = 0; k < 6; ++k) {
       const double gap = std::abs(rec.encoders[i][k] - rec.commanded[i][k]);
       if (!(gap <= max_encoder_gap)) {
-        return fail(at("encoder", i) + " of strut " + std::to_string(k + 1) + " is " + std::to_string(gap * 1e3) +
-                    " mm from its commanded length (more than " + std::to_string(max_encoder_gap * 1e3) +
-                    " mm): the records and the geometry do not belong together");
+        return fail(gap_files, at("encoder", i) + " of strut " + std::to_string(k + 1) + " is " +
+                                   std::to_string(gap * 1e3) + " mm from its commanded length (more than " +
+                                   std::to_string(max_encoder_gap * 1e3) +
+                                   " mm): the records and the geometry do not belong together");
       }
     }
   }
   return true;
+}
+
+CommissioningRecord recordFromSeries(const Geometry& geometry, std::vector<imu::ImuSample> imu,
+                                     std::vector<StrutLengths> encoders, std::vector<StrutLengths> commanded,
+                                     const RecordSources& sources) {
+  CommissioningRecord r;
+  r.sources = sources;
+  r.geometry = geometry;
+  r.g_b =
+      imu::gravityInBase(geometry.site.latitude_rad, geometry.site.height_m, geometry.R_level_b, geometry.site.gravity);
+  r.t.reserve(imu.size());
+  for (const imu::ImuSample& s : imu) r.t.push_back(s.t);
+  r.imu = std::move(imu);
+  r.encoders = std::move(encoders);
+  r.commanded = std::move(commanded);
+  return r;
+}
+
+namespace {
+std::string jsonNumber(double x) {
+  if (!std::isfinite(x)) return "null";
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.17g", x);
+  return buf;
+}
+}  // namespace
+
+DisplayUnit displayUnit(const std::string& name, const std::string& unit) {
+  auto starts = [&](const char* prefix) { return name.rfind(prefix, 0) == 0; };
+  if (starts("backlash")) return {1e6, "um"};
+  if (starts("mass_over_stiffness")) return {1e6, "us^2"};
+  if (starts("strut_damping") || name == "time_offset") return {1e6, "us"};
+  if (starts("center_of_mass") || starts("imu_lever_arm")) return {1e3, "mm"};
+  if (starts("imu_mount_rotation")) return {1e3, "mrad"};
+  if (starts("accel_bias")) return {1e6 / 9.80665, "ug"};
+  if (starts("gyro_bias")) return {180.0 / M_PI * 3600.0, "deg/h"};
+  if (unit == "1") return {1e6, "ppm"};
+  return {1.0, unit};
+}
+
+std::string parametersJson(const std::vector<ParameterReport>& parameters, const std::vector<ParameterReport>* truth) {
+  std::string js = "[\n";
+  for (size_t i = 0; i < parameters.size(); ++i) {
+    const ParameterReport& p = parameters[i];
+    js += "  {\"name\": \"" + p.name + "\", \"unit\": \"" + p.unit + "\", \"nominal\": " + jsonNumber(p.nominal) +
+          ", \"estimate\": " + jsonNumber(p.estimate) + ", \"sigma\": " + jsonNumber(p.sigma) +
+          ", \"observable\": " + (p.observable ? "true" : "false");
+    if (truth != nullptr && i < truth->size()) js += ", \"truth\": " + jsonNumber((*truth)[i].estimate);
+    js += i + 1 < parameters.size() ? "},\n" : "}\n";
+  }
+  return js + "]\n";
 }
 
 DeviationSpline DeviationSpline::covering(double t_first, double t_last, double h) {
@@ -359,6 +422,7 @@ struct Problem {
   DeviationSpline spline;
   std::vector<std::array<double, 6>> control;
   Blocks blocks;
+  int bandwidth = 4;  ///< control points one residual reaches, minus 1
 };
 
 size_t encoderSegment(const DeviationSpline& s, double t, double* u) {
@@ -497,8 +561,54 @@ void synthesizeRecord(CommissioningRecord* rec, const fusion::MachineModel& trut
   }
 }
 
-IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::MachineModel& prior,
-                               const IdentifyOptions& options) {
+namespace {
+
+/// The fit of one record in the tangent spaces of its free parameter blocks (for
+/// identifyInChunks): the blocks (blockRefs indices), d ambient / d tangent of each (constant:
+/// every manifold here is linear), the fit minus the start, the information (the inverse of the
+/// joint covariance, the spline and the initial play marginalised) and the priors' share of it.
+struct Linearisation {
+  std::vector<size_t> refs;
+  std::vector<Eigen::MatrixXd> plus;
+  Eigen::VectorXd delta;
+  Eigen::MatrixXd information, prior_information;
+  Blocks start;
+};
+
+/// Writes `values` and their ambient sigmas (per blockRefs entry; used when have_cov) into
+/// result->model and result->parameters; a parameter whose sigma is not below
+/// unobservable_ratio times its prior's is reported at its prior.
+void writeReport(Blocks& values, const std::vector<std::vector<double>>& sig, bool have_cov,
+                 const fusion::MachineModel& prior, const IdentifyOptions& options, IdentifyResult* result) {
+  fusion::MachineModel& model = result->model;
+  model = prior;
+  fusion::MachineModel prior_model = prior;
+  Blocks prior_view;
+  const std::vector<BlockRef> out_refs = blockRefs(values, model);
+  const std::vector<BlockRef> prior_out = blockRefs(prior_view, prior_model);
+  result->parameters.clear();
+  for (size_t r = 0; r < out_refs.size(); ++r) {
+    const BlockRef& ref = out_refs[r];
+    for (int i = 0; i < ref.size; ++i) {
+      ParameterReport p;
+      p.name = scalarName(ref, i, &p.unit);
+      p.nominal = prior_out[r].value[i];
+      p.prior_sigma = prior_out[r].sigma[i];
+      p.fitted = ref.x[i];
+      p.fitted_sigma = have_cov && !sig[r].empty() ? sig[r][static_cast<size_t>(i)] : p.prior_sigma;
+      p.observable = p.prior_sigma > 0.0 && have_cov && p.fitted_sigma < options.unobservable_ratio * p.prior_sigma;
+      p.estimate = p.observable ? p.fitted : p.nominal;
+      p.sigma = p.observable ? p.fitted_sigma : p.prior_sigma;
+      ref.value[i] = p.estimate;
+      ref.sigma[i] = p.sigma;
+      result->parameters.push_back(p);
+    }
+  }
+  model.source = "identified";
+}
+
+IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::MachineModel& prior,
+                           const IdentifyOptions& options, Linearisation* lin) {
   const auto start = Clock::now();
   IdentifyResult result;
   result.model = prior;
@@ -540,6 +650,7 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
           filteredResidual(P.samples, rec, i, P.spline, prior.imu.time_offset, options, &first);
       auto* cost =
           new ceres::DynamicAutoDiffCostFunction<detail::FilteredImuResidual, 16>(new detail::FilteredImuResidual(r));
+      P.bandwidth = std::max(P.bandwidth, r.K - 1);
       for (int q = 0; q < r.K; ++q) cost->AddParameterBlock(6);
       for (int size : {3, 9, 3, 9, 3, 3, 1}) cost->AddParameterBlock(size);
       cost->SetNumResiduals(6);
@@ -602,6 +713,7 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
   // Nearly linear (small deviations): start with Gauss-Newton-sized steps.
   sopt.initial_trust_region_radius = 1e12;
   sopt.max_trust_region_radius = 1e16;
+  Blocks start_blocks = P.blocks;
   ceres::Solver::Summary summary;
   for (int pass = 0; pass < options.backlash_passes; ++pass) {
     if (pass > 0) {
@@ -651,63 +763,164 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
     result.gyro_rms = (w2 / static_cast<double>(n_imu)).cwiseSqrt();
   }
 
-  // Write the fit into the model and the reports.
-  fusion::MachineModel& model = result.model;
-  fusion::MachineModel prior_model = prior;
-  Blocks prior_view;
-  const std::vector<BlockRef> out_refs = blockRefs(P.blocks, model);
-  const std::vector<BlockRef> prior_out = blockRefs(prior_view, prior_model);
+  // The 1-sigmas (ambient, through each block's manifold), then the model and the reports.
+  fusion::MachineModel prior_copy3 = prior;
+  const std::vector<BlockRef> out_refs = blockRefs(P.blocks, prior_copy3);
   std::vector<std::vector<double>> sig(out_refs.size());
   bool have_cov = false;
   if (options.covariance && !covariance_blocks.empty()) {
     const auto cov_start = Clock::now();
-    ceres::Covariance::Options copt;
-    copt.algorithm_type = ceres::SPARSE_QR;
-    copt.num_threads = options.threads;
-    copt.apply_loss_function = true;
-    ceres::Covariance cov(copt);
-    std::vector<std::pair<const double*, const double*>> pairs;
-    for (const double* x : covariance_blocks) pairs.emplace_back(x, x);
-    if (cov.Compute(pairs, &problem)) {
+    detail::BandedCovarianceOptions copt;
+    copt.bandwidth = P.bandwidth;
+    copt.threads = options.threads;
+    std::vector<double*> chain, wanted;
+    for (auto& c : P.control)
+      if (problem.HasParameterBlock(c.data())) chain.push_back(c.data());
+    for (const double* x : covariance_blocks) wanted.push_back(const_cast<double*>(x));
+    detail::BandedCovariance cov;
+    std::string why;
+    if (detail::bandedCovariance(problem, chain, wanted, copt, &cov, &why)) {
       have_cov = true;
       for (size_t r = 0; r < out_refs.size(); ++r) {
         const BlockRef& ref = out_refs[r];
+        const auto it = std::find(covariance_blocks.begin(), covariance_blocks.end(), ref.x);
+        if (it == covariance_blocks.end()) continue;
+        const Eigen::MatrixXd& c = cov.ambient[static_cast<size_t>(it - covariance_blocks.begin())];
         sig[r].assign(static_cast<size_t>(ref.size), 0.0);
-        if (std::find(covariance_blocks.begin(), covariance_blocks.end(), ref.x) == covariance_blocks.end()) continue;
-        std::vector<double> c(static_cast<size_t>(ref.size * ref.size));
-        cov.GetCovarianceBlock(ref.x, ref.x, c.data());
-        for (int i = 0; i < ref.size; ++i)
-          sig[r][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c[i * ref.size + i]));
+        for (int i = 0; i < ref.size; ++i) sig[r][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c(i, i)));
+        if (lin == nullptr) continue;
+        const int t = problem.ParameterBlockTangentSize(ref.x);
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> plus(ref.size, t);
+        Eigen::VectorXd d(t);
+        Eigen::Map<const Eigen::VectorXd> fit(ref.x, ref.size);
+        Eigen::Map<const Eigen::VectorXd> from(blockRefs(start_blocks, prior_copy3)[r].x, ref.size);
+        if (const ceres::Manifold* m = problem.GetManifold(ref.x)) {
+          m->PlusJacobian(from.data(), plus.data());
+          m->Minus(fit.data(), from.data(), d.data());
+        } else {
+          plus.setIdentity();
+          d = fit - from;
+        }
+        Eigen::VectorXd inv_var(ref.size);
+        for (int i = 0; i < ref.size; ++i) inv_var[i] = ref.sigma[i] > 0.0 ? 1.0 / (ref.sigma[i] * ref.sigma[i]) : 0.0;
+        lin->refs.push_back(r);
+        lin->plus.emplace_back(plus);
+        lin->delta.conservativeResize(lin->delta.size() + t);
+        lin->delta.tail(t) = d;
+        const long o = lin->prior_information.rows();
+        lin->prior_information.conservativeResizeLike(Eigen::MatrixXd::Zero(o + t, o + t));
+        lin->prior_information.bottomRightCorner(t, t) = plus.transpose() * inv_var.asDiagonal() * plus;
+      }
+      if (lin != nullptr) {
+        lin->information = cov.tangent.ldlt().solve(Eigen::MatrixXd::Identity(cov.tangent.rows(), cov.tangent.cols()));
+        lin->start = start_blocks;
       }
     } else {
       result.status = IdentifyStatus::CovarianceFailed;
-      result.message = "the covariance could not be computed (rank-deficient information matrix)";
+      result.message = "the covariance could not be computed: " + why;
     }
     result.covariance_seconds = secondsSince(cov_start);
   }
-  for (size_t r = 0; r < out_refs.size(); ++r) {
-    const BlockRef& ref = out_refs[r];
-    for (int i = 0; i < ref.size; ++i) {
-      ParameterReport p;
-      p.name = scalarName(ref, i, &p.unit);
-      p.nominal = prior_out[r].value[i];
-      p.prior_sigma = prior_out[r].sigma[i];
-      p.fitted = ref.x[i];
-      p.fitted_sigma = have_cov ? sig[r][static_cast<size_t>(i)] : p.prior_sigma;
-      p.observable = p.prior_sigma > 0.0 && have_cov && p.fitted_sigma < options.unobservable_ratio * p.prior_sigma;
-      p.estimate = p.observable ? p.fitted : p.nominal;
-      p.sigma = p.observable ? p.fitted_sigma : p.prior_sigma;
-      ref.value[i] = p.estimate;
-      ref.sigma[i] = p.sigma;
-      result.parameters.push_back(p);
-    }
-  }
+  writeReport(P.blocks, sig, have_cov, prior, options, &result);
   result.deviation = P.spline;
   for (size_t j = 0; j < P.control.size(); ++j)
     result.deviation.control[j] = Eigen::Map<const Vec6>(P.control[j].data());
-  model.source = "identified";
+  result.samples = rec.t.size();
   result.solve_seconds = secondsSince(start) - result.covariance_seconds;
   return result;
+}
+
+}  // namespace
+
+IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::MachineModel& prior,
+                               const IdentifyOptions& options) {
+  return identifyOne(rec, prior, options, nullptr);
+}
+
+IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineModel& prior,
+                                const IdentifyOptions& options, double max_encoder_gap) {
+  IdentifyResult total;
+  total.model = prior;
+  total.status = IdentifyStatus::Converged;
+  total.chunks = 0;
+  Eigen::MatrixXd information;
+  Eigen::VectorXd rhs;
+  Linearisation first;
+  CommissioningRecord chunk;
+  std::string why;
+  double enc2 = 0.0;
+  Vec3 f2 = Vec3::Zero(), w2 = Vec3::Zero();
+  auto failed = [&](const std::string& m) {
+    total.status = IdentifyStatus::SolverFailed;
+    total.message = m;
+    return total;
+  };
+  while (next(&chunk, &why)) {
+    const std::string where =
+        "chunk " + std::to_string(total.chunks + 1) +
+        (chunk.t.empty() ? std::string() : " (from t = " + std::to_string(chunk.t.front()) + " s)");
+    if (!checkRecord(chunk, max_encoder_gap, &why)) return failed(where + ": " + why);
+    Linearisation lin;
+    const IdentifyResult r = identifyOne(chunk, prior, options, &lin);
+    if (r.status != IdentifyStatus::Converged && r.status != IdentifyStatus::NoConvergence)
+      return failed(where + ": " + toString(r.status) + ": " + r.message);
+    if (lin.refs.empty()) return failed(where + ": no covariance (the chunks are combined by their information)");
+    if (total.chunks == 0) {
+      first = lin;
+      information = Eigen::MatrixXd::Zero(lin.information.rows(), lin.information.cols());
+      rhs = Eigen::VectorXd::Zero(lin.delta.size());
+    } else if (lin.refs != first.refs || lin.delta.size() != rhs.size()) {
+      return failed(where + ": its free parameters differ from the first chunk's");
+    }
+    // Each chunk's posterior holds the prior once: its data's share is the rest.
+    information += lin.information - lin.prior_information;
+    rhs += lin.information * lin.delta;
+    if (r.status == IdentifyStatus::NoConvergence) total.status = IdentifyStatus::NoConvergence;
+    ++total.chunks;
+    total.samples += r.samples;
+    total.iterations += r.iterations;
+    total.initial_cost += r.initial_cost;
+    total.final_cost += r.final_cost;
+    total.solve_seconds += r.solve_seconds;
+    total.covariance_seconds += r.covariance_seconds;
+    const double ns = static_cast<double>(r.samples);
+    enc2 += r.encoder_rms * r.encoder_rms * ns;
+    f2 += r.accel_rms.cwiseAbs2() * ns;
+    w2 += r.gyro_rms.cwiseAbs2() * ns;
+  }
+  if (!why.empty()) return failed(why);
+  if (total.chunks == 0) return failed("the record holds no chunk");
+  // sum_i (Lambda_i - Lambda_0) + Lambda_0, and sum_i Lambda_i delta_i - (m - 1) Lambda_0 delta_0 with
+  // delta_0 = 0 (the prior is the start of every chunk).
+  information += first.prior_information;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(information);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()[0] > 1e-14 * eig.eigenvalues().maxCoeff())) {
+    return failed("the combined information of the chunks is not positive definite");
+  }
+  const Eigen::MatrixXd cov =
+      eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  const Eigen::VectorXd delta = cov * rhs;
+  Blocks values = first.start;
+  fusion::MachineModel scratch = prior;
+  const std::vector<BlockRef> refs = blockRefs(values, scratch);
+  std::vector<std::vector<double>> sig(refs.size());
+  long offset = 0;
+  for (size_t q = 0; q < first.refs.size(); ++q) {
+    const BlockRef& ref = refs[first.refs[q]];
+    const Eigen::MatrixXd& plus = first.plus[q];
+    const long t = plus.cols();
+    Eigen::Map<Eigen::VectorXd>(ref.x, ref.size) += plus * delta.segment(offset, t);
+    const Eigen::MatrixXd c = plus * cov.block(offset, offset, t, t) * plus.transpose();
+    sig[first.refs[q]].resize(static_cast<size_t>(ref.size));
+    for (int i = 0; i < ref.size; ++i) sig[first.refs[q]][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c(i, i)));
+    offset += t;
+  }
+  writeReport(values, sig, true, prior, options, &total);
+  const double n = static_cast<double>(total.samples);
+  total.encoder_rms = std::sqrt(enc2 / n);
+  total.accel_rms = (f2 / n).cwiseSqrt();
+  total.gyro_rms = (w2 / n).cwiseSqrt();
+  return total;
 }
 
 }  // namespace hexapose::commission

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 namespace hexapose::commission {
 namespace {
@@ -134,6 +135,34 @@ fusion::MachineModel trueMachineModel(const sim::HexapodScenario& s, double time
   m.imu = toIdentifiedGauge(c);
   m.source = "truth";
   return m;
+}
+
+bool simulateCommissioning(const sim::HexapodScenario& s, uint64_t seed, bool exact_imu, CommissioningSetup* out,
+                           std::string* why) {
+  const sim::HexapodRunResult run = sim::runHexapod(s, seed, 0);
+  if (!run.summary.ok()) {
+    if (why != nullptr) *why = "the simulation failed: " + run.summary.message;
+    return false;
+  }
+  CommissioningSetup& u = *out;
+  u.description = "scenario " + s.name + " (simulated), seed " + std::to_string(seed);
+  u.rate_hz = s.sample_rate_hz;
+  u.record = recordFromRun(run, s.geometry);
+  const sim::HexapodNominal nominal = s.nominal();
+  u.prior = priorFromNominal(nominal, s.imu);
+  u.options = optionsFor(s.imu, s.sample_rate_hz, nominal.encoder_resolution);
+  u.truth = trueMachineModel(s, run.time_since_power_on);
+  if (exact_imu) {
+    u.record.imu = run.imu_exact;
+    sim::HexapodScenario ideal = s;
+    ideal.imu = imu::ImuModel{};
+    u.truth = trueMachineModel(ideal, run.time_since_power_on);
+    u.options.filter_delay = 0.0;
+    u.options.imu_filter.clear();
+    u.options.accel_sigma.setConstant(1e-3);
+    u.options.gyro_sigma.setConstant(1e-5);
+  }
+  return true;
 }
 
 }  // namespace hexapose::commission

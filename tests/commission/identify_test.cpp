@@ -9,6 +9,7 @@
 #include <cstdlib>
 
 #include "commission_helpers.hpp"
+#include "hexapose/commission/chunks.hpp"
 #include "hexapose/commission/simulated.hpp"
 
 using namespace hexapose;
@@ -201,6 +202,51 @@ TEST(Identify, BadRecordsAreRefusedByName) {
     r.imu[7].f_i.x() = std::nan("");
     EXPECT_NE(recordError(r).find("IMU sample 8 is not finite"), std::string::npos) << recordError(r);
   }
+  // A record from files names the file each problem is in.
+  c.record.sources = {"imu.csv", "encoders.csv", "commanded.csv", "geometry.yaml"};
+  {
+    auto r = c.record;
+    r.imu[7].w_i.z() = std::nan("");
+    EXPECT_EQ(recordError(r).rfind("imu.csv: IMU sample 8", 0), 0u) << recordError(r);
+  }
+  {
+    auto r = c.record;
+    r.commanded[500][3] = r.geometry.strut_max + 0.001;
+    r.encoders[500][3] = r.commanded[500][3];
+    EXPECT_EQ(recordError(r).rfind("geometry.yaml / commanded.csv: commanded sample 501", 0), 0u) << recordError(r);
+  }
+  {
+    auto r = c.record;
+    for (auto& z : r.encoders) z[2] += 0.01;
+    EXPECT_EQ(recordError(r).rfind("encoders.csv / geometry.yaml: encoder sample 1", 0), 0u) << recordError(r);
+  }
+  // recordFromSeries takes the IMU's clock and the site's gravity.
+  const commission::CommissioningRecord f =
+      commission::recordFromSeries(c.record.geometry, c.record.imu, c.record.encoders, c.record.commanded, {});
+  EXPECT_EQ(f.t, c.record.t);
+  EXPECT_LT((f.g_b - c.record.g_b).norm(), 1e-12);
+  EXPECT_EQ(recordError(f), "");
+}
+
+TEST(Identify, ParametersJsonHasOneObjectPerParameter) {
+  const fusion::MachineModel m = testPrior(excitationScenario(1, true));
+  std::vector<commission::ParameterReport> p = commission::flattenModel(m);
+  p[0].sigma = std::nan("");
+  const std::string js = commission::parametersJson(p, &p);
+  EXPECT_EQ(js.front(), '[');
+  size_t objects = 0;
+  for (size_t at = js.find("{\"name\": "); at != std::string::npos; at = js.find("{\"name\": ", at + 1)) ++objects;
+  EXPECT_EQ(objects, p.size());
+  EXPECT_NE(js.find("\"name\": \"mass_over_stiffness[0]\", \"unit\": \"s^2\""), std::string::npos);
+  EXPECT_NE(js.find("\"sigma\": null"), std::string::npos);  // a non-finite number
+  EXPECT_NE(js.find("\"time_offset\""), std::string::npos);
+  EXPECT_NE(js.find("\"truth\": "), std::string::npos);
+  EXPECT_EQ(commission::parametersJson(p).find("\"truth\""), std::string::npos);
+  // The tables' units.
+  EXPECT_EQ(commission::displayUnit("backlash[2]", "m").unit, "um");
+  EXPECT_DOUBLE_EQ(commission::displayUnit("gyro_bias[0]", "rad/s").scale, 180.0 / M_PI * 3600.0);
+  EXPECT_EQ(commission::displayUnit("accel_misalignment[0][1]", "1").unit, "ppm");
+  EXPECT_EQ(commission::displayUnit("inertia_over_mass[1]", "m^2").unit, "m^2");
 }
 
 // Through the sensor's band limit (the 200 Hz Butterworth of the industrial MEMS file as
@@ -235,5 +281,46 @@ TEST(Identify, ExactDataThroughTheBandLimit) {
     const auto& p = r.parameters[i];
     const double tol = 1e-4 * std::max(std::abs(truth[i].estimate - p.nominal), 1e-3 * p.prior_sigma);
     EXPECT_NEAR(p.fitted, truth[i].estimate, tol) << p.name;
+  }
+}
+
+// Issue 15: a long record is identified chunk by chunk. chunksOf covers every sample once and
+// cuts at rests; the chunks' fits, combined by their information with the prior counted once,
+// give back the exact parameters to within 10 % of their distance from the nominal (the whole
+// record: 1e-4). Not exact: a chunk does not know where the play sits at its cut (it models an
+// unknown but centred start, while after a move the play rests on a flank), so the first
+// motion of each strut after a cut misfits by up to half the backlash; measured worst 8.5 %
+// (gyro_misalignment[1][2]), most within 4 %.
+TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
+  Case c = exactCase(3, true, nullptr, 0.004);
+  c.options.imu_decimation = 2;
+  const size_t n = c.record.t.size();
+  size_t covered = 0;
+  int chunks = 0;
+  const commission::ChunkSource next = commission::chunksOf(c.record, 1.2);
+  commission::CommissioningRecord chunk;
+  std::string why;
+  while (next(&chunk, &why)) {
+    ASSERT_EQ(chunk.t.size(), chunk.imu.size());
+    EXPECT_EQ(chunk.t.front(), c.record.t[covered]);
+    covered += chunk.t.size();
+    ++chunks;
+    if (covered < n) EXPECT_TRUE(commission::commandedAtRest(c.record.commanded, covered)) << "cut at " << covered;
+  }
+  EXPECT_EQ(covered, n);
+  ASSERT_GE(chunks, 2);
+
+  const commission::IdentifyResult r =
+      commission::identifyInChunks(commission::chunksOf(c.record, 1.2), c.prior, c.options, 2e-3);
+  ASSERT_TRUE(r.usable()) << r.message;
+  EXPECT_EQ(r.chunks, chunks);
+  EXPECT_EQ(r.samples, n);
+  const std::vector<commission::ParameterReport> truth = commission::flattenModel(c.truth);
+  ASSERT_EQ(truth.size(), r.parameters.size());
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const auto& p = r.parameters[i];
+    const double tol = 0.1 * std::max(std::abs(truth[i].estimate - p.nominal), 1e-3 * p.prior_sigma);
+    EXPECT_NEAR(p.fitted, truth[i].estimate, tol) << p.name;
+    EXPECT_GT(p.fitted_sigma, 0.0) << p.name;
   }
 }

@@ -30,6 +30,7 @@
 /// sensors' axes is indistinguishable from the mount rotation. The fit keeps S_a symmetric
 /// (the accelerometer's axes are non-orthogonal, not rotated) and gives every rotation to
 /// theta; S_g is free. commission::toIdentifiedGauge maps any (S_a, S_g, theta) there.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,9 +40,16 @@
 
 namespace hexapose::commission {
 
+/// Where each series of a record came from (file names), for checkRecord's messages; an
+/// empty name leaves the message unprefixed.
+struct RecordSources {
+  std::string imu, encoders, commanded, geometry;
+};
+
 /// One recorded excitation: every vector has one entry per sample, on one clock t [s],
 /// uniformly sampled. Encoders are what the controller reports (sag already subtracted).
 struct CommissioningRecord {
+  RecordSources sources;
   Geometry geometry;
   Vec3 g_b = Vec3::Zero();              ///< gravity in b [m/s^2]
   std::vector<double> t;                ///< [s]
@@ -53,8 +61,15 @@ struct CommissioningRecord {
 /// Checks a record: same lengths and the same clock in every series, uniform sampling, at
 /// least 1 s, finite values, commanded lengths inside the stroke, the encoders within
 /// `max_encoder_gap` of the commanded lengths (a record of another machine does not match
-/// its geometry). On failure returns false and names the series, the sample and the strut.
+/// its geometry). On failure returns false and names the file (record.sources), the series,
+/// the sample and the strut.
 bool checkRecord(const CommissioningRecord& record, double max_encoder_gap, std::string* why);
+
+/// A record from recorded series on the IMU's clock (t = the IMU's stamps), with gravity in b
+/// from the geometry's site; checkRecord still has to accept it.
+CommissioningRecord recordFromSeries(const Geometry& geometry, std::vector<imu::ImuSample> imu,
+                                     std::vector<StrutLengths> encoders, std::vector<StrutLengths> commanded,
+                                     const RecordSources& sources);
 
 /// The deviation spline delta(t) = sum_m B_m(u) c_{j+m}, u = (t - t0) / h - j.
 struct DeviationSpline {
@@ -121,9 +136,22 @@ struct IdentifyResult {
   double encoder_rms = 0.0;  ///< [m] final encoder residual RMS
   Vec3 accel_rms = Vec3::Zero(), gyro_rms = Vec3::Zero();
   double solve_seconds = 0.0, covariance_seconds = 0.0;
+  size_t samples = 0;  ///< of the record (all chunks)
+  int chunks = 1;      ///< identifyInChunks: how many were combined
   std::string message;
   std::string solver_report;  ///< Ceres' full report of the last pass
   bool usable() const { return status == IdentifyStatus::Converged || status == IdentifyStatus::CovarianceFailed; }
+};
+
+/// What one identification needs: the record, the prior and the options; for a simulated
+/// run also the truth, to score the fit (never given to it).
+struct CommissioningSetup {
+  std::string description;  ///< where the record comes from, for the reports
+  double rate_hz = 0.0;     ///< of the record
+  CommissioningRecord record;
+  fusion::MachineModel prior;
+  IdentifyOptions options;
+  std::optional<fusion::MachineModel> truth;
 };
 
 /// Identifies the machine from `record`, starting from and regularised by `prior` (its
@@ -139,6 +167,20 @@ fusion::ImuCalibration toIdentifiedGauge(const fusion::ImuCalibration& calibrati
 
 /// The flat parameter list of a model (values, sigmas; names as in ParameterReport).
 std::vector<ParameterReport> flattenModel(const fusion::MachineModel& model);
+
+/// How the tables show a parameter (name and SI unit as in ParameterReport): the factor from
+/// SI and the unit shown (um, us^2, us, mm, mrad, ug, deg/h, ppm; otherwise SI).
+struct DisplayUnit {
+  double scale = 1.0;
+  std::string unit;
+};
+DisplayUnit displayUnit(const std::string& name, const std::string& unit);
+
+/// docs/formats.md section 17: a JSON list, one object per scalar parameter {name, unit,
+/// nominal, estimate, sigma, observable[, truth]} (truth from `truth`, the same list order,
+/// when given); SI units, a non-finite number as null.
+std::string parametersJson(const std::vector<ParameterReport>& parameters,
+                           const std::vector<ParameterReport>* truth = nullptr);
 
 /// The forward model of identifyMachine: replaces record->imu and record->encoders by what
 /// the machine `truth` would measure along T_c * Exp(deviation) (no noise, no quantisation).

@@ -28,4 +28,12 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
 /// (toIdentifiedGauge). The random bias processes (Gauss-Markov, random walk) are not in it.
 fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, double time_since_power_on);
 
+/// Simulates `scenario` with `seed` and sets up its commissioning (recordFromRun,
+/// priorFromNominal, optionsFor, trueMachineModel; the description names scenario and seed). With `exact_imu` (a
+/// diagnostic that separates the sensor model from the machine model) the record holds the sensor's error-free input
+/// (true mount and time offset, no sensor errors), the truth is that of an ideal sensor and the IMU sigmas are 1e-3
+/// m/s^2 and 1e-5 rad/s with no band limit. False with `why` when the simulation fails.
+bool simulateCommissioning(const sim::HexapodScenario& scenario, uint64_t seed, bool exact_imu, CommissioningSetup* out,
+                           std::string* why);
+
 }  // namespace hexapose::commission

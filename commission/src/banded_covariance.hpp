@@ -1,0 +1,39 @@
+#pragma once
+/// The marginal covariance of a few parameter blocks of a problem whose other unknowns form a
+/// chain (the deviation spline's control points): each residual reaches at most `bandwidth`+1
+/// consecutive chain blocks and any of the border blocks. With the Gauss-Newton information
+/// H = J^T J ordered chain first,
+///   H = [A B; B^T C],  A block-banded,  cov(border) = (C - B^T A^-1 B)^-1,
+/// and with the block-banded Cholesky A = U^T U, V = U^-T B: C - B^T A^-1 B = C - V^T V.
+/// U and V are formed row block by row block in chain order (O(n bandwidth^2 + n border^2),
+/// never a dense or QR factor of the whole problem, which ceres::Covariance's SPARSE_QR
+/// builds). The Jacobian is Ceres' own (Problem::Evaluate, the loss function's correction
+/// applied, in each block's tangent space), taken a slice of residual blocks at a time.
+#include <ceres/problem.h>
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+namespace hexapose::commission::detail {
+
+struct BandedCovarianceOptions {
+  int bandwidth = 4;  ///< a residual reaches chain blocks j..j+bandwidth at most
+  int threads = 1;    ///< for Ceres' Jacobian evaluation
+  int residuals_per_slice = 8192;
+  double min_reciprocal_condition = 1e-14;  ///< of the (diagonally scaled) Schur complement
+};
+
+struct BandedCovariance {
+  std::vector<Eigen::MatrixXd> ambient;  ///< per wanted block, size x size (through its manifold)
+  Eigen::MatrixXd tangent;               ///< joint, over the wanted blocks' tangent spaces in order
+};
+
+/// The covariance of `wanted`, marginalised over `chain` (blocks of size 6 without a
+/// manifold, in chain order) and every other non-constant parameter block of `problem`.
+/// False with `why` when a block is missing, the information is not positive definite (an
+/// unobservable direction), or a residual reaches further along the chain than the bandwidth.
+bool bandedCovariance(ceres::Problem& problem, const std::vector<double*>& chain, const std::vector<double*>& wanted,
+                      const BandedCovarianceOptions& options, BandedCovariance* out, std::string* why);
+
+}  // namespace hexapose::commission::detail
