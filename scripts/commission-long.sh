@@ -45,6 +45,7 @@ wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, p, ":"); s = 0; for (
 cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {printf "%.1f", s}' "$dir/time.txt")
 rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$dir/time.txt")
 printf '| record | samples | chunk [s] | wall [s] | CPU user+sys [s] | peak RSS [MB] |\n|---|---|---|---|---|---|\n'
-printf '| %s min | %d | %s | %.1f | %s | %s |\n' "$minutes" "$samples" "$chunk" "$wall" "$cpu" "$rss"
+length=$(awk -v n="$samples" 'BEGIN {printf "%.1f", n / 60000}')  # minutes at 1 kHz (whole excitation blocks)
+printf '| %s min | %d | %s | %.1f | %s | %s |\n' "$length" "$samples" "$chunk" "$wall" "$cpu" "$rss"
 head -3 "$dir/stdout.txt"
 [ "${KEEP:-0}" = 1 ] || rm -rf "$dir/sim"
