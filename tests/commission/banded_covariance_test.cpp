@@ -111,7 +111,7 @@ TEST(BandedCovariance, EqualsCeresCovariance) {
   ASSERT_EQ(cov.tangent.rows(), 3 + 7 + 1);
 
   ceres::Covariance::Options copt;
-  copt.algorithm_type = ceres::DENSE_SVD;
+  copt.algorithm_type = ceres::SPARSE_QR;  // DENSE_SVD: Eigen instantiated here and in libceres (ASan: bad free)
   copt.apply_loss_function = true;
   ceres::Covariance reference(copt);
   std::vector<std::pair<const double*, const double*>> pairs;
