@@ -38,6 +38,14 @@ endif()
 if(HEXAPOSE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  # Under -fsanitize=address Eigen's aligned_malloc switches to its hand-made path (a header
+  # before each block), while the distribution's static libceres.a, built without the
+  # sanitizer, carries out-of-line copies that call plain malloc. The linker keeps one copy of
+  # each inline function for the whole binary, so a matrix could be allocated by one and freed
+  # by the other (heap-buffer-overflow in handmade_aligned_free; fk-bench and allan under ASan
+  # after a link-order change). glibc's and ASan's malloc are 16-byte aligned: say so, and every
+  # object agrees.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 # The allocation-free tests wrap a control cycle in Eigen::internal::set_is_malloc_allowed(false),
 # which exists only where EIGEN_RUNTIME_NO_MALLOC is defined, and Eigen checks only the code
