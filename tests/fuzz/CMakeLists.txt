@@ -20,6 +20,9 @@ set(HEXAPOSE_SANITIZE OFF CACHE BOOL "" FORCE)
 add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
   -fno-omit-frame-pointer)
 add_link_options(-fsanitize=address,undefined)
+# As the main sanitizer build (CMakeLists.txt): every object agrees with the static libceres.a
+# on Eigen's allocator.
+add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 
 get_filename_component(HEXAPOSE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 add_subdirectory("${HEXAPOSE_ROOT}" hexapose EXCLUDE_FROM_ALL)
