@@ -33,20 +33,12 @@
 #include "hexapose/experiments/closed_loop.hpp"
 #include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
+#include "load_average.hpp"
 
 namespace {
 using namespace hexapose;
 
-std::string loadAverage() {
-  std::FILE* f = std::fopen("/proc/loadavg", "r");
-  if (f == nullptr) return "?";
-  char text[128] = {};
-  if (std::fgets(text, sizeof text, f) == nullptr) text[0] = 0;
-  std::fclose(f);
-  std::string s = text;
-  while (!s.empty() && s.back() == '\n') s.pop_back();
-  return s;
-}
+using test::loadAverage;
 
 /// The controller's model when no machine file is given: the drawing's, as runClosedLoop builds it.
 fusion::MachineModel drawingModel(const sim::HexapodScenario& s) {

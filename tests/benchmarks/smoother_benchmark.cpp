@@ -24,6 +24,7 @@
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/fusion/strut_smoother.hpp"
 #include "hexapose/sim/hexapod.hpp"
+#include "load_average.hpp"
 #include "nominal_options.hpp"
 #if __has_include("hexapose/io/scenario_yaml.hpp")
 #include "hexapose/io/scenario_yaml.hpp"
@@ -42,16 +43,7 @@ double peakRssMb() {
   return static_cast<double>(u.ru_maxrss) / 1024.0;
 }
 
-std::string loadAverage() {
-  std::FILE* f = std::fopen("/proc/loadavg", "r");
-  if (f == nullptr) return "?";
-  char text[128] = {};
-  if (std::fgets(text, sizeof text, f) == nullptr) text[0] = 0;
-  std::fclose(f);
-  std::string s = text;
-  while (!s.empty() && (s.back() == '\n')) s.pop_back();
-  return s;
-}
+using test::loadAverage;
 
 void printRow(const fusion::ErrorRow& r) {
   std::printf("| %-24s | %8.3f | %8.3f | %9.3f | %9.3f | %8.3f | %9.3f |\n", r.id.c_str(), r.position_rms * 1e6,
