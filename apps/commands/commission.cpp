@@ -18,16 +18,16 @@
 #include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
+#include "recorded_files.hpp"
 #include "subcommand.hpp"
 
 namespace hexapose::apps {
 namespace {
 
-struct CommissionOptions {
+struct CommissionOptions : RecordedFiles {
   std::string scenario;
   std::optional<long long> seed;
-  std::string imu, encoders, commanded, sensor, prior;
-  std::string geometry = configPath("hexapods/machine-tool.yaml");
+  std::string sensor, prior;
   std::string out;
   std::string json;
   double knot_spacing = 0.0;
@@ -167,10 +167,7 @@ Runner setup(CLI::App& sub) {
   auto o = std::make_shared<CommissionOptions>();
   sub.add_option("--scenario", o->scenario, "hexapod scenario to simulate, e.g. config/scenarios/commissioning.yaml");
   sub.add_option("--seed", o->seed, "random seed of the simulation (default: the scenario's)");
-  sub.add_option("--imu", o->imu, "recorded six-axis IMU CSV t,ax,ay,az,wx,wy,wz [s, m/s^2, rad/s]");
-  sub.add_option("--encoders", o->encoders, "recorded encoder lengths CSV t,l1..l6 [s, m] (sag removed)");
-  sub.add_option("--commanded", o->commanded, "commanded lengths CSV t,l1..l6 [s, m]");
-  sub.add_option("--geometry", o->geometry, "hexapod geometry YAML (recorded mode)");
+  addRecordedFileFlags(sub, o.get());
   sub.add_option("--sensor", o->sensor, "IMU sensor file (recorded mode): noise, band limit");
   sub.add_option("--prior", o->prior, "machine file with the nominal values and 1-sigma priors (recorded mode)");
   sub.add_option("--out", o->out, "output folder: DIR/machine.yaml, DIR/prior.yaml")->required();

@@ -17,15 +17,14 @@
 #include "hexapose/io/progress.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
+#include "recorded_files.hpp"
 #include "subcommand.hpp"
 
 namespace hexapose::apps {
 namespace {
 
-struct EstimateOptions {
-  std::string scenario;
-  std::string imu, encoders, commanded, truth;
-  std::string geometry = configPath("hexapods/machine-tool.yaml");
+struct EstimateOptions : RecordedFiles {
+  std::string scenario, truth;
   std::string out, sensor, machine, json;
   long long seed = -1;
   double strut_sigma = 0.0, platform_mass = 0.0, strut_stiffness = 0.0;
@@ -153,11 +152,8 @@ int runEstimate(const EstimateOptions& o) {
 Runner setup(CLI::App& sub) {
   auto o = std::make_shared<EstimateOptions>();
   sub.add_option("--scenario", o->scenario, "simulate this hexapod scenario YAML (kind: hexapod)");
-  sub.add_option("--imu", o->imu, "recorded six-axis IMU CSV t,ax,ay,az,wx,wy,wz (s, m/s^2, rad/s)");
-  sub.add_option("--encoders", o->encoders, "recorded encoder lengths CSV t,l1..l6 (s, m), same times as --imu");
-  sub.add_option("--commanded", o->commanded, "commanded lengths CSV t,l1..l6 (s, m), same times as --imu");
+  addRecordedFileFlags(sub, o.get());
   sub.add_option("--truth", o->truth, "optional reference poses CSV t,x,y,z,qw,qx,qy,qz for the error table");
-  sub.add_option("--geometry", o->geometry, "hexapod geometry YAML (with recorded files)")->capture_default_str();
   sub.add_option("--sensor", o->sensor,
                  "six-axis IMU YAML: the noise model of the recorded IMU, or a replacement for the scenario's");
   sub.add_option("--seed", o->seed, "random seed of the simulated sensors (default: the scenario's)");

@@ -96,6 +96,32 @@ Motion<T> motionFrom(const V6<T>& d, const V6<T>& dd, const V6<T>& ddd, const V3
 
 /// delta, delta', delta'' from four control points at u, spacing h; the motion with the
 /// commanded f_c, w_c, dw_c (already at the right time).
+/// The commanded sample i at or before x = (te - t_first) / dt of a uniform series of n >= 2
+/// samples, kept so that i + 1 is a sample too (te past either end extrapolates).
+inline size_t sampleBefore(double x, size_t n) {
+  const size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
+  return i + 1 >= n ? n - 2 : i;
+}
+
+/// The commanded motion at te, linear between the samples of `cmd` (n of them, uniform at dt
+/// from t_first): specific force, rate and angular acceleration, as commanded (f_c, w_c, dw_c)
+/// or through the IMU's band limit (band_limited: f_cf, w_cf, dw_cf).
+template <typename T>
+void commandedMotionAt(const Sample* cmd, size_t n, double t_first, double dt, const T& te, bool band_limited,
+                       V3<T>* f_c, V3<T>* w_c, V3<T>* dw_c) {
+  using Field = Vec3 Sample::*;
+  static constexpr Field kFields[2][3] = {{&Sample::f_c, &Sample::w_c, &Sample::dw_c},
+                                          {&Sample::f_cf, &Sample::w_cf, &Sample::dw_cf}};
+  const size_t i = sampleBefore((scalarOf(te) - t_first) / dt, n);
+  const T a = (te - t_first) / dt - static_cast<double>(i);
+  V3<T>* const out[3] = {f_c, w_c, dw_c};
+  for (int j = 0; j < 3; ++j) {
+    const Vec3& y0 = cmd[i].*kFields[band_limited][j];
+    const Vec3& y1 = cmd[i + 1].*kFields[band_limited][j];
+    for (int k = 0; k < 3; ++k) (*out[j])[k] = y0[k] + a * (y1[k] - y0[k]);
+  }
+}
+
 template <typename T, typename U>
 Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
   U b[4], db[4], ddb[4];
@@ -182,19 +208,8 @@ struct ImuResidual {
                   const T* const ba, const T* const Sa, const T* const bg, const T* const Sg, const T* const mount,
                   const T* const lever, const T* const offset, T* out) const {
     const T te = T(t - filter_delay) - offset[0];
-    // Commanded motion at te, linear between samples.
-    const double x = (scalarOf(te) - t_first) / dt;
-    size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
-    if (i + 1 >= n) i = n - 2;
-    const T a = (te - t_first) / dt - static_cast<double>(i);
-    const Sample& s0 = cmd[i];
-    const Sample& s1 = cmd[i + 1];
     V3<T> f_c, w_c, dw_c;
-    for (int k = 0; k < 3; ++k) {
-      f_c[k] = s0.f_c[k] + a * (s1.f_c[k] - s0.f_c[k]);
-      w_c[k] = s0.w_c[k] + a * (s1.w_c[k] - s0.w_c[k]);
-      dw_c[k] = s0.dw_c[k] + a * (s1.dw_c[k] - s0.dw_c[k]);
-    }
+    commandedMotionAt(cmd, n, t_first, dt, te, false, &f_c, &w_c, &dw_c);
     // Spline: the segment of the window that holds te (the polynomial is extended past it).
     const T sw = (te - window_start) / h;
     const int seg = scalarOf(sw) < 1.0 ? 0 : 1;
@@ -234,19 +249,9 @@ struct FilteredImuResidual {
     const T* const lever = p[K + 5];
     const T* const offset = p[K + 6];
     const T te = T(t) - offset[0];
-    // Filtered commanded motion at te (precomputed on the grid), linear between samples.
-    const double x = (scalarOf(te) - t_first) / dt;
-    size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
-    if (i + 1 >= n) i = n - 2;
-    const T a = (te - t_first) / dt - static_cast<double>(i);
-    const Sample& s0 = cmd[i];
-    const Sample& s1 = cmd[i + 1];
+    // the filtered commanded motion (precomputed on the grid) at te
     V3<T> f_c, w_c, dw_c;
-    for (int k = 0; k < 3; ++k) {
-      f_c[k] = s0.f_cf[k] + a * (s1.f_cf[k] - s0.f_cf[k]);
-      w_c[k] = s0.w_cf[k] + a * (s1.w_cf[k] - s0.w_cf[k]);
-      dw_c[k] = s0.dw_cf[k] + a * (s1.dw_cf[k] - s0.dw_cf[k]);
-    }
+    commandedMotionAt(cmd, n, t_first, dt, te, true, &f_c, &w_c, &dw_c);
     // Filtered deviation.
     V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
     const std::vector<double>& hm = *filter;
@@ -354,8 +359,7 @@ class ImuCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3,
     const double *ba = p[5], *Sa = p[6], *bg = p[7], *Sg = p[8], *mount = p[9], *lever = p[10], *offset = p[11];
     const double te = r_.t - r_.filter_delay - offset[0];
     const double x = (te - r_.t_first) / r_.dt;
-    size_t i = x <= 0.0 ? 0 : static_cast<size_t>(std::floor(x));
-    if (i + 1 >= r_.n) i = r_.n - 2;
+    const size_t i = sampleBefore(x, r_.n);
     const double a = x - static_cast<double>(i);
     const Sample& s0 = r_.cmd[i];
     const Sample& s1 = r_.cmd[i + 1];
