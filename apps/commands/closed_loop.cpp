@@ -149,16 +149,12 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
       r.margins.gain_margin_db, r.margins.gain_margin_hz, r.margins.phase_margin_deg, r.margins.phase_margin_hz);
   printTable(r.table);
   std::printf("\ncorrector statuses:");
-  for (int s = 0; s < 16; ++s) {
-    if (r.corrector_status_counts[s] > 0) {
-      std::printf(" %s %d", fusion::toString(static_cast<fusion::CorrectorStatus>(s)), r.corrector_status_counts[s]);
-    }
+  for (const fusion::CorrectorStatus s : enumValues<fusion::CorrectorStatus>()) {
+    if (r.corrector_status_counts[s] > 0) std::printf(" %s %d", toString(s), r.corrector_status_counts[s]);
   }
   std::printf("; correction law statuses:");
-  for (int s = 0; s < 6; ++s) {
-    if (r.law_status_counts[s] > 0) {
-      std::printf(" %s %d", fusion::toString(static_cast<fusion::CorrectionStatus>(s)), r.law_status_counts[s]);
-    }
+  for (const fusion::CorrectionStatus s : enumValues<fusion::CorrectionStatus>()) {
+    if (r.law_status_counts[s] > 0) std::printf(" %s %d", toString(s), r.law_status_counts[s]);
   }
   double max_correction = 0.0;
   for (const auto& c : r.closed_loop.corrections) max_correction = std::max(max_correction, c.cwiseAbs().maxCoeff());

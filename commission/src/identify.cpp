@@ -237,20 +237,6 @@ class SymmetricManifold : public ceres::Manifold {
 
 }  // namespace
 
-const char* toString(IdentifyStatus status) {
-  switch (status) {
-    case IdentifyStatus::Converged:
-      return "converged";
-    case IdentifyStatus::NoConvergence:
-      return "no-convergence";
-    case IdentifyStatus::CovarianceFailed:
-      return "covariance-failed";
-    case IdentifyStatus::SolverFailed:
-      return "solver-failed";
-  }
-  return "unknown";
-}
-
 bool IdentifyOptions::isValid(std::string* why) const {
   auto fail = [&](const char* m) {
     if (why != nullptr) *why = m;
@@ -437,16 +423,24 @@ size_t imuWindow(const DeviationSpline& s, double t_motion) {
   return static_cast<size_t>(std::clamp(j, 0L, static_cast<long>(s.control.size()) - 5));
 }
 
-detail::ImuResidual imuResidual(const std::vector<Sample>& samples, const CommissioningRecord& rec, size_t i,
-                                const DeviationSpline& s, size_t window, const IdentifyOptions& o) {
-  detail::ImuResidual r;
+/// The record's sample period (uniform) [s].
+double recordPeriod(const CommissioningRecord& rec) {
+  return (rec.t.back() - rec.t.front()) / static_cast<double>(rec.t.size() - 1);
+}
+
+/// What both IMU residuals (plain and filtered) take for sample i: the commanded series, the
+/// sample's time and measurement, the spline window from control point `first`, the IMU
+/// mount and the sigmas.
+template <class Residual>
+Residual imuResidualAtSample(const std::vector<Sample>& samples, const CommissioningRecord& rec, size_t i,
+                             const DeviationSpline& s, size_t first, const IdentifyOptions& o) {
+  Residual r;
   r.cmd = samples.data();
   r.n = samples.size();
   r.t_first = rec.t.front();
-  r.dt = (rec.t.back() - rec.t.front()) / static_cast<double>(rec.t.size() - 1);
+  r.dt = recordPeriod(rec);
   r.t = rec.t[i];
-  r.filter_delay = o.filter_delay;
-  r.window_start = s.t0 + static_cast<double>(window) * s.h;
+  r.window_start = s.t0 + static_cast<double>(first) * s.h;
   r.h = s.h;
   r.f_meas = rec.imu[i].f_i;
   r.w_meas = rec.imu[i].w_i;
@@ -456,30 +450,24 @@ detail::ImuResidual imuResidual(const std::vector<Sample>& samples, const Commis
   return r;
 }
 
+detail::ImuResidual imuResidual(const std::vector<Sample>& samples, const CommissioningRecord& rec, size_t i,
+                                const DeviationSpline& s, size_t window, const IdentifyOptions& o) {
+  auto r = imuResidualAtSample<detail::ImuResidual>(samples, rec, i, s, window, o);
+  r.filter_delay = o.filter_delay;
+  return r;
+}
+
 /// The filtered IMU residual of sample i: its window of control points (first index, count).
 detail::FilteredImuResidual filteredResidual(const std::vector<Sample>& samples, const CommissioningRecord& rec,
                                              size_t i, const DeviationSpline& s, double time_offset,
                                              const IdentifyOptions& o, size_t* first) {
-  const double dt = (rec.t.back() - rec.t.front()) / static_cast<double>(rec.t.size() - 1);
-  const double span = static_cast<double>(o.imu_filter.size() - 1) * dt;
+  const double span = static_cast<double>(o.imu_filter.size() - 1) * recordPeriod(rec);
   const int K = static_cast<int>(std::ceil(span / s.h)) + 6;
   const long j = static_cast<long>(std::floor((rec.t[i] - time_offset - span - s.t0) / s.h - 1.0));
   *first = static_cast<size_t>(std::clamp(j, 0L, static_cast<long>(s.control.size()) - K));
-  detail::FilteredImuResidual r;
-  r.cmd = samples.data();
-  r.n = samples.size();
-  r.t_first = rec.t.front();
-  r.dt = dt;
-  r.t = rec.t[i];
-  r.window_start = s.t0 + static_cast<double>(*first) * s.h;
-  r.h = s.h;
+  auto r = imuResidualAtSample<detail::FilteredImuResidual>(samples, rec, i, s, *first, o);
   r.K = K;
   r.filter = &o.imu_filter;
-  r.f_meas = rec.imu[i].f_i;
-  r.w_meas = rec.imu[i].w_i;
-  r.R_i_p = rec.geometry.T_p_i.R.transpose();
-  r.inv_sigma_f = o.accel_sigma.cwiseInverse();
-  r.inv_sigma_w = o.gyro_sigma.cwiseInverse();
   return r;
 }
 

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 
+#include "hexapose/core/option_checks.hpp"
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/imu/gravity.hpp"
 
@@ -60,8 +61,7 @@ class HexaposeController final : public sim::ServoController {
       return;
     }
     const fusion::CorrectorStatus cs = corrector_.step(*in.imu, *in.encoders, *in.T_b_p_commanded, &out_);
-    const int cs_index = static_cast<int>(cs);
-    if (cs_index >= 0 && cs_index < 16) ++result_->corrector_status_counts[cs_index];
+    ++result_->corrector_status_counts[cs];
     fusion::CorrectionInput law_in;
     law_in.T_b_p_commanded = *in.T_b_p_commanded;
     // The integral uses the fused error only from a cycle whose fused pose is the filter's.
@@ -70,7 +70,7 @@ class HexaposeController final : public sim::ServoController {
     law_in.xi_error = out_.xi_error;
     law_in.xi_error_rate = errorRate(in);
     const fusion::CorrectionStatus ls = law_.step(law_in, &law_out_);
-    ++result_->law_status_counts[static_cast<int>(ls)];
+    ++result_->law_status_counts[ls];
     if (apply_ && ls != fusion::CorrectionStatus::NonFinite && ls != fusion::CorrectionStatus::NotInitialised) {
       *correction = law_out_.correction;
     }
@@ -119,35 +119,9 @@ class HexaposeController final : public sim::ServoController {
 }  // namespace
 
 bool ClosedLoopOptions::isValid(std::string* why) const {
-  if (!law.isValid(why)) return false;
-  if (machine && !machine->isValid(why)) return false;
-  if (!(strut_length_sigma >= 0.0) || !std::isfinite(strut_length_sigma)) {
-    if (why != nullptr) *why = "strut_length_sigma must be >= 0 m (0: the encoder resolution / sqrt(12))";
-    return false;
-  }
-  if (!std::isfinite(min_gain_margin_db) || !std::isfinite(min_phase_margin_deg)) {
-    if (why != nullptr) *why = "required margins must be finite";
-    return false;
-  }
-  return true;
-}
-
-const char* toString(ClosedLoopStatus status) {
-  switch (status) {
-    case ClosedLoopStatus::Ok:
-      return "ok";
-    case ClosedLoopStatus::InvalidInput:
-      return "invalid-input";
-    case ClosedLoopStatus::NoPlatformModel:
-      return "no-platform-model";
-    case ClosedLoopStatus::MarginsRefused:
-      return "margins-refused";
-    case ClosedLoopStatus::SimulationFailed:
-      return "simulation-failed";
-    case ClosedLoopStatus::EstimatorFailed:
-      return "estimator-failed";
-  }
-  return "unknown";
+  return HEXAPOSE_OPTION_NESTED(law) && (!machine || checkNested(why, "machine", machine->isValid(why))) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(strut_length_sigma) && HEXAPOSE_OPTION_FINITE(min_gain_margin_db) &&
+         HEXAPOSE_OPTION_FINITE(min_phase_margin_deg);
 }
 
 fusion::LoopPlant nominalLoopPlant(const sim::HexapodScenario& scenario) {

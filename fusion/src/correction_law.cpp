@@ -7,6 +7,7 @@
 #include <limits>
 #include <numbers>
 
+#include "hexapose/core/option_checks.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 
 namespace hexapose::fusion {
@@ -18,9 +19,6 @@ bool fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
   return false;
 }
-
-bool finitePositive(double x) { return std::isfinite(x) && x > 0.0; }
-bool finiteNonNegative(double x) { return std::isfinite(x) && x >= 0.0; }
 
 using Complex = std::complex<double>;
 
@@ -58,38 +56,18 @@ Complex loopGain(const LoopPlant& p, const CorrectionLawOptions& o, double w, do
 }  // namespace
 
 bool CorrectionLawOptions::isValid(std::string* why) const {
-  if (!finitePositive(sample_period)) return fail(why, "sample_period must be > 0 s");
-  if (!finitePositive(servo_bandwidth_hz)) return fail(why, "servo_bandwidth_hz must be > 0 Hz");
-  if (!finiteNonNegative(integral_gain)) return fail(why, "integral_gain must be finite and >= 0 1/s");
-  if (!finiteNonNegative(integral_deadband)) return fail(why, "integral_deadband must be finite and >= 0 m");
-  if (!finiteNonNegative(damping_gain)) return fail(why, "damping_gain must be finite and >= 0 s");
-  if (!finitePositive(damping_highpass_hz)) return fail(why, "damping_highpass_hz must be > 0 Hz");
-  if (!finitePositive(max_correction)) return fail(why, "max_correction must be > 0 m");
-  if (!finitePositive(max_correction_rate)) return fail(why, "max_correction_rate must be > 0 m/s");
-  return true;
-}
-
-const char* toString(CorrectionStatus status) {
-  switch (status) {
-    case CorrectionStatus::Ok:
-      return "ok";
-    case CorrectionStatus::Limited:
-      return "limited";
-    case CorrectionStatus::IntegratorHeld:
-      return "integrator-held";
-    case CorrectionStatus::Singular:
-      return "singular";
-    case CorrectionStatus::NonFinite:
-      return "non-finite";
-    case CorrectionStatus::NotInitialised:
-      return "not-initialised";
-  }
-  return "unknown";
+  return HEXAPOSE_OPTION_POSITIVE(sample_period) && HEXAPOSE_OPTION_POSITIVE(servo_bandwidth_hz) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(integral_gain) && HEXAPOSE_OPTION_NON_NEGATIVE(integral_deadband) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(damping_gain) && HEXAPOSE_OPTION_POSITIVE(damping_highpass_hz) &&
+         HEXAPOSE_OPTION_POSITIVE(max_correction) && HEXAPOSE_OPTION_POSITIVE(max_correction_rate);
 }
 
 CorrectionLaw::CorrectionLaw(const Geometry& geometry, const MachineModel& model, const Vec3& g_b,
                              const CorrectionLawOptions& options)
-    : geometry_(geometry), model_(model), g_b_(g_b), options_(options) {}
+    : geometry_(geometry), model_(model), g_b_(g_b), options_(options) {
+  requireValid(options, "CorrectionLawOptions");
+  requireValid(model, "MachineModel");
+}
 
 void CorrectionLaw::reset(const Pose& T_b_p_commanded) {
   for (Pose& T : history_) T = T_b_p_commanded;

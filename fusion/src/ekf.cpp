@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "hexapose/core/ensure.hpp"
+#include "hexapose/core/option_checks.hpp"
 
 namespace hexapose::fusion {
 namespace {
@@ -11,20 +12,12 @@ constexpr int kTheta = 0, kVel = 3, kPos = 6, kBa = 9, kBg = 12;
 }
 
 bool EkfOptions::isValid(std::string* why) const {
-  const double values[] = {accel_noise_density,    gyro_noise_density,       accel_bias_random_walk,
-                           gyro_bias_random_walk,  initial_rotation_sigma,   initial_velocity_sigma,
-                           initial_position_sigma, initial_accel_bias_sigma, initial_gyro_bias_sigma};
-  for (double v : values) {
-    if (!(v >= 0.0) || !std::isfinite(v)) {
-      if (why != nullptr) *why = "noise densities and sigmas must be finite and >= 0";
-      return false;
-    }
-  }
-  if (!(gate_chi2 > 0.0)) {
-    if (why != nullptr) *why = "gate_chi2 must be > 0";
-    return false;
-  }
-  return true;
+  return HEXAPOSE_OPTION_NON_NEGATIVE(accel_noise_density) && HEXAPOSE_OPTION_NON_NEGATIVE(gyro_noise_density) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(accel_bias_random_walk) && HEXAPOSE_OPTION_NON_NEGATIVE(gyro_bias_random_walk) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(initial_rotation_sigma) && HEXAPOSE_OPTION_NON_NEGATIVE(initial_velocity_sigma) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(initial_position_sigma) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(initial_accel_bias_sigma) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(initial_gyro_bias_sigma) && HEXAPOSE_OPTION_POSITIVE(gate_chi2);
 }
 
 PoseEkf::PoseEkf(const EkfOptions& options) : options_(options) { HEXAPOSE_ENSURE_VALID(options); }

@@ -19,14 +19,21 @@ FkSummary CommandedPoses::next(const StrutLengths& lengths, Pose* T_b_p) {
   return s;
 }
 
+namespace {
+/// The stepper's options are a precondition (HEXAPOSE_ENSURE), checked before the corrector
+/// (which would throw) is built from them.
+const CorrectorOptions& ensuredValid(const CorrectorOptions& options) {
+  HEXAPOSE_ENSURE_VALID(options);
+  return options;
+}
+}  // namespace
+
 PipelineStepper::PipelineStepper(const Geometry& geometry, const CorrectorOptions& options)
     : geometry_(geometry),
-      options_(options),
+      options_(ensuredValid(options)),
       corrector_(geometry, options),
       imu_only_(options.ekf),
-      T_i_p_(geometry.T_p_i.inverse()) {
-  HEXAPOSE_ENSURE_VALID(options);
-}
+      T_i_p_(geometry.T_p_i.inverse()) {}
 
 bool PipelineStepper::reset(const imu::ImuSample& imu, const StrutLengths& encoders, const Pose& T_b_p_commanded,
                             std::string* why) {
@@ -50,7 +57,7 @@ bool PipelineStepper::reset(const imu::ImuSample& imu, const StrutLengths& encod
 void PipelineStepper::step(const imu::ImuSample& imu, const StrutLengths& encoders, const Pose& T_b_p_commanded,
                            PipelineSample* s) {
   s->status = corrector_.step(imu, encoders, T_b_p_commanded, &s->output);
-  ++status_counts_[static_cast<size_t>(s->status)];
+  ++status_counts_[s->status];
   ++steps_;
   fused_published_ += s->output.fused_published ? 1 : 0;
   Pose next;
@@ -372,8 +379,8 @@ std::vector<std::string> estimateSummaryLines(const PipelineResult& result, cons
                               result.samples.empty() ? nullptr : &result.samples.back().output, machine_source);
 }
 
-std::vector<std::string> estimateSummaryLines(const std::array<int, kCorrectorStatusCount>& status_counts,
-                                              int64_t fused_published, int64_t samples, const CorrectorOutput* last,
+std::vector<std::string> estimateSummaryLines(const CorrectorStatusCounts& status_counts, int64_t fused_published,
+                                              int64_t samples, const CorrectorOutput* last,
                                               const std::string& machine_source) {
   std::vector<std::string> lines;
   char text[512];
@@ -381,11 +388,8 @@ std::vector<std::string> estimateSummaryLines(const std::array<int, kCorrectorSt
                 machine_source.c_str(), static_cast<long long>(fused_published), static_cast<long long>(samples));
   lines.emplace_back(text);
   std::string statuses = "statuses:";
-  for (int s = 0; s < kCorrectorStatusCount; ++s) {
-    if (status_counts[static_cast<size_t>(s)] > 0) {
-      statuses += std::string(" ") + toString(static_cast<CorrectorStatus>(s)) + " " +
-                  std::to_string(status_counts[static_cast<size_t>(s)]);
-    }
+  for (const CorrectorStatus s : enumValues<CorrectorStatus>()) {
+    if (status_counts[s] > 0) statuses += std::string(" ") + toString(s) + " " + std::to_string(status_counts[s]);
   }
   lines.push_back(statuses);
   if (last != nullptr) {

@@ -5,6 +5,7 @@
 #include <limits>
 #include <numbers>
 
+#include "hexapose/core/option_checks.hpp"
 #include "hexapose/fusion/seeded_fk.hpp"
 #include "hexapose/imu/gravity.hpp"
 #include "hexapose/kinematics/inverse.hpp"
@@ -12,19 +13,14 @@
 namespace hexapose::fusion {
 namespace {
 
-bool failOption(std::string* why, const char* what) {
-  if (why != nullptr) *why = what;
-  return false;
-}
-
 /// a clamped to length at most `bound`.
-Vec3 clampNorm(const Vec3& a, double bound) {
+Vec3 clampNorm(const Vec3& a, double bound) noexcept {
   const double n = a.norm();
   return n > bound ? Vec3(a * (bound / n)) : a;
 }
 
 /// Status precedence: the most serious condition of a cycle is the one reported.
-int severity(CorrectorStatus s) {
+int severity(CorrectorStatus s) noexcept {
   switch (s) {
     case CorrectorStatus::NonFinite:
       return 100;
@@ -56,7 +52,7 @@ int severity(CorrectorStatus s) {
   }
 }
 
-void raise(CorrectorStatus* status, CorrectorStatus s, unsigned* flags) {
+void raise(CorrectorStatus* status, CorrectorStatus s, unsigned* flags) noexcept {
   *flags |= 1u << static_cast<unsigned>(s);
   if (severity(s) > severity(*status)) *status = s;
 }
@@ -64,61 +60,28 @@ void raise(CorrectorStatus* status, CorrectorStatus s, unsigned* flags) {
 }  // namespace
 
 bool CorrectorOptions::isValid(std::string* why) const {
-  if (!ekf.isValid(why) || !fk.isValid(why)) return false;
-  if (!(compliance.platform_mass >= 0.0) || !(compliance.strut_stiffness >= 0.0)) {
-    return failOption(why, "compliance platform_mass and strut_stiffness must be >= 0");
-  }
-  if (!machine.isValid(why)) return false;
-  if (!(imu_delay >= 0.0 && imu_delay < 0.1)) return failOption(why, "imu_delay must be in [0, 0.1) s");
-  if (!(strut_length_sigma > 0.0) || !(max_strut_correction > 0.0)) {
-    return failOption(why, "strut_length_sigma and max_strut_correction must be > 0");
-  }
-  if (!(strut_gate_chi2 > 0.0) || !(compliance_random_walk >= 0.0) || !(backlash_random_walk >= 0.0) ||
-      !(derivative_cutoff_hz > 0.0) || !(accel_range >= 0.0) || !(gyro_range >= 0.0)) {
-    return failOption(why, "strut_gate_chi2, derivative_cutoff_hz > 0; random walks and ranges >= 0");
-  }
-  if (nis_window < 1 || !(nis_threshold > 0.0) || recover_cycles < 0 || !(fallback_max_position >= 0.0) ||
-      !(fallback_max_rotation >= 0.0) || !(fallback_rate > 0.0) || !(max_time_gap > 0.0)) {
-    return failOption(why, "integrity options: nis_window >= 1, thresholds, bounds, rate and max_time_gap > 0");
-  }
-  return true;
-}
-
-const char* toString(CorrectorStatus status) {
-  switch (status) {
-    case CorrectorStatus::Ok:
-      return "ok";
-    case CorrectorStatus::ImuOnly:
-      return "imu_only";
-    case CorrectorStatus::MeasurementRejected:
-      return "measurement_rejected";
-    case CorrectorStatus::CorrectionClamped:
-      return "correction_clamped";
-    case CorrectorStatus::NonFinite:
-      return "non_finite";
-    case CorrectorStatus::NotInitialised:
-      return "not_initialised";
-    case CorrectorStatus::EncoderFallback:
-      return "encoder_fallback";
-    case CorrectorStatus::StrutSkipped:
-      return "strut_skipped";
-    case CorrectorStatus::ImuFault:
-      return "imu_fault";
-    case CorrectorStatus::TimeGap:
-      return "time_gap";
-    case CorrectorStatus::BadTimeStep:
-      return "bad_time_step";
-    case CorrectorStatus::ImuSaturated:
-      return "imu_saturated";
-    case CorrectorStatus::SingularJacobian:
-      return "singular_jacobian";
-    case CorrectorStatus::CommandNonFinite:
-      return "command_non_finite";
-  }
-  return "unknown";
+  return HEXAPOSE_OPTION_NESTED(ekf) && HEXAPOSE_OPTION_NESTED(fk) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(compliance.platform_mass) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(compliance.strut_stiffness) && HEXAPOSE_OPTION_NESTED(machine) &&
+         HEXAPOSE_OPTION_POSITIVE(strut_gate_chi2) && HEXAPOSE_OPTION_NON_NEGATIVE(compliance_random_walk) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(backlash_random_walk) && HEXAPOSE_OPTION_POSITIVE(derivative_cutoff_hz) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(accel_range) && HEXAPOSE_OPTION_NON_NEGATIVE(gyro_range) &&
+         HEXAPOSE_OPTION_AT_LEAST(nis_window, 1) && HEXAPOSE_OPTION_POSITIVE(nis_threshold) &&
+         HEXAPOSE_OPTION_AT_LEAST(recover_cycles, 0) && HEXAPOSE_OPTION_AT_LEAST(relock_cycles, 1) &&
+         HEXAPOSE_OPTION_AT_LEAST(max_fallback_cycles, 1) && HEXAPOSE_OPTION_NON_NEGATIVE(frozen_encoder_travel) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_position) && HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) &&
+         HEXAPOSE_OPTION_POSITIVE(fallback_rate) && HEXAPOSE_OPTION_POSITIVE(max_time_gap) &&
+         HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
+         HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction);
 }
 
 namespace {
+
+/// The options, after requireValid (the constructor's first initialiser runs it).
+const CorrectorOptions& validated(const CorrectorOptions& o) {
+  requireValid(o, "CorrectorOptions");
+  return o;
+}
 
 MachineModel effectiveModel(const CorrectorOptions& o) {
   MachineModel m = o.machine;
@@ -147,7 +110,7 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
 }  // namespace
 
 PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& options)
-    : geometry_(withLeverArm(geometry, effectiveModel(options))),
+    : geometry_(withLeverArm(geometry, effectiveModel(validated(options)))),
       options_(options),
       model_(effectiveModel(options)),
       T_i_p_(geometry_.T_p_i.inverse()),
@@ -159,9 +122,14 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   A_accel_ = R_mount * (Mat3::Identity() + model_.imu.accel_scale_misalignment).inverse();
   A_gyro_ = R_mount * (Mat3::Identity() + model_.imu.gyro_scale_misalignment).inverse();
   lead_ = options_.imu_delay + model_.imu.time_offset;
+  // step() is noexcept: its private helpers are too (a throwing one would not compile here;
+  // what step calls outside this file is checked in tests/fusion/outcome_test.cpp)
+  static_assert(noexcept(calibrated(last_raw_))&& noexcept(leadCompensated(last_raw_))&& noexcept(
+      platformFromImu(ekf_.state()))&& noexcept(fillHeld(nullptr))&& noexcept(playBacklash(0, 0.0)));
+  static_assert(noexcept(raise(nullptr, CorrectorStatus::Ok, nullptr))&& noexcept(clampNorm(g_b_, 0.0)));
 }
 
-imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const {
+imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const noexcept {
   if (lead_ == 0.0) return sample;
   const double dt = sample.t - last_good_.t;
   if (!(dt > 0.0)) return sample;
@@ -172,14 +140,14 @@ imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) cons
   return s;
 }
 
-imu::ImuSample PoseCorrector::calibrated(const imu::ImuSample& sample) const {
+imu::ImuSample PoseCorrector::calibrated(const imu::ImuSample& sample) const noexcept {
   imu::ImuSample s = sample;
   s.f_i = A_accel_ * sample.f_i;
   s.w_i = A_gyro_ * sample.w_i;
   return s;
 }
 
-Pose PoseCorrector::platformFromImu(const imu::NavState& x) const { return Pose{x.R_b_i, x.p_b_i} * T_i_p_; }
+Pose PoseCorrector::platformFromImu(const imu::NavState& x) const noexcept { return Pose{x.R_b_i, x.p_b_i} * T_i_p_; }
 
 CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLengths& lengths, const Pose& T_b_p_seed,
                                      const imu::ImuBias& bias) {
@@ -301,7 +269,7 @@ bool PoseCorrector::playBacklash(int k, double motor_step) noexcept {
   return false;
 }
 
-void PoseCorrector::fillHeld(CorrectorOutput* out) const {
+void PoseCorrector::fillHeld(CorrectorOutput* out) const noexcept {
   out->T_b_p_predicted = last_T_b_p_;
   out->T_b_p_fk = last_T_fk_;
   out->T_b_p_filter = last_T_b_p_;

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "hexapose/core/option_checks.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 
 namespace hexapose::fusion {
@@ -48,7 +49,13 @@ void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const 
   H->col(kTimeOffset) = load.reading_rate;
 }
 
-StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {}
+bool StrutEkfOptions::isValid(std::string* why) const {
+  return HEXAPOSE_OPTION_NESTED(nav) && HEXAPOSE_OPTION_NON_NEGATIVE(backlash_random_walk) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(compliance_random_walk) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(time_offset_random_walk) && HEXAPOSE_OPTION_POSITIVE(strut_gate_chi2);
+}
+
+StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) { requireValid(options, "StrutEkfOptions"); }
 
 void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
                      const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,

@@ -4,20 +4,15 @@
 #include <cmath>
 #include <limits>
 
+#include "hexapose/core/option_checks.hpp"
 #include "hexapose/lie/so3.hpp"
 
 namespace hexapose {
 
 bool FkOptions::isValid(std::string* why) const {
-  auto fail = [&](const char* m) {
-    if (why != nullptr) *why = m;
-    return false;
-  };
-  if (!(residual_tolerance > 0.0)) return fail("residual_tolerance must be > 0");
-  if (max_iterations < 1) return fail("max_iterations must be >= 1");
-  if (!(singular_rcond >= 0.0 && singular_rcond < 1.0)) return fail("singular_rcond must be in [0, 1)");
-  if (!(max_step_position > 0.0) || !(max_step_rotation > 0.0)) return fail("step caps must be > 0");
-  return true;
+  return HEXAPOSE_OPTION_POSITIVE(residual_tolerance) && HEXAPOSE_OPTION_AT_LEAST(max_iterations, 1) &&
+         HEXAPOSE_OPTION_IN_RANGE(singular_rcond, 0.0, 1.0, "in [0, 1)") &&
+         HEXAPOSE_OPTION_POSITIVE(max_step_position) && HEXAPOSE_OPTION_POSITIVE(max_step_rotation);
 }
 
 namespace {
@@ -35,16 +30,22 @@ struct Lu6 {
   double min_pivot = 0.0;  // min / max |U_ii|: the cheap singularity screen
   double max_pivot = 0.0;
 
-  // Factorises J and overwrites b with the solution x of J x = b.
-  void factorSolve(const double (&J)[6][6], double (&b)[6]) noexcept {
-    norm1 = 0.0;
+  // |M|_1, the largest column sum of |M_ij| (inlined: it runs in every Newton iteration).
+  [[gnu::always_inline]] static double norm1Of(const double (&M)[6][6]) noexcept {
+    double norm = 0.0;
 #pragma GCC unroll 6
     for (int j = 0; j < 6; ++j) {
       double s = 0.0;
 #pragma GCC unroll 6
-      for (int i = 0; i < 6; ++i) s += std::abs(J[i][j]);
-      norm1 = std::max(norm1, s);
+      for (int i = 0; i < 6; ++i) s += std::abs(M[i][j]);
+      norm = std::max(norm, s);
     }
+    return norm;
+  }
+
+  // Factorises J and overwrites b with the solution x of J x = b.
+  void factorSolve(const double (&J)[6][6], double (&b)[6]) noexcept {
+    norm1 = norm1Of(J);
 #pragma GCC unroll 6
     for (int i = 0; i < 6; ++i) {
       perm[i] = i;
@@ -122,14 +123,7 @@ struct Lu6 {
 #pragma GCC unroll 6
       for (int j = 0; j < 6; ++j) x[i][j] *= inv_pivot[i];
     }
-    double inv_norm = 0.0;
-#pragma GCC unroll 6
-    for (int j = 0; j < 6; ++j) {
-      double s = 0.0;
-#pragma GCC unroll 6
-      for (int i = 0; i < 6; ++i) s += std::abs(x[i][j]);
-      inv_norm = std::max(inv_norm, s);
-    }
+    const double inv_norm = norm1Of(x);
     if (!(inv_norm > 0.0) || !std::isfinite(inv_norm) || !(norm1 > 0.0)) return 0.0;
     return 1.0 / (norm1 * inv_norm);
   }

@@ -257,8 +257,8 @@ void bindSimulation(py::module_& m) {
       .def_property_readonly("status_counts",
                              [](const fusion::PipelineResult& r) {
                                py::dict d;
-                               for (size_t s = 0; s < std::size(r.status_counts); ++s) {
-                                 d[fusion::toString(static_cast<fusion::CorrectorStatus>(s))] = r.status_counts[s];
+                               for (const fusion::CorrectorStatus s : enumValues<fusion::CorrectorStatus>()) {
+                                 d[fusion::toString(s)] = r.status_counts[s];
                                }
                                return d;
                              })

@@ -430,7 +430,7 @@ int main(int argc, char** argv) {
 
   fusion::PoseCorrector corrector(g, options);
   fusion::CorrectorOutput out;
-  std::array<long, fusion::kCorrectorStatusCount> statuses{};
+  EnumArray<fusion::CorrectorStatus, long> statuses{};
   long fk_not_converged = 0;
   // warm-up: the same code on the same data, untimed
   for (long c = 0, k = n; c < set.warmup; ++c, ++k) {
@@ -486,7 +486,7 @@ int main(int argc, char** argv) {
       step_trace.fk_fallback[i] = out.fk_used_fallback;
       step_trace.struts_used[i] = static_cast<std::uint8_t>(out.struts_used);
       if (tracing) step_trace.subnormals[i] = static_cast<std::uint16_t>(subnormalCount(corrector.ekf().covariance()));
-      ++statuses[static_cast<size_t>(s)];
+      ++statuses[s];
       ++k;
     }
   }
@@ -617,8 +617,8 @@ int main(int argc, char** argv) {
   printRow("PoseCorrector::step", step);
   printRow("forwardKinematics (seeded)", fk);
   std::printf("\nstep statuses:");
-  for (int s = 0; s < fusion::kCorrectorStatusCount; ++s)
-    if (statuses[s] > 0) std::printf(" %s %ld", toString(static_cast<fusion::CorrectorStatus>(s)), statuses[s]);
+  for (const fusion::CorrectorStatus s : enumValues<fusion::CorrectorStatus>())
+    if (statuses[s] > 0) std::printf(" %s %ld", toString(s), statuses[s]);
   std::printf("; FK not converged: %ld\n", fk_not_converged);
   std::printf("heap allocations in the timed loops (tests/common allocation counter): step %zu, FK %zu\n",
               step_allocations, fk_allocations);
@@ -726,10 +726,9 @@ int main(int argc, char** argv) {
                  slow_not_ok, recurring, recurring_by_chance);
     std::fprintf(f, "  \"statuses\": {");
     bool first = true;
-    for (int s = 0; s < fusion::kCorrectorStatusCount; ++s) {
+    for (const fusion::CorrectorStatus s : enumValues<fusion::CorrectorStatus>()) {
       if (statuses[s] == 0) continue;
-      std::fprintf(f, "%s\"%s\": %ld", first ? "" : ", ", toString(static_cast<fusion::CorrectorStatus>(s)),
-                   statuses[s]);
+      std::fprintf(f, "%s\"%s\": %ld", first ? "" : ", ", toString(s), statuses[s]);
       first = false;
     }
     std::fprintf(f, "},\n  \"fk_not_converged\": %ld,\n", fk_not_converged);

@@ -127,7 +127,7 @@ struct SoakResult {
   std::size_t allocations = 0;
   double rss_growth = 0.0;
   double normal_position = 0.0, normal_rotation = 0.0;  ///< the bounds [m], [rad]
-  std::array<long, fusion::kCorrectorStatusCount> status_counts{};
+  EnumArray<CorrectorStatus, long> status_counts{};
   std::vector<FaultEvent> events;
 };
 
@@ -323,7 +323,7 @@ SoakResult runSoak(double seconds, uint64_t seed, const std::array<bool, kFaultC
         status = corrector.reset(s, l, out.T_b_p_fused.allFinite() ? out.T_b_p_fused : g.T_b_p_home);
         if (status == CorrectorStatus::Ok) status = corrector.step(s, l, T_cmd, &out);
       }
-      ++r.status_counts[static_cast<size_t>(status)];
+      ++r.status_counts[status];
       if (status == CorrectorStatus::Ok && !outputsFinite(out)) ++r.ok_with_non_finite;
     }
     if (!in_fault || e->kind != Fault::FrozenEncoder) previous_lengths = l;
@@ -391,16 +391,16 @@ void printReport(const SoakResult& r, double seconds) {
       worst = std::max(worst, e.recovery);
     }
     std::string seen;
-    for (int s = 0; s < fusion::kCorrectorStatusCount; ++s)
-      if (mask & (1u << s)) seen += std::string(seen.empty() ? "" : ",") + toString(static_cast<CorrectorStatus>(s));
+    for (const CorrectorStatus s : enumValues<CorrectorStatus>())
+      if (mask & (1u << static_cast<unsigned>(s))) seen += std::string(seen.empty() ? "" : ",") + toString(s);
     char recovery[32];
     std::snprintf(recovery, sizeof recovery, never ? "never" : "%.0f ms", worst * 1e3);
     std::printf("%-16s %6d %6d %14s %9.0f ms  %s\n", kFaultNames[f], count, named, recovery,
                 recoveryTarget(static_cast<Fault>(f)) * 1e3, seen.c_str());
   }
   std::printf("statuses:");
-  for (int s = 0; s < fusion::kCorrectorStatusCount; ++s)
-    if (r.status_counts[s] > 0) std::printf(" %s %ld", toString(static_cast<CorrectorStatus>(s)), r.status_counts[s]);
+  for (const CorrectorStatus s : enumValues<CorrectorStatus>())
+    if (r.status_counts[s] > 0) std::printf(" %s %ld", toString(s), r.status_counts[s]);
   std::printf(
       "\nOk with non-finite output: %ld; silent excursions: %ld; allocations in the loop: %zu; RSS growth: "
       "%.1f kB\n",

@@ -34,6 +34,7 @@
 #include <string>
 #include <vector>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/fusion/machine_model.hpp"
 #include "hexapose/imu/imu_types.hpp"
 #include "hexapose/kinematics/geometry.hpp"
@@ -111,7 +112,15 @@ enum class IdentifyStatus {
   CovarianceFailed,  ///< converged, but the information matrix is rank deficient
   SolverFailed,      ///< Ceres failed (the message says why)
 };
-const char* toString(IdentifyStatus status);
+/// The names before issue 13 were kebab-case (`no-convergence`): still parsed, never written.
+inline constexpr EnumName<IdentifyStatus> kIdentifyStatusNames[] = {
+    {IdentifyStatus::Converged, "converged"},
+    {IdentifyStatus::NoConvergence, "no_convergence", "no-convergence"},
+    {IdentifyStatus::CovarianceFailed, "covariance_failed", "covariance-failed"},
+    {IdentifyStatus::SolverFailed, "solver_failed", "solver-failed"},
+};
+HEXAPOSE_ENUM_TABLE(IdentifyStatus, kIdentifyStatusNames, SolverFailed);
+using ::hexapose::toString;
 
 /// One scalar parameter, named as the issue names them (`backlash[3]`, SI units).
 struct ParameterReport {

@@ -50,7 +50,17 @@ enum class ClosedLoopStatus {
   EstimatorFailed,   ///< the corrector could not start (FK of the first encoders)
 };
 
-const char* toString(ClosedLoopStatus status);
+/// The names before issue 13 were kebab-case (`margins-refused`): still parsed, never written.
+inline constexpr EnumName<ClosedLoopStatus> kClosedLoopStatusNames[] = {
+    {ClosedLoopStatus::Ok, "ok"},
+    {ClosedLoopStatus::InvalidInput, "invalid_input", "invalid-input"},
+    {ClosedLoopStatus::NoPlatformModel, "no_platform_model", "no-platform-model"},
+    {ClosedLoopStatus::MarginsRefused, "margins_refused", "margins-refused"},
+    {ClosedLoopStatus::SimulationFailed, "simulation_failed", "simulation-failed"},
+    {ClosedLoopStatus::EstimatorFailed, "estimator_failed", "estimator-failed"},
+};
+HEXAPOSE_ENUM_TABLE(ClosedLoopStatus, kClosedLoopStatusNames, EstimatorFailed);
+using ::hexapose::toString;
 
 /// One row of the TCP error table: true TCP against the commanded TCP.
 struct TcpErrorRow {
@@ -69,13 +79,13 @@ struct ClosedLoopResult {
   fusion::MachineModel machine;     ///< the model the controller used
   sim::HexapodRunResult open_loop;  ///< empty when !options.run_open_loop
   sim::HexapodRunResult closed_loop;
-  std::vector<StrutLengths> corrections;          ///< handed back at each cycle [m]
-  std::vector<Pose> T_b_p_fused;                  ///< the controller's fused pose at each cycle
-  std::vector<TcpErrorRow> table;                 ///< tcp_uncorrected (if run), tcp_corrected
-  int corrector_status_counts[16] = {};           ///< per fusion::CorrectorStatus
-  int law_status_counts[6] = {0, 0, 0, 0, 0, 0};  ///< per fusion::CorrectionStatus
-  double open_loop_speed = 0.0;                   ///< simulated seconds per wall-clock second
-  double closed_loop_speed = 0.0;                 ///< same, with the controller in the loop
+  std::vector<StrutLengths> corrections;                         ///< handed back at each cycle [m]
+  std::vector<Pose> T_b_p_fused;                                 ///< the controller's fused pose at each cycle
+  std::vector<TcpErrorRow> table;                                ///< tcp_uncorrected (if run), tcp_corrected
+  fusion::CorrectorStatusCounts corrector_status_counts{};       ///< per fusion::CorrectorStatus
+  EnumArray<fusion::CorrectionStatus, int> law_status_counts{};  ///< per fusion::CorrectionStatus
+  double open_loop_speed = 0.0;                                  ///< simulated seconds per wall-clock second
+  double closed_loop_speed = 0.0;                                ///< same, with the controller in the loop
   /// The same per second of this process's CPU time (what a shared machine cannot slow down).
   double open_loop_speed_cpu = 0.0, closed_loop_speed_cpu = 0.0;
 };

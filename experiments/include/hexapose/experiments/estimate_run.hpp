@@ -86,7 +86,7 @@ struct EstimateSummary {
   bool ok = false;
   std::string message;                  ///< why the run could not start, or a hp20 warning
   std::vector<fusion::ErrorRow> table;  ///< empty without a truth
-  std::array<int, fusion::kCorrectorStatusCount> status_counts{};
+  fusion::CorrectorStatusCounts status_counts{};
   int64_t samples = 0;  ///< steps after the first sample
   int64_t fused_published = 0;
   double max_correction = 0.0;   ///< largest |dl| fed back [m]

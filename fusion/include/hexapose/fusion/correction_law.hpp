@@ -42,6 +42,7 @@
 /// CorrectionLaw::step() allocates nothing, throws nothing and logs nothing.
 #include <string>
 
+#include "hexapose/core/enum_table.hpp"
 #include "hexapose/fusion/machine_model.hpp"
 #include "hexapose/kinematics/geometry.hpp"
 
@@ -76,7 +77,17 @@ enum class CorrectionStatus {
   NotInitialised,  ///< step() before reset()
 };
 
-const char* toString(CorrectionStatus status);
+/// The names before issue 13 were kebab-case (`integrator-held`): still parsed, never written.
+inline constexpr EnumName<CorrectionStatus> kCorrectionStatusNames[] = {
+    {CorrectionStatus::Ok, "ok"},
+    {CorrectionStatus::Limited, "limited"},
+    {CorrectionStatus::IntegratorHeld, "integrator_held", "integrator-held"},
+    {CorrectionStatus::Singular, "singular"},
+    {CorrectionStatus::NonFinite, "non_finite", "non-finite"},
+    {CorrectionStatus::NotInitialised, "not_initialised", "not-initialised"},
+};
+HEXAPOSE_ENUM_TABLE(CorrectionStatus, kCorrectionStatusNames, NotInitialised);
+using ::hexapose::toString;
 
 /// One cycle's inputs. The pose error and its rate come from the estimator, the commanded
 /// pose from the controller's interpolator; never the plant's truth.
@@ -99,7 +110,8 @@ struct CorrectionOutput {
 class CorrectionLaw {
  public:
   /// `model` is what the controller knows (the nominal model or a machine file), `g_b` the
-  /// gravity the controller uses [m/s^2]. Precondition: options.isValid(), model.isValid().
+  /// gravity the controller uses [m/s^2]. Throws std::invalid_argument naming the option when
+  /// !options.isValid() or !model.isValid() ("CorrectionLawOptions.integral_gain: must be ...").
   CorrectionLaw(const Geometry& geometry, const MachineModel& model, const Vec3& g_b,
                 const CorrectionLawOptions& options = {});
 
@@ -109,7 +121,7 @@ class CorrectionLaw {
   /// One servo cycle. Allocation-free, noexcept.
   CorrectionStatus step(const CorrectionInput& in, CorrectionOutput* out) noexcept;
 
-  const CorrectionLawOptions& options() const { return options_; }
+  const CorrectionLawOptions& options() const noexcept { return options_; }
 
  private:
   Geometry geometry_;

@@ -76,9 +76,9 @@ class PoseEkf {
   /// (dtheta in i [rad], dp in b [m]), 6x6.
   EkfStatus updatePose(const Pose& T_b_i_measured, const Mat66& R_meas) noexcept;
 
-  const imu::NavState& state() const { return state_; }
-  const imu::ImuBias& bias() const { return bias_; }
-  const Mat15& covariance() const { return P_; }
+  const imu::NavState& state() const noexcept { return state_; }
+  const imu::ImuBias& bias() const noexcept { return bias_; }
+  const Mat15& covariance() const noexcept { return P_; }
   /// Squared Mahalanobis distance of the last pose residual (gated or not).
   double lastMahalanobis2() const { return last_d2_; }
 

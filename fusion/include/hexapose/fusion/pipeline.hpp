@@ -32,8 +32,8 @@ struct PipelineSample {
 };
 
 struct PipelineResult {
-  std::vector<PipelineSample> samples;                     ///< n - 1 entries, for samples 1..n-1
-  std::array<int, kCorrectorStatusCount> status_counts{};  ///< per CorrectorStatus
+  std::vector<PipelineSample> samples;    ///< n - 1 entries, for samples 1..n-1
+  CorrectorStatusCounts status_counts{};  ///< per CorrectorStatus
   bool ok() const { return !samples.empty(); }
   std::string message;  ///< why the run could not start, when !ok()
 };
@@ -69,7 +69,7 @@ class PipelineStepper {
   /// One sample after reset(); counts its status. Allocation-free.
   void step(const imu::ImuSample& imu, const StrutLengths& encoders, const Pose& T_b_p_commanded, PipelineSample* out);
   /// Per CorrectorStatus, over the steps so far.
-  const std::array<int, kCorrectorStatusCount>& statusCounts() const { return status_counts_; }
+  const CorrectorStatusCounts& statusCounts() const { return status_counts_; }
   int64_t steps() const { return steps_; }
   int64_t fusedPublished() const { return fused_published_; }
   /// The controller's corrector (e.g. for fusion::smootherStep after each step()).
@@ -82,7 +82,7 @@ class PipelineStepper {
   PoseEkf imu_only_;
   Pose T_b_p_encoder_;
   Pose T_i_p_;
-  std::array<int, kCorrectorStatusCount> status_counts_{};
+  CorrectorStatusCounts status_counts_{};
   int64_t steps_ = 0, fused_published_ = 0;
 };
 
@@ -162,8 +162,8 @@ class ErrorTableAccumulator {
 /// backlash offsets [um] and compliance scales (1 + c_k) the filter identified.
 std::vector<std::string> estimateSummaryLines(const PipelineResult& result, const std::string& machine_source);
 /// The same lines from the counts a PipelineStepper keeps and the last sample's output.
-std::vector<std::string> estimateSummaryLines(const std::array<int, kCorrectorStatusCount>& status_counts,
-                                              int64_t fused_published, int64_t samples, const CorrectorOutput* last,
+std::vector<std::string> estimateSummaryLines(const CorrectorStatusCounts& status_counts, int64_t fused_published,
+                                              int64_t samples, const CorrectorOutput* last,
                                               const std::string& machine_source);
 
 /// The table as JSON: an array with one object per row, {"row", "pos_rms_m", "pos_max_m",

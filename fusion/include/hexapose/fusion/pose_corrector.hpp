@@ -118,9 +118,27 @@ enum class CorrectorStatus {
   SingularJacobian,  ///< the flex could not be predicted (J singular): encoders down-weighted
   CommandNonFinite,  ///< non-finite commanded pose: estimation went on, corrections are zero
 };
-constexpr int kCorrectorStatusCount = 14;
 
-const char* toString(CorrectorStatus status);
+inline constexpr EnumName<CorrectorStatus> kCorrectorStatusNames[] = {
+    {CorrectorStatus::Ok, "ok"},
+    {CorrectorStatus::ImuOnly, "imu_only"},
+    {CorrectorStatus::MeasurementRejected, "measurement_rejected"},
+    {CorrectorStatus::CorrectionClamped, "correction_clamped"},
+    {CorrectorStatus::NonFinite, "non_finite"},
+    {CorrectorStatus::NotInitialised, "not_initialised"},
+    {CorrectorStatus::EncoderFallback, "encoder_fallback"},
+    {CorrectorStatus::StrutSkipped, "strut_skipped"},
+    {CorrectorStatus::ImuFault, "imu_fault"},
+    {CorrectorStatus::TimeGap, "time_gap"},
+    {CorrectorStatus::BadTimeStep, "bad_time_step"},
+    {CorrectorStatus::ImuSaturated, "imu_saturated"},
+    {CorrectorStatus::SingularJacobian, "singular_jacobian"},
+    {CorrectorStatus::CommandNonFinite, "command_non_finite"},
+};
+HEXAPOSE_ENUM_TABLE(CorrectorStatus, kCorrectorStatusNames, CommandNonFinite);
+/// Counts per status, indexed by the status (`counts[status]++`).
+using CorrectorStatusCounts = EnumArray<CorrectorStatus, int>;
+static_assert(kEnumCount<CorrectorStatus> <= 32, "CorrectorOutput::status_flags holds one bit per status");
 
 struct CorrectorOutput {
   double t = 0.0;
@@ -151,7 +169,9 @@ struct CorrectorOutput {
 
 class PoseCorrector {
  public:
-  /// Keeps a copy of the geometry; g_b comes from its site (imu/gravity.hpp).
+  /// Keeps a copy of the geometry; g_b comes from its site (imu/gravity.hpp). Throws
+  /// std::invalid_argument naming the option when !options.isValid()
+  /// ("CorrectorOptions.strut_gate_chi2: must be finite and > 0, got -1").
   PoseCorrector(const Geometry& geometry, const CorrectorOptions& options = {});
 
   /// Starts at rest: FK of `lengths` from `T_b_p_seed` gives the initial pose (returned
@@ -165,18 +185,18 @@ class PoseCorrector {
   CorrectorStatus step(const imu::ImuSample& sample, const StrutLengths& measured_lengths, const Pose& T_b_p_commanded,
                        CorrectorOutput* out) noexcept;
 
-  const StrutEkf& ekf() const { return ekf_; }
-  const Vec3& gravity() const { return g_b_; }
+  const StrutEkf& ekf() const noexcept { return ekf_; }
+  const Vec3& gravity() const noexcept { return g_b_; }
   /// The machine model in use (the options' one, with the legacy compliance folded in).
-  const MachineModel& machine() const { return model_; }
+  const MachineModel& machine() const noexcept { return model_; }
 
  private:
   /// The play operator of strut k for a motor step [m]: true while the strut is inside its dead band.
   bool playBacklash(int k, double motor_step) noexcept;
-  Pose platformFromImu(const imu::NavState& x) const;
-  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const;
-  imu::ImuSample calibrated(const imu::ImuSample& sample) const;
-  void fillHeld(CorrectorOutput* out) const;
+  Pose platformFromImu(const imu::NavState& x) const noexcept;
+  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const noexcept;
+  imu::ImuSample calibrated(const imu::ImuSample& sample) const noexcept;
+  void fillHeld(CorrectorOutput* out) const noexcept;
 
   Geometry geometry_;  ///< with the machine model's IMU lever arm
   CorrectorOptions options_;

@@ -71,12 +71,16 @@ struct StrutEkfOptions {
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
   bool keep_prior = false;
+  /// nav as EkfOptions::isValid; the random walks finite and >= 0, the gate finite and > 0.
+  bool isValid(std::string* why) const;
 };
 
 using MatNav = Eigen::Matrix<double, 15, 15>;  ///< the navigation block (pose, velocity, biases)
 
 class StrutEkf {
  public:
+  /// Throws std::invalid_argument naming the option when !options.isValid()
+  /// ("StrutEkfOptions.strut_gate_chi2: must be finite and > 0, got 0").
   explicit StrutEkf(const StrutEkfOptions& options = {});
 
   /// Starts at `x` (x.nav.t must be sample.t) with sigmas of the options' nav block, and the
@@ -107,19 +111,19 @@ class StrutEkf {
   void reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
                   double position_sigma, double velocity_sigma) noexcept;
 
-  const StrutFilterState& x() const { return x_; }
-  const imu::NavState& state() const { return x_.nav; }
-  const imu::ImuBias& bias() const { return x_.bias; }
-  const MatS& covariance() const { return P_; }
+  const StrutFilterState& x() const noexcept { return x_; }
+  const imu::NavState& state() const noexcept { return x_.nav; }
+  const imu::ImuBias& bias() const noexcept { return x_.bias; }
+  const MatS& covariance() const noexcept { return P_; }
   /// Transition of the error state over the last propagate: the navigation block; the
   /// parameter blocks (backlash, compliance) are random walks (identity).
-  const MatNav& lastTransition() const { return Phi_; }
+  const MatNav& lastTransition() const noexcept { return Phi_; }
   /// State and covariance before the last updateStruts (only with options.keep_prior).
-  const StrutFilterState& priorState() const { return x_prior_; }
-  const MatS& priorCovariance() const { return P_prior_; }
-  const imu::ImuSample& lastSample() const { return last_sample_; }
+  const StrutFilterState& priorState() const noexcept { return x_prior_; }
+  const MatS& priorCovariance() const noexcept { return P_prior_; }
+  const imu::ImuSample& lastSample() const noexcept { return last_sample_; }
   /// Largest NIS of the last update (for compatibility with PoseEkf::lastMahalanobis2).
-  double lastMahalanobis2() const { return last_d2_; }
+  double lastMahalanobis2() const noexcept { return last_d2_; }
 
  private:
   StrutEkfOptions options_;

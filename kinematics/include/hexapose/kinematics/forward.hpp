@@ -47,7 +47,7 @@ struct FkSummary {
   double rcond = 0.0;
   /// Bit k-1 set when the *input* length k is outside the geometry's stroke.
   unsigned out_of_stroke = 0;
-  bool converged() const { return status == FkStatus::Converged; }
+  bool converged() const noexcept { return status == FkStatus::Converged; }
 };
 
 /// Solves FK from the seed T_b_p_seed (for example the previous cycle's pose or the IMU
