@@ -122,11 +122,15 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   A_accel_ = R_mount * (Mat3::Identity() + model_.imu.accel_scale_misalignment).inverse();
   A_gyro_ = R_mount * (Mat3::Identity() + model_.imu.gyro_scale_misalignment).inverse();
   lead_ = options_.imu_delay + model_.imu.time_offset;
-  // step() is noexcept: its private helpers are too (a throwing one would not compile here;
-  // what step calls outside this file is checked in tests/fusion/outcome_test.cpp)
-  static_assert(noexcept(calibrated(last_raw_))&& noexcept(leadCompensated(last_raw_))&& noexcept(
-      platformFromImu(ekf_.state()))&& noexcept(fillHeld(nullptr))&& noexcept(playBacklash(0, 0.0)));
-  static_assert(noexcept(raise(nullptr, CorrectorStatus::Ok, nullptr))&& noexcept(clampNorm(g_b_, 0.0)));
+  // step() is noexcept, and so is every helper of this file it calls: a helper that loses its
+  // noexcept stops the build here (step's callees elsewhere: tests/fusion/outcome_test.cpp)
+  static_assert(noexcept(calibrated(last_raw_)));
+  static_assert(noexcept(leadCompensated(last_raw_)));
+  static_assert(noexcept(platformFromImu(ekf_.state())));
+  static_assert(noexcept(fillHeld(nullptr)));
+  static_assert(noexcept(playBacklash(0, 0.0)));
+  static_assert(noexcept(raise(nullptr, CorrectorStatus::Ok, nullptr)));
+  static_assert(noexcept(clampNorm(g_b_, 0.0)));
 }
 
 imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const noexcept {

@@ -81,12 +81,20 @@ TEST(CorrectionStatusNames, OldSpellingStillParses) {
   static_assert(noexcept(ekf.reseedBacklash(0, 0.0, 0.0)));
   static_assert(noexcept(ekf.shiftBacklash(0, 0.0)));
   static_assert(noexcept(ekf.clampBacklash(l)));
-  static_assert(noexcept(ekf.x())&& noexcept(ekf.state())&& noexcept(ekf.bias())&& noexcept(ekf.covariance()));
-  static_assert(noexcept(ekf.lastTransition())&& noexcept(ekf.priorState())&& noexcept(ekf.priorCovariance()));
-  static_assert(noexcept(ekf.lastSample())&& noexcept(ekf.lastMahalanobis2()));
+  static_assert(noexcept(ekf.x()));
+  static_assert(noexcept(ekf.state()));
+  static_assert(noexcept(ekf.bias()));
+  static_assert(noexcept(ekf.covariance()));
+  static_assert(noexcept(ekf.lastTransition()));
+  static_assert(noexcept(ekf.priorState()));
+  static_assert(noexcept(ekf.priorCovariance()));
+  static_assert(noexcept(ekf.lastSample()));
+  static_assert(noexcept(ekf.lastMahalanobis2()));
   static_assert(noexcept(fusion::predictEncoders(g, xs, strut_load, nullptr, nullptr)));
   static_assert(noexcept(fusion::retract(xs, dx)));
-  static_assert(noexcept(corrector.ekf())&& noexcept(corrector.gravity())&& noexcept(corrector.machine()));
+  static_assert(noexcept(corrector.ekf()));
+  static_assert(noexcept(corrector.gravity()));
+  static_assert(noexcept(corrector.machine()));
   static_assert(noexcept(toString(fusion::CorrectorStatus::Ok)));
   // the correction law the controller runs after it, each servo cycle
   static_assert(noexcept(law.step(law_in, nullptr)));
