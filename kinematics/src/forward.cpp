@@ -30,8 +30,10 @@ struct Lu6 {
   double min_pivot = 0.0;  // min / max |U_ii|: the cheap singularity screen
   double max_pivot = 0.0;
 
-  // |M|_1, the largest column sum of |M_ij| (inlined: it runs in every Newton iteration).
-  [[gnu::always_inline]] static double norm1Of(const double (&M)[6][6]) noexcept {
+  // |M|_1, the largest column sum of |M_ij|. It runs in every Newton iteration: as a plain
+  // function it is as fast as the loops written out at both uses (fk-bench, same run), while
+  // forcing it inline ([[gnu::always_inline]]) made every solve ~25 % slower.
+  static double norm1Of(const double (&M)[6][6]) noexcept {
     double norm = 0.0;
 #pragma GCC unroll 6
     for (int j = 0; j < 6; ++j) {
