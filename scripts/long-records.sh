@@ -5,6 +5,10 @@
 # starts and ends at rest, so the halves join), runs `hexapose estimate` on each with the
 # truth, and prints the curve: length, samples, wall time, samples/s, peak RSS.
 #   HEXAPOSE=build/release/apps/hexapose DIR=/tmp/hexapose-long scripts/long-records.sh 10 60 480
+# SMOOTH=1 runs `estimate --smooth` instead (the windowed RTS smoother over the filter, its
+# forward records beyond 4096 per window spilled to a std::tmpfile; OUT/smoothed.csv beside
+# estimate.csv):
+#   SMOOTH=1 HEXAPOSE=build/release/apps/hexapose scripts/long-records.sh 60
 # Arguments: record lengths in minutes (default 10 60). The records are deleted after each run
 # unless KEEP=1 (an 8-h set is ~29 M rows, about 9 GB of CSV). Needs python3 and /usr/bin/time.
 set -euo pipefail
@@ -17,6 +21,8 @@ minutes=("$@")
 # one strut stiffness from its 40 Hz mode, mass / stiffness 4.08e-6 s^2 as `estimate
 # --scenario` prints); FLEX="" runs without the compliance model.
 flex=${FLEX---platform-mass 60 --strut-stiffness 1.47e7}
+smooth=()
+[ "${SMOOTH:-0}" = 1 ] && smooth=(--smooth)
 mkdir -p "$dir"
 "$hexapose" simulate --scenario "$root/config/scenarios/hexapod-100mm.yaml" --out "$dir/base" > /dev/null
 
@@ -53,18 +59,21 @@ for name, (header, body) in files.items():
 PY
 }
 
-printf '| record | samples | wall [s] | CPU user+sys [s] | samples/s (wall) | peak RSS [MB] | estimate.csv [MB] |\n|---|---|---|---|---|---|---|\n'
+printf '| record | command | samples | wall [s] | CPU user+sys [s] | samples/s (wall) | peak RSS [MB] | estimate.csv [MB] |\n|---|---|---|---|---|---|---|---|\n'
 for m in "${minutes[@]}"; do
   make_record "$m"
   rec="$dir/rec-$m"
   /usr/bin/time -v -o "$rec/time.txt" "$hexapose" estimate --imu "$rec/imu.csv" --encoders "$rec/encoders.csv" \
     --commanded "$rec/commanded.csv" --truth "$rec/truth.csv" --sensor "$dir/base/sensor.yaml" \
-    --geometry "$dir/base/geometry.yaml" $flex --out "$rec/out" --json "$rec/out.json" 2> "$rec/stderr.txt" > "$rec/stdout.txt"
+    --geometry "$dir/base/geometry.yaml" $flex ${smooth[@]+"${smooth[@]}"} --out "$rec/out" --json "$rec/out.json" \
+    2> "$rec/stderr.txt" > "$rec/stdout.txt"
   samples=$(($(grep -vc '^#' "$rec/imu.csv") - 1))
   wall=$(awk -F': ' '/Elapsed \(wall clock\)/ {n = split($2, p, ":"); s = 0; for (i = 1; i <= n; i++) s = s * 60 + p[i]; print s}' "$rec/time.txt")
   cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {printf "%.1f", s}' "$rec/time.txt")
   rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$rec/time.txt")
   size=$(du -m "$rec/out/estimate.csv" | cut -f1)
-  printf '| %s min | %d | %.1f | %s | %.0f | %s | %s |\n' "$m" "$samples" "$wall" "$cpu" "$(echo "$samples / $wall" | bc -l)" "$rss" "$size"
+  printf '| %s min | estimate%s | %d | %.1f | %s | %.0f | %s | %s |\n' "$m" "${smooth[@]+ --smooth}" "$samples" "$wall" "$cpu" \
+    "$(echo "$samples / $wall" | bc -l)" "$rss" "$size"
+  [ ${#smooth[@]} -eq 0 ] || grep -E '^\| *fused' "$rec/stdout.txt" || true
   [ "${KEEP:-0}" = 1 ] || rm -rf "$rec"
 done

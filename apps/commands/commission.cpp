@@ -28,16 +28,10 @@ struct CommissionOptions : RecordedFiles {
   std::string scenario;
   std::optional<long long> seed;
   std::string sensor, prior;
-  std::string out;
-  std::string json;
-  double knot_spacing = 0.0;
-  int imu_decimation = 0;
-  int max_iterations = 0;
-  double chunk_seconds = 0.0;
-  double max_encoder_gap = 2e-3;
-  bool verbose = false;
-  bool exact_imu = false;
-  bool band_limit_model = false;
+  std::string out, json;
+  double knot_spacing = 0.0, chunk_seconds = 0.0, max_encoder_gap = 2e-3;
+  int imu_decimation = 0, max_iterations = 0, chunk_every = 1;
+  bool verbose = false, exact_imu = false, band_limit_model = false;
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -115,7 +109,7 @@ int runCommission(const CommissionOptions& o) {
       !chunked ? commission::identifyMachine(u.record, u.prior, u.options)
                : commission::identifyInChunks(
                      o.scenario.empty() ? streamedChunks(o, u) : commission::chunksOf(u.record, o.chunk_seconds),
-                     u.prior, u.options, o.max_encoder_gap);
+                     u.prior, u.options, o.max_encoder_gap, o.chunk_every);
   if (o.verbose) std::printf("%s\n", r.solver_report.c_str());
   std::printf(
       "hexapose commission: %s; %zu samples (%.1f s) in %d chunk(s), knots every %.1f ms, IMU every %d "
@@ -123,6 +117,7 @@ int runCommission(const CommissionOptions& o) {
       u.description.c_str(), r.samples, static_cast<double>(r.samples) / u.rate_hz, r.chunks,
       u.options.knot_spacing * 1e3, u.options.imu_decimation, commission::toString(r.status), r.iterations,
       r.initial_cost, r.final_cost, r.solve_seconds + r.covariance_seconds, r.solve_seconds, r.covariance_seconds);
+  if (r.chunks_skipped > 0) std::printf("%s\n", commission::describeDecimation(r, u.rate_hz, o.chunk_every).c_str());
   if (!r.usable()) {
     std::fprintf(stderr, "hexapose commission: the identification failed: %s\n", r.message.c_str());
     return 1;
@@ -176,9 +171,14 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--knot-spacing", o->knot_spacing, "deviation spline knot spacing [s] (default 0.002)");
   sub.add_option("--imu-decimation", o->imu_decimation, "use every n-th IMU sample (default 2)");
   sub.add_option("--max-iterations", o->max_iterations, "solver iterations per pass (default 20)");
-  sub.add_option("--chunk-seconds", o->chunk_seconds,
-                 "identify chunk by chunk, each at least S s cut at a rest (long records; default: one problem)")
-      ->check(CLI::PositiveNumber);
+  CLI::Option* chunk =
+      sub.add_option("--chunk-seconds", o->chunk_seconds,
+                     "identify chunk by chunk, each at least S s cut at a rest (long records; default: one problem)")
+          ->check(CLI::PositiveNumber);
+  sub.add_option("--chunk-every", o->chunk_every,
+                 "with --chunk-seconds, a documented decimation: solve only every K-th chunk (1st, K+1-th, ...)")
+      ->check(CLI::PositiveNumber)
+      ->needs(chunk);
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
                  "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
   sub.add_flag("--verbose", o->verbose, "print Ceres' full report");

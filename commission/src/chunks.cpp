@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 
 namespace hexapose::commission {
@@ -73,6 +74,21 @@ bool ChunkBuilder::take(CommissioningRecord* chunk) {
   *chunk = std::move(done_.front());
   done_.pop_front();
   return true;
+}
+
+std::string describeDecimation(const IdentifyResult& r, double rate_hz, int chunk_every) {
+  char head[256];
+  std::snprintf(head, sizeof head,
+                "decimated (--chunk-every %d): %d of %d chunks solved (%.1f s of %.1f s), the rest read and checked; "
+                "solved chunks from t =",
+                chunk_every, r.chunks, r.chunks + r.chunks_skipped, static_cast<double>(r.samples) / rate_hz,
+                static_cast<double>(r.samples + r.samples_skipped) / rate_hz);
+  std::string line = head;
+  for (const double t0 : r.chunk_starts) {
+    std::snprintf(head, sizeof head, " %.1f", t0);
+    line += head;
+  }
+  return line + " s";
 }
 
 ChunkSource chunksOf(const CommissioningRecord& record, double chunk_seconds) {

@@ -13,6 +13,7 @@
 
 #include "banded_covariance.hpp"
 #include "hexapose/commission/chunks.hpp"
+#include "hexapose/core/ensure.hpp"
 #include "hexapose/imu/gravity.hpp"
 #include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
@@ -826,7 +827,8 @@ IdentifyResult identifyMachine(const CommissioningRecord& rec, const fusion::Mac
 }
 
 IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineModel& prior,
-                                const IdentifyOptions& options, double max_encoder_gap) {
+                                const IdentifyOptions& options, double max_encoder_gap, int chunk_every) {
+  HEXAPOSE_ENSURE(chunk_every >= 1, "identifyInChunks: chunk_every must be >= 1");
   IdentifyResult total;
   total.model = prior;
   total.status = IdentifyStatus::Converged;
@@ -843,11 +845,17 @@ IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineMo
     total.message = m;
     return total;
   };
-  while (next(&chunk, &why)) {
+  for (int index = 0; next(&chunk, &why); ++index) {
     const std::string where =
-        "chunk " + std::to_string(total.chunks + 1) +
+        "chunk " + std::to_string(index + 1) +
         (chunk.t.empty() ? std::string() : " (from t = " + std::to_string(chunk.t.front()) + " s)");
     if (!checkRecord(chunk, max_encoder_gap, &why)) return failed(where + ": " + why);
+    if (index % chunk_every != 0) {  // decimated: read and checked, not solved
+      ++total.chunks_skipped;
+      total.samples_skipped += chunk.t.size();
+      continue;
+    }
+    total.chunk_starts.push_back(chunk.t.front());
     Linearisation lin;
     const IdentifyResult r = identifyOne(chunk, prior, options, &lin);
     if (r.status != IdentifyStatus::Converged && r.status != IdentifyStatus::NoConvergence)

@@ -121,6 +121,14 @@ const fusion::PipelineSample& EstimateRun::push(const EstimateInput& in) {
   return sample_;
 }
 
+void EstimateRun::flushSmoother() noexcept {
+  if (!smoother_) return;
+  try {
+    smoother_->finish();
+  } catch (...) {  // a spill-file error here must not replace the error that stopped the run
+  }
+}
+
 EstimateSummary EstimateRun::finish() {
   EstimateSummary s;
   s.ok = started_;
@@ -163,10 +171,15 @@ EstimateSummary runEstimate(const Geometry& geometry, const fusion::CorrectorOpt
   }
   if (!run.start(in, &failed.message)) return failed;
   int64_t n = 0;
-  while (source(&in)) {
-    const fusion::PipelineSample& out = run.push(in);
-    if (sink) sink(in, out);
-    if (progress && ++n % progress_every == 0) progress(n);
+  try {
+    while (source(&in)) {
+      const fusion::PipelineSample& out = run.push(in);
+      if (sink) sink(in, out);
+      if (progress && ++n % progress_every == 0) progress(n);
+    }
+  } catch (...) {
+    run.flushSmoother();  // the rows before a bad one reach the smoothed sink too, then the error
+    throw;
   }
   EstimateSummary summary = run.finish();
   if (summary.samples == 0) {

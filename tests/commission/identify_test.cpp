@@ -324,3 +324,53 @@ TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
     EXPECT_GT(p.fitted_sigma, 0.0) << p.name;
   }
 }
+
+// Issue 15, the documented decimation (--chunk-every): every k-th chunk is solved, the others
+// are read, checked and counted. The result is exactly that of the chunks solved alone.
+TEST(Identify, DecimatedChunksEqualTheSolvedChunksAlone) {
+  Case c = exactCase(2, true, nullptr, 0.004);
+  c.options.imu_decimation = 2;
+  std::vector<commission::CommissioningRecord> all;
+  {
+    const commission::ChunkSource next = commission::chunksOf(c.record, 0.8);
+    commission::CommissioningRecord chunk;
+    std::string why;
+    while (next(&chunk, &why)) all.push_back(chunk);
+  }
+  ASSERT_GE(all.size(), 4u);
+  constexpr int kEvery = 3;
+  std::vector<double> starts;
+  size_t solved_samples = 0;
+  size_t k = 0;
+  const commission::ChunkSource solved_only = [&](commission::CommissioningRecord* chunk, std::string*) {
+    if (k >= all.size()) return false;
+    *chunk = all[k];
+    starts.push_back(chunk->t.front());
+    solved_samples += chunk->t.size();
+    k += kEvery;
+    return true;
+  };
+  const commission::IdentifyResult alone = commission::identifyInChunks(solved_only, c.prior, c.options, 2e-3);
+  const commission::IdentifyResult r =
+      commission::identifyInChunks(commission::chunksOf(c.record, 0.8), c.prior, c.options, 2e-3, kEvery);
+  ASSERT_TRUE(alone.usable()) << alone.message;
+  ASSERT_TRUE(r.usable()) << r.message;
+  const int solved = static_cast<int>((all.size() + kEvery - 1) / kEvery);
+  EXPECT_EQ(r.chunks, solved);
+  EXPECT_EQ(r.chunks_skipped, static_cast<int>(all.size()) - solved);
+  EXPECT_EQ(r.samples, solved_samples);
+  EXPECT_EQ(r.samples + r.samples_skipped, c.record.t.size());
+  EXPECT_EQ(r.chunk_starts, starts);
+  EXPECT_EQ(alone.chunks_skipped, 0);
+  ASSERT_EQ(r.parameters.size(), alone.parameters.size());
+  for (size_t i = 0; i < r.parameters.size(); ++i) {
+    // the same problems (to Ceres' threaded sums): equal far inside a sigma
+    const double sigma = alone.parameters[i].fitted_sigma;
+    EXPECT_NEAR(r.parameters[i].fitted, alone.parameters[i].fitted, 1e-6 * sigma) << r.parameters[i].name;
+    EXPECT_NEAR(r.parameters[i].fitted_sigma, sigma, 1e-6 * sigma) << r.parameters[i].name;
+  }
+  const std::string line = commission::describeDecimation(r, 1000.0, kEvery);
+  EXPECT_NE(line.find("--chunk-every 3): " + std::to_string(solved) + " of " + std::to_string(all.size()) + " chunks"),
+            std::string::npos)
+      << line;
+}

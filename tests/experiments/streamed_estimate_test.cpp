@@ -126,5 +126,57 @@ TEST(StreamedEstimate, AMalformedRowDeepInTheRecordStopsAfterTheRowsBeforeIt) {
   EXPECT_NE(last_row, std::string::npos);
 }
 
+// With --smooth (apps/commands/estimate.cpp): the smoother's open window at the bad row is
+// smoothed before the error stops the run, so smoothed.csv too holds every row before it
+// (issue 15: nothing lost), then the same trailer.
+TEST(StreamedEstimate, WithTheSmootherEveryRowBeforeAMalformedOneIsSmoothedAndWritten) {
+  const io::ScenarioConfig config =
+      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml");
+  const experiments::SimulatedEstimate e = experiments::simulateForEstimate(*config.hexapod, config.seed);
+  ASSERT_TRUE(e.ok) << e.message;
+  const long bad_line = 2002;  // data row 2000, inside a smoother window (windows close at rests after 2 s)
+  const RecordFiles f = writeRecord(e, bad_line);
+  ASSERT_GT(f.rows, 2100);
+  io::RecordedExperimentReader files(e.setup.geometry, f.imu, f.encoders, f.commanded, f.truth);
+  const experiments::EstimateSetup setup =
+      experiments::recordedSetup(e.setup.geometry, e.setup.imu_model, files.rateHz());
+  experiments::EstimateChoices choices;
+  choices.smooth = true;
+  const fusion::CorrectorOptions options = experiments::estimateCorrectorOptions(setup, choices);
+  const fusion::SmootherOptions smoother;
+  const std::string out = scratch("smoothed.csv");
+  io::EstimateCsvWriter smoothed(out, true, setup.geometry.p_p_tcp);
+  int64_t filtered = 0, smoothed_rows = 0;
+  double last_t = 0.0;
+  const std::string message = inputError([&] {
+    try {
+      experiments::runEstimate(
+          setup.geometry, options, true, setup.rate_hz,
+          [&](experiments::EstimateInput* in) {
+            io::RecordRow row;
+            if (!files.next(&row)) return false;
+            *in = {row.imu, row.encoders, row.T_b_p_commanded, row.T_b_p_truth};
+            return true;
+          },
+          [&](const experiments::EstimateInput&, const fusion::PipelineSample&) { ++filtered; }, {}, 4096, &smoother,
+          [&](const fusion::PipelineSample& s, const Pose& T_b_p_truth) {
+            smoothed.write(s, T_b_p_truth);
+            last_t = s.output.t;
+            ++smoothed_rows;
+          });
+    } catch (const std::exception& x) {
+      smoothed.stop(x.what());
+      throw;
+    }
+  });
+  EXPECT_NE(message.find(f.imu + ":2002: column 'ax'"), std::string::npos) << message;
+  EXPECT_EQ(filtered, 1999);
+  EXPECT_EQ(smoothed_rows, 1999);
+  EXPECT_NEAR(last_t, e.imu[1999].t, 1e-9);
+  const std::string csv = readFile(out);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n') - 3, 1999);
+  EXPECT_NE(csv.find("\n# stopped at " + f.imu + ":2002: column 'ax'"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace hexapose

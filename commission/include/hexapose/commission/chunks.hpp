@@ -26,8 +26,21 @@ using ChunkSource = std::function<bool(CommissioningRecord* chunk, std::string* 
 /// move the play rests on a flank): on exact data the combined fit is within 10 % of each
 /// parameter's distance from the nominal (tests/commission), not exact. Memory is that of one
 /// chunk; every chunk passes checkRecord(max_encoder_gap) and must have a covariance.
+///
+/// Decimation (`chunk_every` = k > 1), for records whose whole solve would take too long (at
+/// about 5 CPU-s of solve per record second, 30 minutes is hours): only chunks 1, k + 1,
+/// 2k + 1, ... are solved and combined; the others are read and checked, then dropped
+/// (IdentifyResult::chunks_skipped, samples_skipped; chunk_starts lists the chunks solved). The
+/// result is the information of the chunks solved only: its sigmas are about sqrt(k) wider
+/// than the whole record's would be, and honest for that. Time and memory are those of the
+/// chunks solved plus reading the record. With a periodic excitation, choose k so that the
+/// chunks solved fall at different phases of it (k chunks not a whole number of periods).
 IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineModel& prior,
-                                const IdentifyOptions& options, double max_encoder_gap);
+                                const IdentifyOptions& options, double max_encoder_gap, int chunk_every = 1);
+
+/// The line `commission` prints about a decimated result (r.chunks_skipped > 0): how many chunks
+/// of how many were solved, their share of the record [s] at `rate_hz`, and their start times.
+std::string describeDecimation(const IdentifyResult& r, double rate_hz, int chunk_every);
 
 /// True when the commanded lengths at samples i - 2 .. i + 2 are equal (within 0.1 nm): the
 /// machine is at rest there, a place to cut a record into chunks (the commanded acceleration

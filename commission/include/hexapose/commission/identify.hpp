@@ -147,6 +147,11 @@ struct IdentifyResult {
   double solve_seconds = 0.0, covariance_seconds = 0.0;
   size_t samples = 0;  ///< of the record (all chunks)
   int chunks = 1;      ///< identifyInChunks: how many were combined
+  /// identifyInChunks with chunk_every > 1 (a documented decimation): the chunks read and
+  /// checked but not solved, their samples, and the start time [s] of every chunk solved.
+  int chunks_skipped = 0;
+  size_t samples_skipped = 0;
+  std::vector<double> chunk_starts;
   std::string message;
   std::string solver_report;  ///< Ceres' full report of the last pass
   bool usable() const { return status == IdentifyStatus::Converged || status == IdentifyStatus::CovarianceFailed; }

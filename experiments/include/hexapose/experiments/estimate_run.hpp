@@ -114,6 +114,10 @@ class EstimateRun {
   /// One sample; the returned reference is valid until the next push().
   const fusion::PipelineSample& push(const EstimateInput& in);
   EstimateSummary finish();
+  /// When a run stops early (an input error): smooths the open window, so that every sample
+  /// pushed so far reaches the smoothed sink; its own errors are swallowed (the caller reports
+  /// the one that stopped the run). No-op without a smoother.
+  void flushSmoother() noexcept;
 
  private:
   struct Pending {
@@ -145,7 +149,7 @@ EstimateSource sourceOf(const SimulatedEstimate& e);
 
 /// The whole streamed run: the first sample from `source` starts it, every later one is
 /// pushed and handed to `sink`. An exception from source or sink propagates (the samples
-/// before it have reached the sink).
+/// before it have reached the sink, and with a smoother the smoothed sink: EstimateRun::flushSmoother).
 EstimateSummary runEstimate(const Geometry& geometry, const fusion::CorrectorOptions& options, bool with_truth,
                             double rate_hz, const EstimateSource& source, const EstimateSink& sink = {},
                             const EstimateProgress& progress = {}, int64_t progress_every = 4096,
