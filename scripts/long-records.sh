@@ -74,6 +74,6 @@ for m in "${minutes[@]}"; do
   size=$(du -m "$rec/out/estimate.csv" | cut -f1)
   printf '| %s min | estimate%s | %d | %.1f | %s | %.0f | %s | %s |\n' "$m" "${smooth[@]+ --smooth}" "$samples" "$wall" "$cpu" \
     "$(echo "$samples / $wall" | bc -l)" "$rss" "$size"
-  [ ${#smooth[@]} -eq 0 ] || grep -E '^\| *fused' "$rec/stdout.txt" || true
+  [ ${#smooth[@]} -eq 0 ] || grep -E '^\| hexapose fused' "$rec/stdout.txt" || true
   [ "${KEEP:-0}" = 1 ] || rm -rf "$rec"
 done

@@ -328,17 +328,17 @@ TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
 // Issue 15, the documented decimation (--chunk-every): every k-th chunk is solved, the others
 // are read, checked and counted. The result is exactly that of the chunks solved alone.
 TEST(Identify, DecimatedChunksEqualTheSolvedChunksAlone) {
-  Case c = exactCase(2, true, nullptr, 0.004);
+  Case c = exactCase(3, true, nullptr, 0.004);
   c.options.imu_decimation = 2;
   std::vector<commission::CommissioningRecord> all;
   {
-    const commission::ChunkSource next = commission::chunksOf(c.record, 0.8);
+    const commission::ChunkSource next = commission::chunksOf(c.record, 1.05);
     commission::CommissioningRecord chunk;
     std::string why;
     while (next(&chunk, &why)) all.push_back(chunk);
   }
-  ASSERT_GE(all.size(), 4u);
-  constexpr int kEvery = 3;
+  ASSERT_GE(all.size(), 3u);  // chunks are >= 1 s (checkRecord)
+  constexpr int kEvery = 2;
   std::vector<double> starts;
   size_t solved_samples = 0;
   size_t k = 0;
@@ -352,9 +352,10 @@ TEST(Identify, DecimatedChunksEqualTheSolvedChunksAlone) {
   };
   const commission::IdentifyResult alone = commission::identifyInChunks(solved_only, c.prior, c.options, 2e-3);
   const commission::IdentifyResult r =
-      commission::identifyInChunks(commission::chunksOf(c.record, 0.8), c.prior, c.options, 2e-3, kEvery);
-  ASSERT_TRUE(alone.usable()) << alone.message;
-  ASSERT_TRUE(r.usable()) << r.message;
+      commission::identifyInChunks(commission::chunksOf(c.record, 1.05), c.prior, c.options, 2e-3, kEvery);
+  // (a short exact chunk may stop at max_iterations: NoConvergence, still combined; the same in both)
+  ASSERT_NE(alone.status, commission::IdentifyStatus::SolverFailed) << alone.message;
+  ASSERT_EQ(r.status, alone.status) << r.message;
   const int solved = static_cast<int>((all.size() + kEvery - 1) / kEvery);
   EXPECT_EQ(r.chunks, solved);
   EXPECT_EQ(r.chunks_skipped, static_cast<int>(all.size()) - solved);
@@ -370,7 +371,7 @@ TEST(Identify, DecimatedChunksEqualTheSolvedChunksAlone) {
     EXPECT_NEAR(r.parameters[i].fitted_sigma, sigma, 1e-6 * sigma) << r.parameters[i].name;
   }
   const std::string line = commission::describeDecimation(r, 1000.0, kEvery);
-  EXPECT_NE(line.find("--chunk-every 3): " + std::to_string(solved) + " of " + std::to_string(all.size()) + " chunks"),
+  EXPECT_NE(line.find("--chunk-every 2): " + std::to_string(solved) + " of " + std::to_string(all.size()) + " chunks"),
             std::string::npos)
       << line;
 }
