@@ -177,7 +177,7 @@ Runner setup(CLI::App& sub) {
           ->check(CLI::PositiveNumber);
   sub.add_option("--chunk-every", o->chunk_every,
                  "with --chunk-seconds, a documented decimation: solve only every K-th chunk (1st, K+1-th, ...)")
-      ->check(CLI::PositiveNumber)
+      ->check(CLI::Range(1, 1000000))
       ->needs(chunk);
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
                  "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
