@@ -10,7 +10,7 @@
 # decimation `commission --chunk-every k`: only every k-th chunk is solved (the rest read and
 # checked), e.g. `scripts/commission-long.sh 30 10 30` solves 6 chunks of about 10 s spread
 # over the 30 minutes (about the solve of one 60-s record; 30 chunks of ~10.2 s are ~5 excitation
-# blocks and 11 s, so successive solved chunks fall 11 s further into the 59-s block).
+# blocks and 8 s, so successive solved chunks fall about 8 s further into the 59-s block).
 # The truth (the plant file's as-built values, the sensor's calibration at the run's time since
 # power-on) and the prior come from a 5.5-s slice of the same scenario run by `commission
 # --scenario` (its JSON has the truth column); the long record itself is read as recorded files,
