@@ -167,9 +167,25 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     (*nis)[k] = d2;
     last_d2_ = std::max(last_d2_, d2);
     if (!(d2 <= options_.strut_gate_chi2)) continue;
-    const VecS K = PHt / S;
-    dx += K * r;
-    for (int j = 0; j < kStates; ++j) P_.col(j) -= K * PHt[j];  // rank one, column by column
+    VecS K = PHt / S;
+    if (options_.consider_compliance) {
+      // Schmidt update: K = [K_x; 0], P - K (P h^T)^T - (P h^T) K^T + K S K^T. Column j
+      // outside the compliance block (K_j = PHt_j / S) loses PHt K_j, column j inside it
+      // (K_j = 0) loses K PHt_j: P_cc stays, each cross covariance is corrected once, at the
+      // cost of the ordinary rank-one update.
+      K.segment<6>(kCompliance).setZero();
+      dx += K * r;
+      for (int j = 0; j < kStates; ++j) {
+        if (j >= kCompliance && j < kCompliance + 6) {
+          P_.col(j) -= K * PHt[j];
+        } else {
+          P_.col(j) -= PHt * K[j];
+        }
+      }
+    } else {
+      dx += K * r;
+      for (int j = 0; j < kStates; ++j) P_.col(j) -= K * PHt[j];  // rank one, column by column
+    }
     ++used;
   }
   P_ = 0.5 * (P_ + P_.transpose());

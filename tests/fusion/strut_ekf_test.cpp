@@ -53,5 +53,62 @@ TEST(StrutEkf, EncoderJacobianMatchesFiniteDifferences) {
   EXPECT_GT(H.middleCols<3>(fusion::strut_ekf::kPos).norm(), 0.5);
 }
 
+// With consider_compliance the six updates are the Schmidt-Kalman filter's: the gain rows of
+// the compliance errors are zero, P+ = (I - K h) P (I - K h)^T + K r K^T strut by strut, so
+// the compliance values and their own covariance block stay as they were while every cross
+// covariance is corrected (the one-sided rank-one form would leave P_cx wrong).
+TEST(StrutEkf, ConsiderComplianceIsTheSchmidtUpdate) {
+  using namespace fusion::strut_ekf;
+  const Geometry g = defaultMachineToolGeometry();
+  fusion::StrutFilterState x;
+  const Pose T_b_i = g.T_b_p_home * g.T_p_i;
+  x.nav.R_b_i = T_b_i.R;
+  x.nav.p_b_i = T_b_i.p;
+  x.compliance << 0.05, -0.02, 0.0, 0.1, -0.1, 0.03;
+  imu::ImuSample sample;
+  sample.f_i = T_b_i.R.transpose() * Vec3(0.0, 0.0, 9.81);
+  fusion::StrutEkfOptions options;
+  options.consider_compliance = true;
+  fusion::StrutEkf ekf(options);
+  ekf.reset(x, sample, Vec3::Constant(1e-2), Vec3::Constant(1e-5), StrutLengths::Constant(2e-6),
+            StrutLengths::Constant(0.3), 1e-3);
+  // one propagation, so that pose and biases are correlated
+  imu::ImuSample next = sample;
+  next.t = 1e-3;
+  next.f_i += Vec3(0.5, -0.2, 0.1);
+  next.w_i = Vec3(1e-3, -2e-3, 3e-3);
+  ASSERT_EQ(ekf.propagate(next, Vec3(0.0, 0.0, -9.81)), fusion::EkfStatus::Ok);
+  fusion::StrutLoadInput load;
+  load.flex << 30e-6, 32e-6, 28e-6, 31e-6, 29e-6, 30e-6;
+  load.sag << 20e-6, 21e-6, 19e-6, 22e-6, 20e-6, 21e-6;
+  load.d_flex_d_accel_bias.setConstant(3e-6);
+  load.reading_rate.setConstant(1e-3);
+  const fusion::StrutFilterState before = ekf.x();
+  fusion::MatS P = ekf.covariance();
+  StrutLengths z_pred;
+  fusion::StrutJacobian H;
+  fusion::predictEncoders(g, before, load, &z_pred, &H);
+  const StrutLengths variance = StrutLengths::Constant(1e-12);
+  for (int k = 0; k < 6; ++k) {
+    const fusion::RowS h = H.row(k);
+    const double S = h * P * h.transpose() + variance[k];
+    fusion::VecS K = P * h.transpose() / S;
+    K.segment<6>(kCompliance).setZero();
+    const fusion::MatS A = fusion::MatS::Identity() - K * h;
+    P = A * P * A.transpose() + K * variance[k] * K.transpose();
+  }
+  const Eigen::Matrix<double, 6, 6> P_cc_before = ekf.covariance().block<6, 6>(kCompliance, kCompliance);
+  StrutLengths z = z_pred + StrutLengths::Constant(0.5e-6), nis;
+  ASSERT_EQ(ekf.updateStruts(g, z, variance, load, &nis), 6);
+  const fusion::MatS& P_filter = ekf.covariance();
+  EXPECT_LT((P_filter - P).cwiseAbs().maxCoeff(), 1e-9 * P.cwiseAbs().maxCoeff());
+  EXPECT_EQ(ekf.x().compliance, before.compliance);
+  EXPECT_EQ(P_filter.block<6, 6>(kCompliance, kCompliance), P_cc_before);
+  // the cross covariances did change (the pose learnt something correlated with c)
+  EXPECT_GT(P_filter.block<6, 6>(kTheta, kCompliance).cwiseAbs().maxCoeff(), 0.0);
+  // the pose moved, the compliance did not
+  EXPECT_GT((ekf.x().nav.p_b_i - before.nav.p_b_i).norm(), 0.0);
+}
+
 }  // namespace
 }  // namespace hexapose

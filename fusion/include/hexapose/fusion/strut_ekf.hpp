@@ -68,6 +68,11 @@ struct StrutEkfOptions {
   double compliance_random_walk = 1e-3;   ///< [1/sqrt(s)]
   double time_offset_random_walk = 1e-7;  ///< [s/sqrt(s)]
   double strut_gate_chi2 = 25.0;          ///< 1-dof gate per strut (5 sigma)
+  /// Compliance errors as consider (Schmidt) parameters: their covariance and correlations
+  /// are carried and enter every gain, but an update never moves them (gain row zero), so
+  /// the filter knows that the flex error of one strut persists over a whole acceleration
+  /// instead of averaging it as white noise, without fitting a value motion barely shows.
+  bool consider_compliance = false;
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
   bool keep_prior = false;
