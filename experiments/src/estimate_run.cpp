@@ -58,6 +58,7 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   } else if (options.machine.flex.enabled() && setup.encoder_resolution > 0.0) {
     options.strut_length_sigma = setup.encoder_resolution / std::sqrt(12.0);
   }
+  fusion::adaptToHoldingGyro(setup.geometry, &options);
   return options;
 }
 

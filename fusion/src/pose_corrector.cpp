@@ -75,6 +75,19 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction);
 }
 
+bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options) {
+  const double one_second = 1.0;
+  const double radius = geometry.P_p.colwise().norm().mean();
+  const double gyro_angle = options->ekf.gyro_noise_density * std::sqrt(one_second);
+  if (!options->machine.flex.enabled() || !(radius > 0.0) || !(gyro_angle < options->strut_length_sigma / radius)) {
+    return false;
+  }
+  options->compliance_consider = true;
+  options->fallback_max_position = 0.0;
+  options->fallback_max_rotation = 0.0;
+  return true;
+}
+
 namespace {
 
 /// The options, after requireValid (the constructor's first initialiser runs it).
@@ -102,7 +115,8 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
   f.strut_gate_chi2 = o.strut_gate_chi2;
   f.keep_prior = o.keep_filter_prior;
   // without compliance states their prior enters as noise (step()); the states stay at 0
-  f.compliance_random_walk = o.compliance_states ? o.compliance_random_walk : 0.0;
+  f.compliance_random_walk = o.compliance_states || o.compliance_consider ? o.compliance_random_walk : 0.0;
+  f.consider_compliance = o.compliance_consider && !o.compliance_states;
   f.backlash_random_walk = o.backlash_random_walk;
   return f;
 }
@@ -208,7 +222,7 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   }
   compliance_sigma_ = compliance_sigma;
   ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
-             options_.compliance_states ? compliance_sigma : StrutLengths::Zero(),
+             options_.compliance_states || options_.compliance_consider ? compliance_sigma : StrutLengths::Zero(),
              options_.time_offset_state ? model_.sigma.time_offset : 0.0);
   last_raw_ = sample;
   last_good_ = sample;
@@ -426,7 +440,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
       variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
       if (!options_.time_offset_state) variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
-      if (!options_.compliance_states) {
+      if (!options_.compliance_states && !options_.compliance_consider) {
         // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
         variance += compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
       }

@@ -23,6 +23,7 @@ inline fusion::CorrectorOptions nominalOptions(const sim::HexapodScenario& scena
   o.machine.sag = {d.sag_mass, d.sag_stiffness};
   o.strut_length_sigma = d.encoder_resolution / std::sqrt(12.0);
   o.keep_filter_prior = keep_filter_prior;
+  fusion::adaptToHoldingGyro(scenario.geometry, &o);
   return o;
 }
 

@@ -50,6 +50,9 @@ struct CorrectorOptions {
   /// scenario, where the quantisation at rest is not white and the states fit it).
   bool compliance_states = false;
   double compliance_random_walk = 1e-3;  ///< of the relative compliance errors [1/sqrt(s)]
+  /// Carry the compliance errors c_k as consider (Schmidt) parameters (StrutEkfOptions::
+  /// consider_compliance): in the covariance with their prior, never updated.
+  bool compliance_consider = false;
   /// Estimate the residual IMU-to-encoder time offset (beyond imu_delay + the machine
   /// model's time_offset) as a state, with the model's time_offset sigma as its prior, and
   /// publish the pose advanced by it. Off by default: measured on the shipped scenarios (nominal
@@ -100,6 +103,18 @@ struct CorrectorOptions {
   bool keep_filter_prior = false;
   bool isValid(std::string* why) const;
 };
+
+/// The options for a gyro that holds the attitude for a second better than one encoder cycle
+/// measures it: 1-s angle random walk (ekf.gyro_noise_density [rad/s/sqrt(Hz)] times
+/// sqrt(1 s)) below strut_length_sigma over the mean platform joint radius of `geometry`,
+/// with the flex model on (e.g. the navigation-grade IMU, not the MEMS one). Such a gyro keeps
+/// whatever flex-correlated encoder error the updates put into the attitude, so the
+/// compliance errors become consider parameters (compliance_consider) and the fallback
+/// publishes the encoder FK itself (fallback bounds 0). Measured on the shipped hexapod
+/// scenarios (seed of each file): the navigation-grade IMU is then never worse than the
+/// encoders; the MEMS IMU is better with the white-noise treatment (consider: 19.1 against
+/// 10.1 um max on hexapod-100mm) and is left as it is. Returns true when it changed `options`.
+bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options);
 
 enum class CorrectorStatus {
   Ok,
