@@ -103,9 +103,9 @@ TEST(StrutEkf, ConsiderComplianceIsTheSchmidtUpdate) {
   const fusion::MatS& P_filter = ekf.covariance();
   EXPECT_LT((P_filter - P).cwiseAbs().maxCoeff(), 1e-9 * P.cwiseAbs().maxCoeff());
   EXPECT_EQ(ekf.x().compliance, before.compliance);
-  EXPECT_EQ(P_filter.block<6, 6>(kCompliance, kCompliance), P_cc_before);
+  EXPECT_TRUE((P_filter.block<6, 6>(kCompliance, kCompliance) == P_cc_before));
   // the cross covariances did change (the pose learnt something correlated with c)
-  EXPECT_GT(P_filter.block<6, 6>(kTheta, kCompliance).cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_GT((P_filter.block<6, 6>(kTheta, kCompliance).cwiseAbs().maxCoeff()), 0.0);
   // the pose moved, the compliance did not
   EXPECT_GT((ekf.x().nav.p_b_i - before.nav.p_b_i).norm(), 0.0);
 }
