@@ -55,6 +55,27 @@ TEST(FkPeers, EverySolverSolvesTrackingAndColdOnTheGeneralGeometry) {
   expectAllSolve(general(), Scenario::Cold, 20);
 }
 
+// The two Ceres peers solve one problem (xi about the seed, through hexapose::lie) and differ
+// only in how the Jacobian is formed. Exact derivatives both, so Levenberg-Marquardt takes the
+// same steps: a wrong analytic Jacobian, or a core that Jets cannot differentiate, would show
+// as different iteration counts or poses.
+TEST(FkPeers, CeresAnalyticAndAutodiffTakeTheSameSteps) {
+  const Geometry g = defaultMachineToolGeometry();
+  auto analytic = makeSolver("ceres-analytic", g);
+  auto autodiff = makeSolver("ceres-autodiff", g);
+  for (Scenario scenario : {Scenario::Tracking, Scenario::Cold}) {
+    const auto cases = makeScenario(g, scenario, fewPoses(30));
+    for (size_t i = 0; i < cases.size(); ++i) {
+      const SolveResult a = analytic->solve(cases[i].lengths, cases[i].T_b_p_seed);
+      const SolveResult d = autodiff->solve(cases[i].lengths, cases[i].T_b_p_seed);
+      ASSERT_EQ(a.status, SolveStatus::Converged) << toString(scenario) << " case " << i;
+      ASSERT_EQ(d.status, SolveStatus::Converged) << toString(scenario) << " case " << i;
+      EXPECT_EQ(a.iterations, d.iterations) << toString(scenario) << " case " << i;
+      EXPECT_LT(poseError(a.T_b_p, d.T_b_p).norm(), 1e-12) << toString(scenario) << " case " << i;
+    }
+  }
+}
+
 TEST(FkPeers, StressFailuresAreReportedNeverSilent) {
   const Geometry g = defaultMachineToolGeometry();
   const auto cases = makeScenario(g, Scenario::Stress, fewPoses(40));

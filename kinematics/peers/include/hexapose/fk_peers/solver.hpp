@@ -4,8 +4,9 @@
 ///
 /// Solvers (names as on the command line):
 ///   hexapose        hexapose::forwardKinematics (Newton on SE(3), exponential-map update)
-///   ceres-analytic  Ceres 2.1 Levenberg-Marquardt, DENSE_QR, analytic SizedCostFunction
-///   ceres-autodiff  the same with AutoDiffCostFunction
+///   ceres-analytic  Ceres 2.1 Levenberg-Marquardt, DENSE_QR, on xi in R^6 with
+///                   T_b_p = T_b_p_seed * Exp(xi) (hexapose::lie), analytic SizedCostFunction
+///   ceres-autodiff  the same residual with AutoDiffCostFunction (the Lie core on Jets)
 ///   kinsol          SUNDIALS KINSOL 6.4 dense Newton with line search (KIN_LINESEARCH)
 ///   eigen-hybrj     Eigen unsupported HybridNonLinearSolver (MINPACK hybrj, analytic Jacobian)
 ///   rpy-newton      the CNC hexapod module baseline: Newton with the base-frame Jacobian rows,
