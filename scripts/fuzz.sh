@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # scripts/fuzz.sh [SECONDS] [TARGET...]: builds the libFuzzer targets of tests/fuzz with
-# clang (ASan + UBSan, into build/fuzz or $HEXAPOSE_FUZZ_BUILD) and runs each target for
+# clang (ASan + UBSan, -DHEXAPOSE_FUZZ=ON, into build/fuzz or $HEXAPOSE_FUZZ_BUILD: an
+# existing tree configured with HEXAPOSE_FUZZ, as run-tests.sh's sanitizer tree, is used as it
+# is) and runs each target for
 # SECONDS (default 60), two at a time, from its seed corpus tests/fuzz/corpus/<name>
 # (fuzz_csv_pose -> csv_pose). New inputs go to build/fuzz/corpus/<name>; a crash, leak,
 # timeout (10 s per input) or out-of-memory input goes to build/fuzz/findings/<name>/ and
@@ -10,9 +12,16 @@ seconds=${1:-60}
 shift || true
 root=$(cd "$(dirname "$0")/.." && pwd)
 dir=${HEXAPOSE_FUZZ_BUILD:-$root/build/fuzz}
-launcher=()
-if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-CXX=clang++ cmake -S "$root/tests/fuzz" -B "$dir" -G Ninja "${launcher[@]}" >/dev/null
+if [ ! -f "$dir/CMakeCache.txt" ]; then
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+  CC=clang CXX=clang++ cmake -S "$root" -B "$dir" -G Ninja "${launcher[@]}" -DCMAKE_BUILD_TYPE=Debug \
+    -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DHEXAPOSE_FUZZ=ON \
+    -DHEXAPOSE_BUILD_TESTS=OFF -DHEXAPOSE_BUILD_BENCHMARKS=OFF >/dev/null
+elif ! grep -q '^HEXAPOSE_FUZZ:BOOL=ON' "$dir/CMakeCache.txt"; then
+  echo "fuzz.sh: $dir is a build tree without -DHEXAPOSE_FUZZ=ON (remove it or set HEXAPOSE_FUZZ_BUILD)" >&2
+  exit 2
+fi
 cmake --build "$dir" -j 2 --target fuzz_all
 if [ $# -gt 0 ]; then targets=("$@"); else mapfile -t targets <"$dir/fuzz-targets.txt"; fi
 

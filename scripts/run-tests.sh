@@ -16,17 +16,22 @@ echo "== release build (-O2 -DNDEBUG), tests and brief benchmarks"
 bash scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release
 ctest --test-dir build/release -j 2 --output-on-failure
 
-# -g1 (line tables: every sanitizer report still names file:line) instead of -g: the full
-# debug info of the Eigen-heavy code took 35-45 % of this build's CPU time (three TUs measured,
-# GCC 12: 32 -> 20, 33 -> 18, 34 -> 22 s), the largest phase of the run.
-echo "== AddressSanitizer + UndefinedBehaviorSanitizer build, tests"
-bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
-  -DHEXAPOSE_SANITIZE=ON -DHEXAPOSE_BUILD_BENCHMARKS=OFF
+# One sanitizer tree for the test suites and the fuzz targets: clang, AddressSanitizer +
+# UndefinedBehaviorSanitizer, libFuzzer's coverage instrumentation (-DHEXAPOSE_FUZZ=ON), line
+# tables only (every report still names file:line). Measured: clang compiles these Eigen-heavy
+# sources in about 0.65 x GCC 12's CPU time at the same flags, and the fuzz targets no longer
+# need a second build of every library.
+echo "== AddressSanitizer + UndefinedBehaviorSanitizer build (clang, with the fuzz targets), tests"
+if [ -f build/asan/CMakeCache.txt ] && ! grep -q '^HEXAPOSE_FUZZ:BOOL=ON' build/asan/CMakeCache.txt; then
+  rm -rf build/asan  # a sanitizer tree of an older checkout (GCC, no fuzz targets)
+fi
+CC=clang CXX=clang++ bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug \
+  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DHEXAPOSE_FUZZ=ON -DHEXAPOSE_BUILD_BENCHMARKS=OFF
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan -j 2 --output-on-failure -LE slow
 
 # --- H4 hardening (issue 14): a 10 s smoke run of every libFuzzer target (tests/fuzz, built
-# with clang, ASan + UBSan, into build/fuzz); any crash, leak, timeout or UB fails the run.
-# The 60 s bounded run of each target is `bash scripts/fuzz.sh`.
+# above); any crash, leak, timeout or UB fails the run. The 60 s bounded run of each target is
+# `bash scripts/fuzz.sh`.
 echo "== fuzz smoke (10 s per target)"
-bash scripts/fuzz.sh 10
+HEXAPOSE_FUZZ_BUILD="$root/build/asan" bash scripts/fuzz.sh 10

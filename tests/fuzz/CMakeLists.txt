@@ -1,37 +1,12 @@
-# libFuzzer targets for every reader and the command line (issue 14). A project of its own,
-# configured with clang, so the main build stays untouched:
-#   CXX=clang++ cmake -S tests/fuzz -B build/fuzz -G Ninja && cmake --build build/fuzz
-# (scripts/fuzz.sh does this and runs each target). The hexapose tree is added as a
-# subproject without its tests and benchmarks, every source instrumented for coverage and
-# built with AddressSanitizer + UndefinedBehaviorSanitizer.
-cmake_minimum_required(VERSION 3.22)
-project(hexapose_fuzz LANGUAGES CXX)
-if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
-  message(FATAL_ERROR "tests/fuzz needs clang (libFuzzer): configure with CXX=clang++")
-endif()
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE Fuzz)
-endif()
-set(CMAKE_CXX_FLAGS_FUZZ "-O1 -gline-tables-only")
-
-set(HEXAPOSE_BUILD_TESTS OFF CACHE BOOL "" FORCE)
-set(HEXAPOSE_BUILD_BENCHMARKS OFF CACHE BOOL "" FORCE)
-set(HEXAPOSE_SANITIZE OFF CACHE BOOL "" FORCE)
-add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined
-  -fno-omit-frame-pointer)
-add_link_options(-fsanitize=address,undefined)
-# As the main sanitizer build (CMakeLists.txt): every object agrees with the static libceres.a
-# on Eigen's allocator.
-add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
-
+# libFuzzer targets for every reader and the command line (issue 14), built in the hexapose
+# tree itself when it is configured with -DHEXAPOSE_FUZZ=ON (clang; the top-level
+# CMakeLists.txt then instruments every source for coverage and builds with AddressSanitizer +
+# UndefinedBehaviorSanitizer):
+#   CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DHEXAPOSE_FUZZ=ON && cmake --build build/fuzz --target fuzz_all
+# scripts/fuzz.sh does this and runs each target; scripts/run-tests.sh builds them in its
+# sanitizer tree beside the test suites. Each target's binary and the list fuzz-targets.txt
+# go to the top of the build tree.
 get_filename_component(HEXAPOSE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
-add_subdirectory("${HEXAPOSE_ROOT}" hexapose EXCLUDE_FROM_ALL)
-# Imported targets are scoped to the directory that found them: find again what fuzz_cli links.
-list(APPEND CMAKE_MODULE_PATH "${HEXAPOSE_ROOT}/cmake")
-find_package(Ceres 2.1 REQUIRED)
-find_package(SUNDIALS 6.4 REQUIRED COMPONENTS kinsol nvecserial sunmatrixdense sunlinsoldense)
-find_package(CLI11 2.1 REQUIRED)
-find_package(nlohmann_json 3 REQUIRED)  # the hexapose command writes its JSON with it (fuzz_cli links the command)
 
 set(HEXAPOSE_FUZZ_TARGETS)
 function(hexapose_fuzz_target name source)
@@ -40,6 +15,7 @@ function(hexapose_fuzz_target name source)
   target_link_libraries(${name} PRIVATE hexapose::io)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   target_compile_definitions(${name} PRIVATE HEXAPOSE_SOURCE_DIR="${HEXAPOSE_ROOT}")
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}")
   set(HEXAPOSE_FUZZ_TARGETS ${HEXAPOSE_FUZZ_TARGETS} ${name} PARENT_SCOPE)
 endfunction()
 
@@ -73,26 +49,13 @@ endforeach()
 
 hexapose_fuzz_target(fuzz_peer_nga peer_nga_fuzz.cpp)
 
-# The command line: the real subcommand table, parsed but never run. fuzz_cli takes the
-# `hexapose` target's own sources, definitions and libraries (apps/CMakeLists.txt is the
-# authority), with the main of apps/hexapose.cpp renamed so libFuzzer's main runs.
-get_target_property(_app_dir hexapose SOURCE_DIR)
-get_target_property(_app_sources hexapose SOURCES)
-get_target_property(_app_defs hexapose COMPILE_DEFINITIONS)
-get_target_property(_app_includes hexapose INCLUDE_DIRECTORIES)
-get_target_property(_app_libs hexapose LINK_LIBRARIES)
-set(_cli_sources)
-foreach(_src ${_app_sources})
-  if(NOT IS_ABSOLUTE "${_src}")
-    set(_src "${_app_dir}/${_src}")
-  endif()
-  list(APPEND _cli_sources "${_src}")
-endforeach()
-hexapose_fuzz_target(fuzz_cli cli_fuzz.cpp ${_cli_sources})
-set_source_files_properties(${_app_dir}/hexapose.cpp PROPERTIES COMPILE_DEFINITIONS main=hexapose_cli_main)
-target_compile_definitions(fuzz_cli PRIVATE ${_app_defs})
-target_include_directories(fuzz_cli PRIVATE ${_app_includes})
-target_link_libraries(fuzz_cli PRIVATE ${_app_libs})
+# The command line: the real subcommand table, parsed but never run. fuzz_cli links the
+# `hexapose` command's objects (apps/CMakeLists.txt: hexapose_commands) and compiles its
+# apps/hexapose.cpp with main renamed, so libFuzzer's main runs.
+hexapose_fuzz_target(fuzz_cli cli_fuzz.cpp ${HEXAPOSE_ROOT}/apps/hexapose.cpp)
+set_source_files_properties(${HEXAPOSE_ROOT}/apps/hexapose.cpp TARGET_DIRECTORY fuzz_cli
+  PROPERTIES COMPILE_DEFINITIONS main=hexapose_cli_main)
+target_link_libraries(fuzz_cli PRIVATE hexapose_commands)
 
 add_custom_target(fuzz_all DEPENDS ${HEXAPOSE_FUZZ_TARGETS})
 file(WRITE "${CMAKE_BINARY_DIR}/fuzz-targets.txt" "")
