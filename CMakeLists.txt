@@ -20,18 +20,15 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 option(HEXAPOSE_BUILD_TESTS "Build the GoogleTest suites" ${PROJECT_IS_TOP_LEVEL})
 option(HEXAPOSE_BUILD_BENCHMARKS "Build the Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
 option(HEXAPOSE_SANITIZE "Build with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
-# The libFuzzer targets of tests/fuzz in this same tree (clang only; implies HEXAPOSE_SANITIZE).
-# Every translation unit gets libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link),
+# The libFuzzer targets of tests/fuzz in this same tree (clang only; implies HEXAPOSE_SANITIZE),
 # so one sanitizer build serves both the test suites and the fuzz targets (scripts/run-tests.sh).
+# libFuzzer's coverage instrumentation goes only on what the fuzzers exercise (tests/fuzz).
 option(HEXAPOSE_FUZZ "Build the libFuzzer targets (tests/fuzz; clang, ASan + UBSan)" OFF)
 if(HEXAPOSE_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
     message(FATAL_ERROR "HEXAPOSE_FUZZ needs clang (libFuzzer): configure with CXX=clang++")
   endif()
   set(HEXAPOSE_SANITIZE ON CACHE BOOL "" FORCE)
-  # C sources (capi, the LinuxCNC components) too when CC is clang (run-tests.sh sets both).
-  add_compile_options($<$<COMPILE_LANG_AND_ID:CXX,Clang>:-fsanitize=fuzzer-no-link>
-                      $<$<COMPILE_LANG_AND_ID:C,Clang>:-fsanitize=fuzzer-no-link>)
 endif()
 option(BUILD_SHARED_LIBS "Build the hexapose libraries as shared libraries" OFF)
 

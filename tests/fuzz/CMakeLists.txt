@@ -1,16 +1,24 @@
 # libFuzzer targets for every reader and the command line (issue 14), built in the hexapose
-# tree itself when it is configured with -DHEXAPOSE_FUZZ=ON (clang; the top-level
-# CMakeLists.txt then instruments every source for coverage and builds with AddressSanitizer +
-# UndefinedBehaviorSanitizer):
+# tree itself when it is configured with -DHEXAPOSE_FUZZ=ON (clang; the whole tree is then built
+# with AddressSanitizer + UndefinedBehaviorSanitizer):
 #   CXX=clang++ cmake -S . -B build/fuzz -G Ninja -DHEXAPOSE_FUZZ=ON && cmake --build build/fuzz --target fuzz_all
 # scripts/fuzz.sh does this and runs each target; scripts/run-tests.sh builds them in its
 # sanitizer tree beside the test suites. Each target's binary and the list fuzz-targets.txt
 # go to the top of the build tree.
 get_filename_component(HEXAPOSE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUTE)
 
+# Coverage instrumentation (what guides libFuzzer) on the code the targets exercise: the readers
+# (hexapose_io), the commands' argument parsing, and the targets. Not on the numerical
+# libraries: instrumented, the commissioning tests ran four times slower under the sanitizers
+# (Identify.ExactDataThroughTheBandLimit 550 s against 138 s), for coverage no fuzzer reaches.
+set(HEXAPOSE_FUZZ_COVERAGE -fsanitize=fuzzer-no-link)
+target_compile_options(hexapose_io PRIVATE ${HEXAPOSE_FUZZ_COVERAGE})
+target_compile_options(hexapose_commands PRIVATE ${HEXAPOSE_FUZZ_COVERAGE})
+
 set(HEXAPOSE_FUZZ_TARGETS)
 function(hexapose_fuzz_target name source)
   add_executable(${name} ${source} ${ARGN})
+  target_compile_options(${name} PRIVATE ${HEXAPOSE_FUZZ_COVERAGE})
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${HEXAPOSE_ROOT}/apps)
   target_link_libraries(${name} PRIVATE hexapose::io)
   target_link_options(${name} PRIVATE -fsanitize=fuzzer)
@@ -22,6 +30,7 @@ endfunction()
 # The pose / lengths / IMU readers of apps/commands/common.cpp, compiled once.
 add_library(hexapose_fuzz_apps_common STATIC ${HEXAPOSE_ROOT}/apps/commands/common.cpp)
 target_link_libraries(hexapose_fuzz_apps_common PUBLIC hexapose::io)
+target_compile_options(hexapose_fuzz_apps_common PRIVATE ${HEXAPOSE_FUZZ_COVERAGE})
 
 # CSV: one target per column layout the tools take (csv_fuzz.cpp lists them).
 set(_layouts pose lengths imu accel position columns)

@@ -17,7 +17,7 @@
 namespace {
 using namespace hexapose;
 
-imu::SensorModel voltageSensor() {
+[[maybe_unused]] imu::SensorModel voltageSensor() {  // used by the accel layout only
   imu::SensorModel s = imu::idealSensor(1);
   s.voltage.enabled = true;
   s.voltage.zero_output = 2.5;

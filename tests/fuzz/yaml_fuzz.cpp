@@ -21,7 +21,7 @@ namespace {
 using namespace hexapose;
 
 // scratch/scenarios/input.yaml sees ../hexapods and ../sensors as in config/.
-std::string scenarioFile() {
+[[maybe_unused]] std::string scenarioFile() {  // used by the scenario target only
   static const bool linked = [] {
     const auto& dir = fuzz::scratchDir();
     std::filesystem::create_directories(dir / "scenarios");
