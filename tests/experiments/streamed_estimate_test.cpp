@@ -73,6 +73,17 @@ RecordFiles writeRecord(const experiments::SimulatedEstimate& e, long bad_imu_li
   return f;
 }
 
+// The recorded files as the estimator's source, row by row (as apps/commands/estimate.cpp
+// feeds them).
+experiments::EstimateSource sourceOf(io::RecordedExperimentReader& files) {
+  return [&files](experiments::EstimateInput* in) {
+    io::RecordRow row;
+    if (!files.next(&row)) return false;
+    *in = {row.imu, row.encoders, row.T_b_p_commanded, row.T_b_p_truth};
+    return true;
+  };
+}
+
 TEST(StreamedEstimate, AMalformedRowDeepInTheRecordStopsAfterTheRowsBeforeIt) {
   const io::ScenarioConfig config =
       io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml");
@@ -96,18 +107,11 @@ TEST(StreamedEstimate, AMalformedRowDeepInTheRecordStopsAfterTheRowsBeforeIt) {
   int64_t processed = 0;
   const std::string message = inputError([&] {
     try {
-      experiments::runEstimate(
-          setup.geometry, options, true, setup.rate_hz,
-          [&](experiments::EstimateInput* in) {
-            io::RecordRow row;
-            if (!files.next(&row)) return false;
-            *in = {row.imu, row.encoders, row.T_b_p_commanded, row.T_b_p_truth};
-            return true;
-          },
-          [&](const experiments::EstimateInput&, const fusion::PipelineSample& s) {
-            writer.write(s, {});
-            ++processed;
-          });
+      experiments::runEstimate(setup.geometry, options, true, setup.rate_hz, sourceOf(files),
+                               [&](const experiments::EstimateInput&, const fusion::PipelineSample& s) {
+                                 writer.write(s, {});
+                                 ++processed;
+                               });
     } catch (const std::exception& x) {
       writer.stop(x.what());
       throw;
@@ -151,13 +155,7 @@ TEST(StreamedEstimate, WithTheSmootherEveryRowBeforeAMalformedOneIsSmoothedAndWr
   const std::string message = inputError([&] {
     try {
       experiments::runEstimate(
-          setup.geometry, options, true, setup.rate_hz,
-          [&](experiments::EstimateInput* in) {
-            io::RecordRow row;
-            if (!files.next(&row)) return false;
-            *in = {row.imu, row.encoders, row.T_b_p_commanded, row.T_b_p_truth};
-            return true;
-          },
+          setup.geometry, options, true, setup.rate_hz, sourceOf(files),
           [&](const experiments::EstimateInput&, const fusion::PipelineSample&) { ++filtered; }, {}, 4096, &smoother,
           [&](const fusion::PipelineSample& s, const Pose& T_b_p_truth) {
             smoothed.write(s, T_b_p_truth);
