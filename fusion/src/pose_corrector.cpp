@@ -90,6 +90,10 @@ bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options) {
 
 namespace {
 
+/// The compliance errors are in the filter's covariance, as states or as consider parameters
+/// (states win when both are set); otherwise their prior enters as noise of the dynamic flex.
+bool complianceInCovariance(const CorrectorOptions& o) noexcept { return o.compliance_states || o.compliance_consider; }
+
 /// The options, after requireValid (the constructor's first initialiser runs it).
 const CorrectorOptions& validated(const CorrectorOptions& o) {
   requireValid(o, "CorrectorOptions");
@@ -114,8 +118,8 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
   f.nav = o.ekf;
   f.strut_gate_chi2 = o.strut_gate_chi2;
   f.keep_prior = o.keep_filter_prior;
-  // without compliance states their prior enters as noise (step()); the states stay at 0
-  f.compliance_random_walk = o.compliance_states || o.compliance_consider ? o.compliance_random_walk : 0.0;
+  // neither states nor consider parameters: their prior enters as noise (step()), the states stay at 0
+  f.compliance_random_walk = complianceInCovariance(o) ? o.compliance_random_walk : 0.0;
   f.consider_compliance = o.compliance_consider && !o.compliance_states;
   f.backlash_random_walk = o.backlash_random_walk;
   return f;
@@ -222,7 +226,7 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   }
   compliance_sigma_ = compliance_sigma;
   ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
-             options_.compliance_states || options_.compliance_consider ? compliance_sigma : StrutLengths::Zero(),
+             complianceInCovariance(options_) ? compliance_sigma : StrutLengths::Zero(),
              options_.time_offset_state ? model_.sigma.time_offset : 0.0);
   last_raw_ = sample;
   last_good_ = sample;
@@ -440,7 +444,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
       variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
       if (!options_.time_offset_state) variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
-      if (!options_.compliance_states && !options_.compliance_consider) {
+      if (!complianceInCovariance(options_)) {
         // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
         variance += compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
       }
