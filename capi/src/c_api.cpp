@@ -88,22 +88,22 @@ hexapose::imu::ImuSample sampleFrom(const hexapose_imu_sample& s) {
   return out;
 }
 
+// The C structs mirror the C++ ones field for field and in the same order, so each
+// conversion is one designated initialiser (the compiler rejects a field out of order).
 hexapose::FkOptions fkOptionsFrom(const hexapose_fk_options& o) {
-  hexapose::FkOptions fk;
-  fk.residual_tolerance = o.residual_tolerance;
-  fk.max_iterations = o.max_iterations;
-  fk.singular_rcond = o.singular_rcond;
-  fk.max_step_position = o.max_step_position;
-  fk.max_step_rotation = o.max_step_rotation;
-  return fk;
+  return {.residual_tolerance = o.residual_tolerance,
+          .max_iterations = o.max_iterations,
+          .singular_rcond = o.singular_rcond,
+          .max_step_position = o.max_step_position,
+          .max_step_rotation = o.max_step_rotation};
 }
 
 void summaryTo(const hexapose::FkSummary& s, hexapose_fk_summary* out) {
-  out->status = static_cast<int>(s.status);
-  out->iterations = s.iterations;
-  out->residual = s.residual;
-  out->rcond = s.rcond;
-  out->out_of_stroke = s.out_of_stroke;
+  *out = {.status = static_cast<int>(s.status),
+          .iterations = s.iterations,
+          .residual = s.residual,
+          .rcond = s.rcond,
+          .out_of_stroke = s.out_of_stroke};
 }
 
 hexapose::fusion::CorrectorOptions correctorOptionsFrom(const hexapose_corrector_options& c) {

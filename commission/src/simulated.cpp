@@ -41,14 +41,13 @@ Vec3 sampleSigma(const imu::SensorModel& m, double rate_hz) {
 }  // namespace
 
 CommissioningRecord recordFromRun(const sim::HexapodRunResult& run, const Geometry& geometry) {
-  CommissioningRecord r;
-  r.geometry = geometry;
-  r.g_b = run.g_b;
-  r.t = run.t;
-  r.encoders = run.encoders;
-  r.commanded = run.commanded;
-  r.imu = run.imu;
-  return r;
+  return {.sources = {},
+          .geometry = geometry,
+          .g_b = run.g_b,
+          .t = run.t,
+          .encoders = run.encoders,
+          .commanded = run.commanded,
+          .imu = run.imu};
 }
 
 fusion::MachineModel priorFromNominal(const sim::HexapodNominal& n, const imu::ImuModel& sensor) {

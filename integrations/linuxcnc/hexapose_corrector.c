@@ -39,18 +39,13 @@ MODULE_LICENSE("GPL");
 MODULE_AUTHOR("hexapose");
 MODULE_DESCRIPTION("hexapose pose corrector: IMU + strut encoders -> fused pose and strut corrections");
 
-static char* geometry = "";
-RTAPI_MP_STRING(geometry, "hexapod geometry YAML (default: hexapose's machine-tool.yaml)");
-static char* sensor = "";
-RTAPI_MP_STRING(sensor, "six-axis IMU sensor YAML for the EKF noise and filter delay (default: library defaults)");
-static char* rate_hz = "1000";
-RTAPI_MP_STRING(rate_hz, "IMU sample rate for the sensor file's noise terms [Hz]");
-static char* machine = "";
-RTAPI_MP_STRING(machine, "machine.yaml from hexapose commission (optional)");
-static char* length_scale = "1000";
-RTAPI_MP_STRING(length_scale, "machine units per metre (1000: mm)");
-static char* angle_scale = "57.29577951308232";
-RTAPI_MP_STRING(angle_scale, "angle units per radian (57.29...: degrees)");
+HEXAPOSE_MP_STRING(geometry, "", "hexapod geometry YAML (default: hexapose's machine-tool.yaml)");
+HEXAPOSE_MP_STRING(sensor, "",
+                   "six-axis IMU sensor YAML for the EKF noise and filter delay (default: library defaults)");
+HEXAPOSE_MP_STRING(rate_hz, "1000", "IMU sample rate for the sensor file's noise terms [Hz]");
+HEXAPOSE_MP_STRING(machine, "", "machine.yaml from hexapose commission (optional)");
+HEXAPOSE_MP_STRING(length_scale, "1000", "machine units per metre (1000: mm)");
+HEXAPOSE_MP_STRING(angle_scale, "57.29577951308232", "angle units per radian (57.29...: degrees)");
 
 struct haldata {
   hal_float_t* joint_fb[6];

@@ -11,6 +11,13 @@
 
 #include "hexapose/c_api.h"
 
+/* A string module parameter (loadrt MODULE NAME=VALUE): the variable with its default and
+ * its RTAPI declaration with its help text, in one line per parameter. The module includes
+ * rtapi_app.h, which defines RTAPI_MP_STRING, before it uses this. */
+#define HEXAPOSE_MP_STRING(name, default_value, help) \
+  static char* name = default_value;                  \
+  RTAPI_MP_STRING(name, help)
+
 /* Parses a positive, finite scale such as "1000" (machine units per metre); 0 on error. */
 static inline double hexapose_parse_scale(const char* text) {
   char* end = NULL;

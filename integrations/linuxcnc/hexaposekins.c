@@ -35,10 +35,8 @@ MODULE_LICENSE("GPL");
 MODULE_AUTHOR("hexapose");
 MODULE_DESCRIPTION("Hexapod kinematics by hexapose (SE(3) Newton FK, closed-form IK)");
 
-static char* geometry = "";
-RTAPI_MP_STRING(geometry, "hexapod geometry YAML (default: hexapose's machine-tool.yaml)");
-static char* length_scale = "1000";
-RTAPI_MP_STRING(length_scale, "machine units per metre (1000: mm)");
+HEXAPOSE_MP_STRING(geometry, "", "hexapod geometry YAML (default: hexapose's machine-tool.yaml)");
+HEXAPOSE_MP_STRING(length_scale, "1000", "machine units per metre (1000: mm)");
 
 struct haldata {
   hal_u32_t* last_iterations;

@@ -14,6 +14,8 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include <cstring>
+#include <memory>
+#include <type_traits>
 
 #include "chart.hpp"
 #include "factories.hpp"
@@ -36,35 +38,44 @@ constexpr PeerOutcome<int> kKinsolOutcomes[] = {
     {KIN_REPTD_SYSFUNC_ERR, SolveStatus::NonFinite, "KIN_SYSFUNC_FAIL"},
 };
 
+// A SUNDIALS object owned by a unique_ptr whose deleter is its SUNDIALS free function, so
+// that a constructor that stops half-way and the destructor free exactly what exists.
+template <auto Free>
+struct FreeWith {
+  template <typename Handle>
+  void operator()(Handle handle) const {
+    Free(handle);
+  }
+};
+template <typename Handle, auto Free>
+using Owned = std::unique_ptr<std::remove_pointer_t<Handle>, FreeWith<Free>>;
+void freeContext(SUNContext ctx) { SUNContext_Free(&ctx); }
+void freeKinsol(void* mem) { KINFree(&mem); }
+
 class KinsolFk final : public FkSolver {
  public:
   explicit KinsolFk(const Geometry& g) : g_(g) {
-    SUNContext_Create(nullptr, &ctx_);
-    u_ = N_VNew_Serial(6, ctx_);
-    scale_ = N_VNew_Serial(6, ctx_);
-    N_VConst(1.0, scale_);
-    N_VConst(0.0, u_);
-    A_ = SUNDenseMatrix(6, 6, ctx_);
-    ls_ = SUNLinSol_Dense(u_, A_, ctx_);
-    mem_ = KINCreate(ctx_);
-    KINInit(mem_, &KinsolFk::residual, u_);
-    KINSetUserData(mem_, this);
-    KINSetLinearSolver(mem_, ls_, A_);
-    KINSetJacFn(mem_, &KinsolFk::jacobian);
-    KINSetMaxSetupCalls(mem_, 1);
-    KINSetFuncNormTol(mem_, 1e-10);
-    KINSetScaledStepTol(mem_, 1e-15);
-    KINSetNumMaxIters(mem_, 50);
-    KINSetPrintLevel(mem_, 0);
-    KINSetErrHandlerFn(mem_, &KinsolFk::silent, nullptr);
-  }
-  ~KinsolFk() override {
-    KINFree(&mem_);
-    SUNLinSolFree(ls_);
-    SUNMatDestroy(A_);
-    N_VDestroy(u_);
-    N_VDestroy(scale_);
-    SUNContext_Free(&ctx_);
+    SUNContext ctx = nullptr;
+    SUNContext_Create(nullptr, &ctx);
+    ctx_.reset(ctx);
+    u_.reset(N_VNew_Serial(6, ctx));
+    scale_.reset(N_VNew_Serial(6, ctx));
+    N_VConst(1.0, scale_.get());
+    N_VConst(0.0, u_.get());
+    A_.reset(SUNDenseMatrix(6, 6, ctx));
+    ls_.reset(SUNLinSol_Dense(u_.get(), A_.get(), ctx));
+    mem_.reset(KINCreate(ctx));
+    void* mem = mem_.get();
+    KINInit(mem, &KinsolFk::residual, u_.get());
+    KINSetUserData(mem, this);
+    KINSetLinearSolver(mem, ls_.get(), A_.get());
+    KINSetJacFn(mem, &KinsolFk::jacobian);
+    KINSetMaxSetupCalls(mem, 1);
+    KINSetFuncNormTol(mem, 1e-10);
+    KINSetScaledStepTol(mem, 1e-15);
+    KINSetNumMaxIters(mem, 50);
+    KINSetPrintLevel(mem, 0);
+    KINSetErrHandlerFn(mem, &KinsolFk::silent, nullptr);
   }
   KinsolFk(const KinsolFk&) = delete;
   KinsolFk& operator=(const KinsolFk&) = delete;
@@ -76,14 +87,14 @@ class KinsolFk final : public FkSolver {
     if (rejectNonFiniteInput(lengths, seed, &out)) return out;
     lengths_ = lengths;
     R0_ = seed.R;
-    double* u = N_VGetArrayPointer(u_);
+    double* u = N_VGetArrayPointer(u_.get());
     u[0] = seed.p.x();
     u[1] = seed.p.y();
     u[2] = seed.p.z();
     u[3] = u[4] = u[5] = 0.0;
-    const int flag = KINSol(mem_, u_, KIN_LINESEARCH, scale_, scale_);
+    const int flag = KINSol(mem_.get(), u_.get(), KIN_LINESEARCH, scale_.get(), scale_.get());
     long iterations = 0;
-    KINGetNumNonlinSolvIters(mem_, &iterations);
+    KINGetNumNonlinSolvIters(mem_.get(), &iterations);
     out.iterations = static_cast<int>(iterations);
     out.T_b_p = chartPose(R0_, Eigen::Map<const Vec6>(u));
     setPeerOutcome(kKinsolOutcomes, flag, {0, SolveStatus::Failed, "KIN_FAILURE"}, &out);
@@ -113,12 +124,14 @@ class KinsolFk final : public FkSolver {
   Geometry g_;
   StrutLengths lengths_ = StrutLengths::Zero();
   Mat3 R0_ = Mat3::Identity();
-  SUNContext ctx_ = nullptr;
-  N_Vector u_ = nullptr;
-  N_Vector scale_ = nullptr;
-  SUNMatrix A_ = nullptr;
-  SUNLinearSolver ls_ = nullptr;
-  void* mem_ = nullptr;
+  // Declared in creation order, so they are freed in reverse: the solver before its linear
+  // solver, matrix, vectors and context.
+  Owned<SUNContext, &freeContext> ctx_;
+  Owned<N_Vector, &N_VDestroy> u_;
+  Owned<N_Vector, &N_VDestroy> scale_;
+  Owned<SUNMatrix, &SUNMatDestroy> A_;
+  Owned<SUNLinearSolver, &SUNLinSolFree> ls_;
+  Owned<void*, &freeKinsol> mem_;
 };
 
 }  // namespace
