@@ -71,6 +71,9 @@ if(HEXAPOSE_BUILD_TESTS)
     gtest_discover_tests(hexapose_${module}_tests TEST_FILTER "*Slow*" DISCOVERY_TIMEOUT 120
       PROPERTIES TIMEOUT 900 LABELS slow)
   endforeach()
+  # fk_peers_test checks the peers' private chart (kinematics/peers/src/chart.hpp) against
+  # finite differences.
+  target_include_directories(hexapose_kinematics_tests PRIVATE ${PROJECT_SOURCE_DIR}/kinematics/peers/src)
   # The installed package: consumers, the README's C++ example, the installed binary (label package).
   add_subdirectory(package)
 endif()

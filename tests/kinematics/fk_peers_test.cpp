@@ -7,6 +7,7 @@
 #include <string>
 
 #include "alloc_counter.hpp"
+#include "chart.hpp"
 #include "hexapose/fk_peers/fk_bench.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
 #include "hexapose/kinematics/inverse.hpp"
@@ -189,6 +190,33 @@ TEST(FkPeers, ScenariosAreWhatTheirNamesSay) {
   ScenarioOptions bad = o;
   bad.poses = 0;
   EXPECT_FALSE(bad.isValid(&why));
+}
+
+// The chart of KINSOL and hybrj follows the one tangent convention (R0 Exp(phi), right
+// perturbation): its pose, and its Jacobian against central differences at a point away from
+// the seed, where J_r(phi) differs from J_l(phi) and from the identity.
+TEST(FkPeersChart, RightPerturbationAndJacobianMatchFiniteDifferences) {
+  const Geometry g = general();
+  const Mat3 R0 = expSO3(Vec3(0.05, -0.08, 0.12));
+  Vec6 x;
+  x << 0.01, -0.02, 0.78, 0.3, -0.2, 0.25;
+  const Pose T = detail::chartPose(R0, x);
+  EXPECT_LT((T.R - R0 * expSO3(x.tail<3>())).norm(), 1e-15);
+  EXPECT_LT((T.p - x.head<3>()).norm(), 1e-15);
+  const StrutLengths lengths = inverseKinematics(g, T) + StrutLengths::Constant(1e-3);
+  Vec6 f;
+  Mat66 J;
+  ASSERT_TRUE(detail::evaluateChart(g, lengths, R0, x, &f, &J));
+  EXPECT_LT((f - StrutLengths::Constant(-1e-3)).cwiseAbs().maxCoeff(), 1e-12);
+  const double h = 1e-6;
+  for (int i = 0; i < 6; ++i) {
+    Vec6 fp;
+    Vec6 fm;
+    const Vec6 e = Vec6::Unit(i) * h;
+    ASSERT_TRUE(detail::evaluateChart(g, lengths, R0, x + e, &fp, nullptr));
+    ASSERT_TRUE(detail::evaluateChart(g, lengths, R0, x - e, &fm, nullptr));
+    EXPECT_LT(((fp - fm) / (2.0 * h) - J.col(i)).cwiseAbs().maxCoeff(), 1e-8) << "column " << i;
+  }
 }
 
 }  // namespace

@@ -5,9 +5,9 @@
 namespace hexapose::fk_peers::detail {
 
 bool evaluateChart(const Geometry& g, const StrutLengths& lengths, const Mat3& R0, const Vec6& x, Vec6* f, Mat66* J) {
-  const Mat3 R = expSO3(x.tail<3>()) * R0;
-  Mat3 Jl;
-  if (J != nullptr) Jl = lie::leftJacobianSO3<double>(x.tail<3>());
+  const Mat3 R = R0 * expSO3(x.tail<3>());
+  Mat3 Jr;
+  if (J != nullptr) Jr = lie::rightJacobianSO3<double>(x.tail<3>());
   for (int k = 0; k < 6; ++k) {
     const Vec3 c = R * g.P_p.col(k);
     const Vec3 s = c + x.head<3>() - g.B_b.col(k);
@@ -16,7 +16,7 @@ bool evaluateChart(const Geometry& g, const StrutLengths& lengths, const Mat3& R
     if (J != nullptr) {
       const Vec3 n = s / l;
       J->block<1, 3>(k, 0) = n.transpose();
-      J->block<1, 3>(k, 3) = c.cross(n).transpose() * Jl;
+      J->block<1, 3>(k, 3) = g.P_p.col(k).cross(R.transpose() * n).transpose() * Jr;
     }
   }
   return f->allFinite() && (J == nullptr || J->allFinite());
