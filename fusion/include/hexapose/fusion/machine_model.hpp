@@ -70,20 +70,10 @@ struct ImuCalibration {
 };
 
 /// 1-sigma of each parameter (the prior where nothing better is known, the identification's
-/// uncertainty in a machine file). Same layout and units as the values.
-struct MachineModelSigma {
-  Vec6 mass_over_stiffness = Vec6::Zero();
-  Vec3 inertia_over_mass = Vec3::Zero();
-  Vec3 p_p_cg = Vec3::Zero();
-  Vec6 damping_time = Vec6::Zero();
-  Vec6 backlash = Vec6::Zero();
-  Vec3 accel_bias = Vec3::Zero();
-  Mat3 accel_scale_misalignment = Mat3::Zero();
-  Vec3 gyro_bias = Vec3::Zero();
-  Mat3 gyro_scale_misalignment = Mat3::Zero();
-  Vec3 mount_rotation = Vec3::Zero();
-  Vec3 lever_arm = Vec3::Zero();
-  double time_offset = 0.0;
+/// uncertainty in a machine file). Same layout and units as the values by construction: the
+/// sigmas are held in the value structs themselves.
+struct MachineModelSigma : StrutFlexModel, ImuCalibration {
+  Vec6 backlash = Vec6::Zero();  ///< [m]
 };
 
 /// Everything the estimator, the commissioning and the correction law share.
