@@ -3,7 +3,7 @@
 # hour (3.6 M cycles at 1 kHz, default) of simulated operation with injected faults, the
 # same checks as the short form in tests/soak/corrector_soak_test.cpp. Builds the release
 # test program into build/release (or $HEXAPOSE_SOAK_BUILD) and prints the fault table.
-# HEXAPOSE_SOAK_FAULTS=imu-nan,bad-reset injects only the named kinds.
+# HEXAPOSE_SOAK_FAULTS=imu_nan,bad_reset injects only the named kinds.
 set -euo pipefail
 seconds=${1:-3600}
 seed=${2:-14}

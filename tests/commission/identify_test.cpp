@@ -305,7 +305,9 @@ TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
     EXPECT_EQ(chunk.t.front(), c.record.t[covered]);
     covered += chunk.t.size();
     ++chunks;
-    if (covered < n) EXPECT_TRUE(commission::commandedAtRest(c.record.commanded, covered)) << "cut at " << covered;
+    if (covered < n) {
+      EXPECT_TRUE(commission::commandedAtRest(c.record.commanded, covered)) << "cut at " << covered;
+    }
   }
   EXPECT_EQ(covered, n);
   ASSERT_GE(chunks, 2);

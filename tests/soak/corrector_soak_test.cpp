@@ -24,8 +24,10 @@
 #include <cstdlib>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <random>
 #include <string>
+#include <string_view>
 
 #include "alloc_counter.hpp"
 #include "analytic_trajectory.hpp"
@@ -52,11 +54,23 @@ enum class Fault {
   CommandJump,    ///< the commanded pose jumps by 20 mm for 20 samples
   BadReset,       ///< reset() with unreachable lengths; the controller re-resets if asked
 };
-constexpr int kFaultCount = 13;
-const char* kFaultNames[kFaultCount] = {"imu-nan",        "imu-inf",        "encoder-nan",    "encoder-inf",
-                                        "command-nan",    "frozen-encoder", "dropped-imu",    "duplicated-imu",
-                                        "time-backwards", "imu-saturation", "encoder-outage", "command-jump",
-                                        "bad-reset"};
+inline constexpr EnumName<Fault> kFaultNames[] = {
+    {Fault::ImuNaN, "imu_nan", "imu-nan"},
+    {Fault::ImuInf, "imu_inf", "imu-inf"},
+    {Fault::EncoderNaN, "encoder_nan", "encoder-nan"},
+    {Fault::EncoderInf, "encoder_inf", "encoder-inf"},
+    {Fault::CommandNaN, "command_nan", "command-nan"},
+    {Fault::FrozenEncoder, "frozen_encoder", "frozen-encoder"},
+    {Fault::DroppedImu, "dropped_imu", "dropped-imu"},
+    {Fault::DuplicatedImu, "duplicated_imu", "duplicated-imu"},
+    {Fault::TimeBackwards, "time_backwards", "time-backwards"},
+    {Fault::ImuSaturation, "imu_saturation", "imu-saturation"},
+    {Fault::EncoderOutage, "encoder_outage", "encoder-outage"},
+    {Fault::CommandJump, "command_jump", "command-jump"},
+    {Fault::BadReset, "bad_reset", "bad-reset"},
+};
+HEXAPOSE_ENUM_TABLE(Fault, kFaultNames, BadReset);
+constexpr int kFaultCount = static_cast<int>(kEnumCount<Fault>);
 
 bool isImuFault(Fault f) {
   return f == Fault::ImuNaN || f == Fault::ImuInf || f == Fault::DroppedImu || f == Fault::DuplicatedImu ||
@@ -131,13 +145,26 @@ struct SoakResult {
   std::vector<FaultEvent> events;
 };
 
-/// The fault kinds to inject: all, or the comma-separated names in `only` (e.g. "imu-nan,bad-reset").
+/// The fault kinds to inject: all, or the comma-separated names in `only` (e.g.
+/// "imu_nan,bad_reset"; the older kebab spelling is accepted). An unknown name is a test
+/// failure that lists the names.
 std::array<bool, kFaultCount> selectFaults(const char* only) {
   std::array<bool, kFaultCount> on;
-  for (int f = 0; f < kFaultCount; ++f) on[f] = only == nullptr || *only == '\0';
-  if (only == nullptr || *only == '\0') return on;
-  const std::string list = std::string(",") + only + ",";
-  for (int f = 0; f < kFaultCount; ++f) on[f] = list.find(std::string(",") + kFaultNames[f] + ",") != std::string::npos;
+  const bool all = only == nullptr || *only == '\0';
+  on.fill(all);
+  if (all) return on;
+  std::string_view rest(only);
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view name = rest.substr(0, comma);
+    if (const std::optional<Fault> f = parseEnum<Fault>(name)) {
+      on[static_cast<int>(*f)] = true;
+    } else {
+      ADD_FAILURE() << "HEXAPOSE_SOAK_FAULTS: unknown fault kind '" << name << "' (one of " << enumChoices<Fault>()
+                    << ")";
+    }
+    rest = comma == std::string_view::npos ? std::string_view() : rest.substr(comma + 1);
+  }
   return on;
 }
 
@@ -395,7 +422,7 @@ void printReport(const SoakResult& r, double seconds) {
       if (mask & (1u << static_cast<unsigned>(s))) seen += std::string(seen.empty() ? "" : ",") + toString(s);
     char recovery[32];
     std::snprintf(recovery, sizeof recovery, never ? "never" : "%.0f ms", worst * 1e3);
-    std::printf("%-16s %6d %6d %14s %9.0f ms  %s\n", kFaultNames[f], count, named, recovery,
+    std::printf("%-16s %6d %6d %14s %9.0f ms  %s\n", toString(static_cast<Fault>(f)), count, named, recovery,
                 recoveryTarget(static_cast<Fault>(f)) * 1e3, seen.c_str());
   }
   std::printf("statuses:");
@@ -427,10 +454,10 @@ TEST(CorrectorSoak, FaultsAreNamedAndRecoveredFrom) {
     if (!faults[f]) continue;
     EXPECT_TRUE(std::any_of(r.events.begin(), r.events.end(),
                             [&](const FaultEvent& e) { return static_cast<int>(e.kind) == f; }))
-        << kFaultNames[f] << " never injected";
+        << toString(static_cast<Fault>(f)) << " never injected";
   }
   for (const auto& e : r.events) {
-    const char* name = kFaultNames[static_cast<int>(e.kind)];
+    const char* name = toString(e.kind);
     const bool harmless = e.kind == Fault::FrozenEncoder && e.max_error <= 1.0;
     EXPECT_TRUE(e.named || harmless) << name << " at cycle " << e.start << " (channel " << e.channel
                                      << ") not named by any status; largest error " << e.max_error << " x normal";
