@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/fuzz.sh [SECONDS] [TARGET...]: builds the libFuzzer targets of tests/fuzz with
-# clang (ASan + UBSan, -DHEXAPOSE_FUZZ=ON, into build/fuzz or $HEXAPOSE_FUZZ_BUILD: an
+# clang (ASan + UBSan, cmake/clang-sanitize.cmake, into build/fuzz or $HEXAPOSE_FUZZ_BUILD: an
 # existing tree configured with HEXAPOSE_FUZZ, as run-tests.sh's sanitizer tree, is used as it
 # is) and runs each target for
 # SECONDS (default 60), two at a time, from its seed corpus tests/fuzz/corpus/<name>
@@ -15,9 +15,8 @@ dir=${HEXAPOSE_FUZZ_BUILD:-$root/build/fuzz}
 if [ ! -f "$dir/CMakeCache.txt" ]; then
   launcher=()
   if command -v ccache >/dev/null; then launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
-  CC=clang CXX=clang++ cmake -S "$root" -B "$dir" -G Ninja "${launcher[@]}" -DCMAKE_BUILD_TYPE=Debug \
-    -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DHEXAPOSE_FUZZ=ON \
-    -DHEXAPOSE_BUILD_TESTS=OFF -DHEXAPOSE_BUILD_BENCHMARKS=OFF >/dev/null
+  cmake -S "$root" -B "$dir" -G Ninja -C "$root/cmake/clang-sanitize.cmake" "${launcher[@]}" \
+    -DHEXAPOSE_BUILD_TESTS=OFF >/dev/null
 elif ! grep -q '^HEXAPOSE_FUZZ:BOOL=ON' "$dir/CMakeCache.txt"; then
   echo "fuzz.sh: $dir is a build tree without -DHEXAPOSE_FUZZ=ON (remove it or set HEXAPOSE_FUZZ_BUILD)" >&2
   exit 2

@@ -16,17 +16,16 @@ echo "== release build (-O2 -DNDEBUG), tests and brief benchmarks"
 bash scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release
 ctest --test-dir build/release -j 2 --output-on-failure
 
-# One sanitizer tree for the test suites and the fuzz targets (-DHEXAPOSE_FUZZ=ON): clang,
-# AddressSanitizer + UndefinedBehaviorSanitizer, line tables only (every report still names
-# file:line). Measured: clang compiles these Eigen-heavy sources in about 0.65 x GCC 12's CPU
-# time at the same flags (three TUs: 19.3 -> 12.3, 18.8 -> 12.4, 18.8 -> 13.8 s), and the fuzz
-# targets no longer need a second build of every library.
+# One sanitizer tree for the test suites and the fuzz targets (cmake/clang-sanitize.cmake:
+# clang, AddressSanitizer + UndefinedBehaviorSanitizer, -DHEXAPOSE_FUZZ=ON, line tables only,
+# so every report still names file:line). Measured: clang compiles these Eigen-heavy sources
+# in about 0.65 x GCC 12's CPU time at the same flags (three TUs: 19.3 -> 12.3, 18.8 -> 12.4,
+# 18.8 -> 13.8 s), and the fuzz targets no longer need a second build of every library.
 echo "== AddressSanitizer + UndefinedBehaviorSanitizer build (clang, with the fuzz targets), tests"
 if [ -f build/asan/CMakeCache.txt ] && ! grep -q '^HEXAPOSE_FUZZ:BOOL=ON' build/asan/CMakeCache.txt; then
   rm -rf build/asan  # a sanitizer tree of an older checkout (GCC, no fuzz targets)
 fi
-CC=clang CXX=clang++ bash scripts/build.sh build/asan -DCMAKE_BUILD_TYPE=Debug \
-  -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DHEXAPOSE_FUZZ=ON -DHEXAPOSE_BUILD_BENCHMARKS=OFF
+bash scripts/build.sh build/asan -C "$root/cmake/clang-sanitize.cmake"
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/asan -j 2 --output-on-failure -LE slow
 
