@@ -38,7 +38,14 @@
 // call (scripts/latency.sh --callgrind summarises them): the code's work per cycle, free of
 // the machine.
 //
-// The record: the analytic trajectory of tests/common (1 Hz, 50 mm, 0.1 rad) at 1 kHz with
+// --scenario FILE [--sensor FILE] times the configuration `hexapose estimate` runs (issue 8's
+// "step with all of the above"): the scenario's simulated record (its IMU, encoders and
+// commanded poses; seed of the file) and the nominal options of its drawing (tests/common
+// nominal_options.hpp: the machine model with flex, play operator and its priors, the sag
+// feed-forward, the sensor file's noise, range and filter delay, and for a holding gyro the
+// consider compliance and encoder fallback of fusion::adaptToHoldingGyro); --sensor replaces
+// the scenario's IMU. --record then caps the record's length.
+// Without --scenario, the record: the analytic trajectory of tests/common (1 Hz, 50 mm, 0.1 rad) at 1 kHz with
 // exact IMU samples and strut lengths through IK plus white noise (the filter's own IMU
 // densities, 1 um on the encoders), 20 000 cycles replayed; the corrector is reset between
 // replays outside the timing. FK is seeded by the previous cycle's solution, as `hexapose fk`
@@ -79,8 +86,12 @@
 #include "analytic_trajectory.hpp"
 #include "hexapose/fusion/pose_corrector.hpp"
 #include "hexapose/imu/gravity.hpp"
+#include "hexapose/io/scenario_yaml.hpp"
+#include "hexapose/io/sensor_yaml.hpp"
 #include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
+#include "hexapose/sim/hexapod.hpp"
+#include "nominal_options.hpp"
 
 namespace {
 using namespace hexapose;
@@ -92,6 +103,7 @@ struct Record {
   std::vector<imu::ImuSample> imu;
   std::vector<StrutLengths> lengths;
   std::vector<Pose> commanded;
+  Pose reset_seed;  ///< the pose reset() seeds its FK from
 };
 
 Record makeRecord(const Geometry& g, const fusion::CorrectorOptions& options, int n) {
@@ -116,7 +128,44 @@ Record makeRecord(const Geometry& g, const fusion::CorrectorOptions& options, in
     r.lengths.push_back(l);
     r.commanded.push_back(traj.pose(t));
   }
+  r.reset_seed = g.T_b_p_home;
   return r;
+}
+
+/// What `--scenario` times: the scenario (its IMU replaced by `sensor_path` when given), the
+/// nominal options of its drawing, and at most n samples of its simulated record.
+struct ScenarioSetup {
+  Geometry geometry;
+  fusion::CorrectorOptions options;
+  Record record;
+  std::string description;
+};
+
+bool scenarioSetup(const std::string& scenario_path, const std::string& sensor_path, int n, ScenarioSetup* out,
+                   std::string* why) {
+  const io::ScenarioConfig config = io::loadScenario(scenario_path);
+  if (!config.hexapod) {
+    *why = scenario_path + ": not a hexapod scenario";
+    return false;
+  }
+  sim::HexapodScenario scenario = *config.hexapod;
+  if (!sensor_path.empty()) scenario.imu = io::loadSensor(sensor_path).imu;
+  const sim::HexapodRunResult run = sim::runHexapod(scenario, config.seed, 0);
+  if (!run.summary.ok()) {
+    *why = scenario_path + ": the simulation failed: " + run.summary.message;
+    return false;
+  }
+  out->geometry = scenario.geometry;
+  out->options = test::nominalOptions(scenario);
+  const std::size_t m = std::min(run.imu.size(), static_cast<std::size_t>(n));
+  out->record.imu.assign(run.imu.begin(), run.imu.begin() + m);
+  out->record.lengths.assign(run.encoders.begin(), run.encoders.begin() + m);
+  out->record.commanded.assign(run.T_b_p_commanded.begin(), run.T_b_p_commanded.begin() + m);
+  out->record.reset_seed = run.T_b_p_commanded[0];
+  out->description = "scenario " + scenario_path + ", sensor " +
+                     (sensor_path.empty() ? config.sensor_path : sensor_path) + ", seed " +
+                     std::to_string(config.seed) + ", nominal machine model";
+  return true;
 }
 
 // ---------------------------------------------------------------------------------------
@@ -206,6 +255,7 @@ struct Settings {
   long period_ns = 0;
   double jitter_seconds = 0.5;
   std::string json, trace;
+  std::string scenario, sensor;  ///< --scenario / --sensor: the configuration estimate runs
 };
 
 struct RtState {
@@ -343,7 +393,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "latency_benchmark: %s\nusage: latency_benchmark [--cycles N >= 1000] [--json FILE] [--trace FILE] "
                "[--cpu N] [--no-rt] [--ftz] [--warmup N] [--record N >= 100] [--period-us P] [--jitter-seconds S] "
-               "[--callgrind]\n",
+               "[--callgrind] [--scenario FILE [--sensor FILE]]\n",
                why);
   return 2;
 }
@@ -384,6 +434,10 @@ int main(int argc, char** argv) {
       set.period_ns = static_cast<long>(std::atof(argv[++i]) * 1e3);
     } else if (a == "--jitter-seconds" && has_value) {
       set.jitter_seconds = std::atof(argv[++i]);
+    } else if (a == "--scenario" && has_value) {
+      set.scenario = argv[++i];
+    } else if (a == "--sensor" && has_value) {
+      set.sensor = argv[++i];
     } else if (a == "--json" && has_value) {
       set.json = argv[++i];
     } else if (a == "--trace" && has_value) {
@@ -408,10 +462,24 @@ int main(int argc, char** argv) {
   }
   if (set.callgrind && !HEXAPOSE_HAVE_CALLGRIND) return usage("--callgrind: built without valgrind/callgrind.h");
 
-  const Geometry g = defaultMachineToolGeometry();
-  const fusion::CorrectorOptions options;
-  const int n = set.record;
-  const Record rec = makeRecord(g, options, n);
+  if (!set.sensor.empty() && set.scenario.empty()) return usage("--sensor needs --scenario");
+  ScenarioSetup setup;
+  if (set.scenario.empty()) {
+    setup.geometry = defaultMachineToolGeometry();
+    setup.record = makeRecord(setup.geometry, setup.options, set.record);
+    setup.description = "analytic record, default options (no machine model)";
+  } else {
+    std::string why;
+    try {
+      if (!scenarioSetup(set.scenario, set.sensor, set.record, &setup, &why)) return usage(why.c_str());
+    } catch (const std::exception& e) {
+      return usage(e.what());
+    }
+  }
+  const Geometry& g = setup.geometry;
+  const fusion::CorrectorOptions& options = setup.options;
+  const Record& rec = setup.record;
+  const int n = static_cast<int>(rec.imu.size());
   const std::string load_before = loadAverage();
 
   const long cycles = set.cycles;
@@ -434,7 +502,7 @@ int main(int argc, char** argv) {
   long fk_not_converged = 0;
   // warm-up: the same code on the same data, untimed
   for (long c = 0, k = n; c < set.warmup; ++c, ++k) {
-    if (k == n) corrector.reset(rec.imu[0], rec.lengths[0], g.T_b_p_home), k = 1;
+    if (k == n) corrector.reset(rec.imu[0], rec.lengths[0], rec.reset_seed), k = 1;
     corrector.step(rec.imu[k], rec.lengths[k], rec.commanded[k], &out);
   }
 
@@ -452,11 +520,11 @@ int main(int argc, char** argv) {
           // the sleep leaves the caches cold (the first step after it took 22-45 us): the
           // reset and two replayed cycles, untimed, warm them again
           pauseUntimed(10'000'000);
-          corrector.reset(rec.imu[0], rec.lengths[0], g.T_b_p_home);
+          corrector.reset(rec.imu[0], rec.lengths[0], rec.reset_seed);
           corrector.step(rec.imu[1], rec.lengths[1], rec.commanded[1], &out);
           corrector.step(rec.imu[2], rec.lengths[2], rec.commanded[2], &out);
         }
-        corrector.reset(rec.imu[0], rec.lengths[0], g.T_b_p_home);
+        corrector.reset(rec.imu[0], rec.lengths[0], rec.reset_seed);
         k = 1;
         clock_gettime(CLOCK_MONOTONIC, &next);
       }
@@ -609,6 +677,7 @@ int main(int argc, char** argv) {
       set.period_ns > 0 ? (std::to_string(set.period_ns / 1000) + " us period").c_str()
                         : "back to back, 10 ms sleep between replays",
       clock.ns_per_tick, set.callgrind ? "; callgrind dumps per step" : "");
+  std::printf("configuration: %s\n", setup.description.c_str());
   std::printf("load average (1, 5, 15 min): %s before, %s after\n\n", load_before.c_str(), load_after.c_str());
   std::printf("| %-30s | %8s | %8s | %8s | %8s | %8s | %13s |\n", "per call [us]", "median", "p99", "p99.9", "max",
               "mean", "p99.9/median");
@@ -699,6 +768,7 @@ int main(int argc, char** argv) {
     std::fprintf(f, "  \"loadavg_before\": \"%s\",\n  \"loadavg_after\": \"%s\",\n", load_before.c_str(),
                  load_after.c_str());
     std::fprintf(f, "  \"hardware_threads\": %u,\n", std::thread::hardware_concurrency());
+    std::fprintf(f, "  \"configuration\": \"%s\",\n", setup.description.c_str());
     std::fprintf(f,
                  "  \"settings\": {\"mlockall\": \"%s\", \"stack\": \"%s\", \"affinity\": \"%s\", \"scheduler\": "
                  "\"%s\", \"ftz_daz\": %s, \"period_us\": %.1f, \"ns_per_tick\": %.6f},\n",
