@@ -74,6 +74,17 @@ bool rtsGain(const MatS& P_post, const MatS& Phi, const MatS& P_prior, MatS* G) 
   return G->allFinite();
 }
 
+/// A strut whose reading entered the update at `next` while the play operator shifted its
+/// backlash offset since `prev` (a re-seed, the take-up of the play, cuts the row instead).
+bool keptInWhileShifted(const SmootherStep& prev, const SmootherStep& next) {
+  for (int k = 0; k < 6; ++k) {
+    const bool shifted =
+        next.x_prior.backlash[k] != prev.x_post.backlash[k] && !next.Phi.row(kBacklash + k).isZero(0.0);
+    if (shifted && next.strut_in[k]) return true;
+  }
+  return false;
+}
+
 bool flagged(const CorrectorOutput& out, CorrectorStatus s) {
   return (out.status_flags & (1u << static_cast<unsigned>(s))) != 0;
 }
@@ -102,6 +113,7 @@ SmootherStep smootherStep(const PoseCorrector& corrector, const CorrectorOutput&
   s.chain_break = no_propagation || stale_prior || flagged(out, CorrectorStatus::TimeGap);
   s.pass_through = no_propagation || stale_prior || !out.fused_published;
   s.T_b_p_published = out.T_b_p_fused;
+  for (int k = 0; k < 6; ++k) s.strut_in[k] = std::isfinite(out.nis[k]);
   return s;
 }
 
@@ -228,6 +240,10 @@ void WindowedRtsSmoother::push(const SmootherStep& step) {
     const SmootherStep& prev = *pending_;
     bool linked =
         !step.chain_break && step.filter_reseeds == prev.filter_reseeds && !prev.pass_through && !step.pass_through;
+    if (linked && keptInWhileShifted(prev, step)) {
+      linked = false;
+      ++summary_.play_breaks;
+    }
     MatS G = MatS::Zero();
     if (linked && !rtsGain(prev.P_post, step.Phi, step.P_prior, &G)) {
       linked = false;

@@ -185,6 +185,90 @@ TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
   EXPECT_GT(c2, 0.0);
 }
 
+// The play operator's shift of a backlash offset inside the dead band (the reading modelled as
+// frozen): with the strut's reading in the update (the first motion after a reset), the chain
+// breaks there; with the strut left out (a crossing after a reversal) it does not; a re-seed
+// (the take-up, its transition row zero) cuts only that row.
+TEST(StrutSmoother, ChainBreaksWhereAStrutIsKeptInWhileThePlayShiftsItsOffset) {
+  const int n = 200, mid = 120;
+  const double dt = 1e-3, r = 1e-12;
+  Geometry g = defaultMachineToolGeometry();
+  g.T_p_i = Pose{};
+  std::mt19937 rng(11);
+  std::normal_distribution<double> normal;
+  std::vector<fusion::SmootherStep> steps(n);
+  double p = 0.0, v = 0.0;
+  Eigen::Matrix2d P = Eigen::Vector2d(1e-8, 1e-4).asDiagonal();
+  for (int k = 0; k < n; ++k) {
+    fusion::SmootherStep& s = steps[k];
+    s.t = k * dt;
+    s.Phi.setIdentity();
+    s.Phi(kPos, kVel) = dt;
+    s.P_prior.setZero();
+    s.P_post.setZero();
+    if (k > 0) {
+      p += v * dt;
+      Eigen::Matrix2d F;
+      F << 1, dt, 0, 1;
+      P = F * P * F.transpose();
+      P(1, 1) += 1e-2 * dt;
+    }
+    s.x_prior.nav.t = s.x_post.nav.t = s.t;
+    s.x_prior.nav.p_b_i.x() = p, s.x_prior.nav.v_b_i.x() = v;
+    s.P_prior(kPos, kPos) = P(0, 0), s.P_prior(kPos, kVel) = s.P_prior(kVel, kPos) = P(0, 1);
+    s.P_prior(kVel, kVel) = P(1, 1);
+    const double innovation = 1e-6 * std::sin(0.05 * k) + std::sqrt(r) * normal(rng) - p;
+    const Eigen::Vector2d K = P.col(0) / (P(0, 0) + r);
+    p += K[0] * innovation, v += K[1] * innovation;
+    P -= K * P.row(0);
+    s.x_post.nav.p_b_i.x() = p, s.x_post.nav.v_b_i.x() = v;
+    s.P_post(kPos, kPos) = P(0, 0), s.P_post(kPos, kVel) = s.P_post(kVel, kPos) = P(0, 1);
+    s.P_post(kVel, kVel) = P(1, 1);
+    // strut 0's backlash offset: an uncorrelated state, 1 um
+    s.P_prior(kBacklash, kBacklash) = s.P_post(kBacklash, kBacklash) = 1e-12;
+    s.strut_in.setConstant(true);
+  }
+  auto run = [&](const std::vector<fusion::SmootherStep>& in) {
+    fusion::SmootherOptions o;
+    o.max_window_s = 0.0;
+    fusion::WindowedRtsSmoother smoother(g, o);
+    std::vector<double> x;
+    smoother.setSink([&](double, const Pose& T) { x.push_back(T.p.x()); });
+    for (const auto& s : in) smoother.push(s);
+    smoother.finish();
+    EXPECT_EQ(static_cast<int>(x.size()), n);
+    return std::make_pair(x, smoother.summary());
+  };
+  const auto [plain, plain_summary] = run(steps);
+  EXPECT_EQ(plain_summary.play_breaks, 0);
+  EXPECT_EQ(plain_summary.chain_breaks, 0);
+  // the motor travelled 2 um inside strut 0's dead band between mid-1 and mid
+  std::vector<fusion::SmootherStep> shifted = steps;
+  for (int k = mid; k < n; ++k) {
+    shifted[k].x_prior.backlash[0] -= 2e-6;
+    shifted[k].x_post.backlash[0] -= 2e-6;
+  }
+  const auto [kept_in, kept_in_summary] = run(shifted);
+  EXPECT_EQ(kept_in_summary.play_breaks, 1);
+  EXPECT_EQ(kept_in_summary.chain_breaks, 1);
+  EXPECT_EQ(kept_in[mid - 1], steps[mid - 1].x_post.nav.p_b_i.x()) << "the filter's, not smoothed across the shift";
+  EXPECT_NE(plain[mid - 1], steps[mid - 1].x_post.nav.p_b_i.x());
+  for (int k = mid; k < n; ++k) EXPECT_EQ(kept_in[k], plain[k]) << k;  // after it: the same chain
+  // the same shift with strut 0 left out of that update: smoothed across
+  shifted[mid].strut_in[0] = false;
+  const auto [left_out, left_out_summary] = run(shifted);
+  EXPECT_EQ(left_out_summary.play_breaks, 0);
+  EXPECT_EQ(left_out_summary.chain_breaks, 0);
+  EXPECT_NEAR(left_out[mid - 1], plain[mid - 1], 1e-15);
+  // a re-seed (the play taken up: transition row zero) with the strut in: not a break
+  shifted[mid].strut_in[0] = true;
+  shifted[mid].Phi.row(kBacklash).setZero();
+  const auto [reseeded, reseeded_summary] = run(shifted);
+  EXPECT_EQ(reseeded_summary.play_breaks, 0);
+  EXPECT_EQ(reseeded_summary.chain_breaks, 0);
+  EXPECT_NEAR(reseeded[mid - 1], plain[mid - 1], 1e-15);
+}
+
 // --- the simulated hexapod (test names with Slow: the sanitizer pass skips them)
 // ---------------------------------------------------------------
 struct Record {
@@ -252,16 +336,18 @@ fusion::SmootherOptions shortWindows(std::size_t memory_records, double overlap_
   return o;
 }
 
-// Measured (Release, seed 2003, nominal model): filter 2.341 / 7.375 um position RMS / max,
-// 13.675 / 25.646 urad rotation; smoother 2.351 / 6.822 um, 13.526 / 25.268 urad, position hp20
-// 0.370 -> 0.289 um. The smoother takes out the random part (the max, the band above 20 Hz);
-// what is left is the nominal model's error against the as-built machine, which a smoother over
-// the same model cannot see: position RMS stays 0.4 % above the filter's (issue 8 asks <= and
-// 0.6x; not met, see the report), bounded here at 1 %.
-// DISABLED since the play-operator backlash model (548ecd5, 5f3e264), which the smoother does
-// not yet follow: measured filter 3.583 um RMS / 10.142 max, smoother 3.822 / 9.523 um (position
-// RMS 6.7 % worse; max, hp20 and rotation still better). Issue 8 stays open on this.
-TEST(StrutSmootherSlow, DISABLED_BeatsTheFilterOnTheSimulatedHexapod) {
+// Never worse than the filter, RMS and max, position and rotation, and clearly better in the
+// random part (max, hp20). Measured (Release, seed 2003, nominal model): filter 3.583 / 10.142
+// um position RMS / max, 11.332 / 27.88 urad rotation; smoother 3.543 / 9.523 um, 11.12 / 26.00
+// urad. Before the chain broke at the first crossing of the play (a strut kept in while its
+// offset shifts, strut_smoother.hpp) the smoother carried that crossing's fitted readings back
+// over the whole rest before the move: 3.822 um RMS, that rest 4.49 um against the filter's 3.20.
+// What is left is the nominal model's error against the as-built machine, a static offset at
+// every rest that neither the filter nor a smoother over the same model can see: in the rest
+// after the move (1.1-2.5 s, 57 % of the record) the smoother has no future to use and equals
+// the filter (3.12 um), so issue 8's 0.6x (2.15 um) is out of reach on this record: even zero
+// error elsewhere would leave 2.38 um (0.66x). See the README.
+TEST(StrutSmootherSlow, BeatsTheFilterOnTheSimulatedHexapod) {
   const Record& r = record();
   fusion::SmootherSummary summary;
   const std::vector<Pose> smoothed = smooth(r, wholeRecord(), &summary);
@@ -271,16 +357,28 @@ TEST(StrutSmootherSlow, DISABLED_BeatsTheFilterOnTheSimulatedHexapod) {
               filter.position_rms * 1e6, filter.position_max * 1e6, filter.position_hp20_rms * 1e6,
               filter.rotation_rms * 1e6, filter.rotation_max * 1e6);
   std::printf(
-      "smoother pos RMS %.3f um max %.3f um hp20 %.3f um, rot RMS %.3f urad max %.3f urad (%ld of %ld smoothed)\n",
+      "smoother pos RMS %.3f um max %.3f um hp20 %.3f um, rot RMS %.3f urad max %.3f urad (%ld of %ld smoothed, %ld "
+      "play breaks)\n",
       smoother.position_rms * 1e6, smoother.position_max * 1e6, smoother.position_hp20_rms * 1e6,
-      smoother.rotation_rms * 1e6, smoother.rotation_max * 1e6, summary.smoothed, summary.cycles);
+      smoother.rotation_rms * 1e6, smoother.rotation_max * 1e6, summary.smoothed, summary.cycles, summary.play_breaks);
   EXPECT_LE(smoother.position_max, filter.position_max);
   EXPECT_LE(smoother.position_hp20_rms, 0.9 * filter.position_hp20_rms);
   EXPECT_LE(smoother.rotation_rms, filter.rotation_rms);
   EXPECT_LE(smoother.rotation_max, filter.rotation_max);
-  EXPECT_LE(smoother.position_rms, 1.01 * filter.position_rms);
+  EXPECT_LE(smoother.position_rms, filter.position_rms);
   EXPECT_GT(summary.smoothed, summary.cycles * 9 / 10);
   EXPECT_EQ(summary.singular_gains, 0);
+  EXPECT_GE(summary.play_breaks, 6) << "the first crossing of each strut's play";
+  // the rest before the move (samples at t < 0.5 s): not pulled away by the first crossing
+  const size_t rest = 499;
+  const std::span<const Pose> truth(r.run.T_b_p.data() + 1, rest);
+  const fusion::ErrorRow filter_rest =
+      fusion::errorRow(r.scenario.geometry, "f", "f", std::span(r.fused).first(rest), truth, r.scenario.sample_rate_hz);
+  const fusion::ErrorRow smoother_rest = fusion::errorRow(
+      r.scenario.geometry, "s", "s", std::span(smoothed).first(rest), truth, r.scenario.sample_rate_hz);
+  std::printf("rest before the move: filter %.3f um, smoother %.3f um position RMS\n", filter_rest.position_rms * 1e6,
+              smoother_rest.position_rms * 1e6);
+  EXPECT_LE(smoother_rest.position_rms, 1.02 * filter_rest.position_rms);
 }
 
 TEST(StrutSmootherSlow, WindowedEqualsTheWholeRecordWithinOnePercentRms) {

@@ -20,6 +20,16 @@
 /// innovations are inconsistent). A cycle on either side of a break is not smoothed across it;
 /// a "pass-through" cycle (fallback, no propagation) puts out the corrector's published pose.
 ///
+/// And where the play operator's model is not the machine's: a cycle in which a strut's reading
+/// went into the update while its backlash offset was shifted by the motor's travel (the
+/// reading modelled as frozen inside the dead band). The corrector does that only in the first
+/// motion after a reset, where the offset at rest is unknown: the model holds until the true
+/// play is taken up, a point known only as well as the play (its prior is as wide as the play),
+/// and the readings past it are fitted into the pose. Forward, later cycles correct that; carried
+/// back, it would move the whole rest before the move, whose pose and offsets share six
+/// directions no reading at rest resolves (measured on hexapod-100mm, seed 2003: that rest's
+/// position error 3.20 um filtered, 4.49 um smoothed across the crossing, 3.23 um not).
+///
 /// Bounded memory (issue 15): fixed-interval RTS over windows. A window closes at the first
 /// rest (speed below rest_speed for rest_duration_s, where the state is well determined) once
 /// it is min_window_s long, or at max_window_s; it is smoothed from `overlap_s` beyond its
@@ -55,7 +65,9 @@ struct SmootherStep {
   int filter_reseeds = 0;           ///< CorrectorOutput::filter_reseeds (a change breaks the chain)
   bool chain_break = false;         ///< the model does not link this cycle to the previous one
   bool pass_through = false;        ///< not smoothed: put out T_b_p_published
-  Pose T_b_p_published;             ///< the corrector's published pose (for pass-through cycles)
+  /// Strut k's reading went into this cycle's update (finite NIS; not left out, not NaN).
+  Eigen::Matrix<bool, 6, 1> strut_in = Eigen::Matrix<bool, 6, 1>::Constant(false);
+  Pose T_b_p_published;  ///< the corrector's published pose (for pass-through cycles)
 };
 
 /// Fills a SmootherStep from the corrector after its step() returned `out`. The corrector
@@ -87,6 +99,7 @@ struct SmootherSummary {
   long smoothed = 0;         ///< put out smoothed (the rest: pass-through or a segment's own end)
   long pass_through = 0;     ///< put out as the corrector published them
   long chain_breaks = 0;     ///< segments started after the first
+  long play_breaks = 0;      ///< of which at a strut kept in while its offset was shifted (dead band)
   long singular_gains = 0;   ///< prior covariance not positive definite: chain broken there
   long windows = 0;          ///< windows smoothed
   long windows_at_rest = 0;  ///< of which closed at a rest
