@@ -8,6 +8,9 @@
 //                                        [--ringing] [--long-seconds S] [--compliance-states]
 // --ringing: the scenario with its structural damping ratio at 0.002 and four back-and-forth
 // 20 mm moves with 0.3 s dwells (a stand-in for a record with continuous ringing).
+// It also prints the fused and smoothed TCP position RMS by part of the record (the rest before
+// the first move, the moves, the rests between, the rest after the last move) and the mean TCP
+// error with the RMS about it.
 // --compliance-states: the filter estimates the compliance errors c_k as states
 // (CorrectorOptions::compliance_states), which the smoother then carries back in time.
 // Needs hexapose::io (YAML scenarios); without it (the brief CI run) it says so and exits 0.
@@ -153,6 +156,52 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
   std::printf("| %-24s | %8s | %8s | %9s | %9s | %8s | %9s |\n", "row", "pos RMS", "pos max", "rot RMS", "rot max",
               "pos hp20", "rot hp20");
   for (const auto& r : rows) printRow(r);
+  // Where the error is: the rest before the first move, the moves, the rests between them and
+  // the rest after the last one (no future for a smoother there), and the record's mean TCP
+  // error (an offset no reading resolves is common to the filter and the smoother: the RMS of
+  // either is at least its length) with the RMS about it.
+  {
+    const Vec3 p_tcp = g.p_p_tcp;
+    std::vector<int> part(n - 1);  // 0 first rest, 1 move, 2 rest between moves, 3 rest after the last move
+    size_t first_move = n - 1, last_move = 0;
+    for (size_t k = 1; k < n; ++k) {
+      const Pose& a = run.T_b_p_commanded[k - 1];
+      const Pose& b = run.T_b_p_commanded[k];
+      const bool moving = (a.act(p_tcp) - b.act(p_tcp)).norm() > 0.0 || !(a.R.array() == b.R.array()).all();
+      part[k - 1] = moving ? 1 : 2;
+      if (moving) first_move = std::min(first_move, k - 1), last_move = k - 1;
+    }
+    for (size_t k = 0; k < n - 1; ++k) {
+      if (k < first_move) part[k] = 0;
+      if (k > last_move) part[k] = 3;
+    }
+    const char* names[4] = {"rest before the first move", "moves", "rests between moves", "rest after the last move"};
+    std::printf("TCP position RMS by part of the record [um] (samples):\n");
+    for (int q = 0; q < 4; ++q) {
+      double f2 = 0.0, s2 = 0.0;
+      long m = 0;
+      for (size_t k = 0; k < n - 1; ++k) {
+        if (part[k] != q) continue;
+        const Vec3 p = truth[k].act(p_tcp);
+        f2 += (fused[k].act(p_tcp) - p).squaredNorm(), s2 += (smoothed[k].act(p_tcp) - p).squaredNorm(), ++m;
+      }
+      if (m > 0) {
+        std::printf("  %-27s fused %7.3f smoothed %7.3f (%ld)\n", names[q], std::sqrt(f2 / m) * 1e6,
+                    std::sqrt(s2 / m) * 1e6, m);
+      }
+    }
+    for (int e = 0; e < 2; ++e) {
+      const std::vector<Pose>& est = e == 0 ? fused : smoothed;
+      Vec3 mean = Vec3::Zero();
+      for (size_t k = 0; k < n - 1; ++k) mean += est[k].act(p_tcp) - truth[k].act(p_tcp);
+      mean /= static_cast<double>(n - 1);
+      double about = 0.0;
+      for (size_t k = 0; k < n - 1; ++k) about += (est[k].act(p_tcp) - truth[k].act(p_tcp) - mean).squaredNorm();
+      std::printf("  %-8s mean TCP error (%.2f, %.2f, %.2f) um, length %.3f um; RMS about it %.3f um\n",
+                  e == 0 ? "fused" : "smoothed", mean.x() * 1e6, mean.y() * 1e6, mean.z() * 1e6, mean.norm() * 1e6,
+                  std::sqrt(about / static_cast<double>(n - 1)) * 1e6);
+    }
+  }
   const fusion::SmootherSummary& ws = windowed.summary();
   std::printf(
       "ratios: fused_smoothed / fused position RMS %.3f (target <= 0.6); windowed / whole %.4f; fused_smoothed / "
@@ -167,10 +216,12 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
         card.bias.b_g.y(), card.bias.b_g.z(), card.mean_fk_iterations, card.fk_fallbacks);
   }
   std::printf(
-      "smoother: %ld cycles, %ld smoothed, %ld pass-through, %ld chain breaks; windowed: %ld windows (%ld at "
-      "a rest), %ld records spilled, peak %zu records in memory of %zu bytes\n",
+      "smoother: %ld cycles, %ld smoothed, %ld pass-through, %ld chain breaks (%ld at a strut kept in while the "
+      "play shifted its offset); windowed: %ld windows (%ld at a rest), %ld records spilled, peak %zu records in "
+      "memory of %zu bytes\n",
       whole.summary().cycles, whole.summary().smoothed, whole.summary().pass_through, whole.summary().chain_breaks,
-      ws.windows, ws.windows_at_rest, ws.spilled_records, ws.peak_records_in_memory, ws.record_bytes);
+      whole.summary().play_breaks, ws.windows, ws.windows_at_rest, ws.spilled_records, ws.peak_records_in_memory,
+      ws.record_bytes);
   std::printf(
       "time: filter %.2f us/cycle, whole-record smoother %.2f us/cycle, windowed %.2f us/cycle; peak RSS %.1f "
       "MB; load after: %s\n",
