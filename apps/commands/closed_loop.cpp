@@ -102,18 +102,13 @@ void addClosedLoopFlags(CLI::App& sub, ClosedLoopRequest* request) {
 
 int runClosedLoopEstimate(const ClosedLoopRequest& q) {
   if (q.scenario.empty()) throw io::InputError("--closed-loop needs --scenario (a simulated hexapod scenario)");
-  const io::ScenarioConfig config = io::loadScenario(q.scenario);
+  io::ScenarioConfig config = io::loadScenario(q.scenario);
   if (!config.hexapod) {
     throw io::InputError(q.scenario + ": key 'kind': --closed-loop needs a hexapod scenario (kind: hexapod)");
   }
-  sim::HexapodScenario scenario = *config.hexapod;
-  std::string sensor_path = config.sensor_path;
-  if (!q.sensor.empty()) {
-    const io::SensorConfig sensor = io::loadSensor(q.sensor);
-    if (!sensor.six_axis) throw io::InputError(q.sensor + ": key 'kind': --sensor needs a six-axis-imu");
-    scenario.imu = sensor.imu;
-    sensor_path = q.sensor;
-  }
+  if (!q.sensor.empty()) io::replaceSensor(&config, q.sensor);
+  const sim::HexapodScenario& scenario = *config.hexapod;
+  const std::string& sensor_path = config.sensor_path;
   experiments::ClosedLoopOptions options;
   if (!q.machine.empty()) {
     options.machine = io::loadMachine(q.machine);

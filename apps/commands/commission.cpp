@@ -1,6 +1,6 @@
 // hexapose commission (issue 9): identify the machine model from one excitation record,
-// simulated (--scenario) or recorded (--imu --encoders --commanded --geometry --sensor
-// --prior), write DIR/machine.yaml (and DIR/prior.yaml, the start), print nominal /
+// simulated (--scenario, --sensor for another IMU) or recorded (--imu --encoders --commanded
+// --geometry --sensor --prior), write DIR/machine.yaml (and DIR/prior.yaml, the start), print nominal /
 // identified +- sigma / truth, and optionally a JSON list of every scalar parameter. With
 // --chunk-seconds a long record is identified chunk by chunk (commission/chunks.hpp).
 #include <cmath>
@@ -35,8 +35,9 @@ struct CommissionOptions : RecordedFiles {
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
-  const io::ScenarioConfig config = io::loadScenario(o.scenario);
+  io::ScenarioConfig config = io::loadScenario(o.scenario);
   if (!config.hexapod) throw io::InputError(o.scenario + ": key 'kind': commission needs a hexapod scenario");
+  if (!o.sensor.empty()) io::replaceSensor(&config, o.sensor);  // the simulated IMU and the prior's
   if (o.seed && *o.seed < 0) throw io::InputError("--seed: expected a seed >= 0");
   commission::CommissioningSetup u;
   std::string why;
@@ -44,7 +45,7 @@ commission::CommissioningSetup simulated(const CommissionOptions& o) {
                                          o.exact_imu, &u, &why))
     throw std::runtime_error(o.scenario + ": " + why);
   u.record.sources = {o.scenario, o.scenario, o.scenario, o.scenario};
-  u.description += " from " + o.scenario;
+  u.description += " from " + o.scenario + ", IMU " + config.sensor_path;
   return u;
 }
 
@@ -54,8 +55,7 @@ commission::CommissioningSetup recorded(const CommissionOptions& o) {
         "without --scenario, commission needs --imu, --encoders, --commanded, --sensor and --prior (a machine file "
         "with the nominal values and their 1-sigma)");
   }
-  const io::SensorConfig sensor = io::loadSensor(o.sensor);
-  if (!sensor.six_axis) throw io::InputError(o.sensor + ": key 'kind': --sensor needs a six-axis-imu");
+  const imu::ImuModel sensor = io::loadSixAxisImu(o.sensor);
   commission::CommissioningSetup u;
   u.description = "recorded files " + o.imu + ", " + o.encoders + ", " + o.commanded + ", IMU " + o.sensor;
   commission::CommissioningRecord& r = u.record;
@@ -71,7 +71,7 @@ commission::CommissioningSetup recorded(const CommissionOptions& o) {
     r.commanded.push_back(row.commanded);
   }
   u.rate_hz = files.firstInterval() > 0.0 ? 1.0 / files.firstInterval() : 1.0;
-  u.options = commission::optionsFor(sensor.imu, u.rate_hz, 1e-6);
+  u.options = commission::optionsFor(sensor, u.rate_hz, 1e-6);
   return u;
 }
 
@@ -163,7 +163,9 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--scenario", o->scenario, "hexapod scenario to simulate, e.g. config/scenarios/commissioning.yaml");
   sub.add_option("--seed", o->seed, "random seed of the simulation (default: the scenario's)");
   addRecordedFileFlags(sub, o.get());
-  sub.add_option("--sensor", o->sensor, "IMU sensor file (recorded mode): noise, band limit");
+  sub.add_option("--sensor", o->sensor,
+                 "six-axis IMU YAML: the recorded IMU's (noise, band limit, the prior's bias and scale sigmas), or a "
+                 "replacement for the scenario's (the simulated IMU and the prior)");
   sub.add_option("--prior", o->prior, "machine file with the nominal values and 1-sigma priors (recorded mode)");
   sub.add_option("--out", o->out, "output folder: DIR/machine.yaml, DIR/prior.yaml")->required();
   sub.add_option("--json", o->json,

@@ -31,27 +31,17 @@ struct EstimateOptions : RecordedFiles {
   bool no_compliance = false, smooth = false;
 };
 
-imu::ImuModel sixAxis(const std::string& path) {
-  const io::SensorConfig sensor = io::loadSensor(path);
-  if (!sensor.six_axis) throw io::InputError(path + ": key 'kind': --sensor needs a six-axis-imu");
-  return sensor.imu;
-}
-
 experiments::SimulatedEstimate simulated(const EstimateOptions& o) {
-  const io::ScenarioConfig config = io::loadScenario(o.scenario);
+  io::ScenarioConfig config = io::loadScenario(o.scenario);
   if (!config.hexapod) {
     throw io::InputError(o.scenario + ": key 'kind': estimate needs a hexapod scenario (kind: hexapod)");
   }
-  sim::HexapodScenario scenario = *config.hexapod;
-  std::string why;
-  if (!o.sensor.empty() && (scenario.imu = sixAxis(o.sensor), !scenario.isValid(&why))) {
-    throw io::InputError(o.sensor + ": " + why);
-  }
+  if (!o.sensor.empty()) io::replaceSensor(&config, o.sensor);
   const uint64_t seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : config.seed;
-  experiments::SimulatedEstimate e = experiments::simulateForEstimate(scenario, seed);
+  experiments::SimulatedEstimate e = experiments::simulateForEstimate(*config.hexapod, seed);
   if (!e.ok) throw std::runtime_error(e.message);
-  e.setup.description = "scenario " + config.name + " (simulated), IMU " +
-                        (o.sensor.empty() ? config.sensor_path : o.sensor) + ", seed " + std::to_string(seed);
+  e.setup.description =
+      "scenario " + config.name + " (simulated), IMU " + config.sensor_path + ", seed " + std::to_string(seed);
   return e;
 }
 
@@ -73,7 +63,7 @@ int runEstimate(const EstimateOptions& o) {
   experiments::EstimateSetup setup;
   if (from_files) {
     const Geometry geometry = io::loadGeometry(o.geometry);
-    const imu::ImuModel imu_model = sixAxis(o.sensor);
+    const imu::ImuModel imu_model = io::loadSixAxisImu(o.sensor);
     files.emplace(geometry, o.imu, o.encoders, o.commanded, o.truth);
     setup = experiments::recordedSetup(geometry, imu_model, files->rateHz(), o.platform_mass, o.strut_stiffness);
     setup.description = "recorded files " + o.imu + ", " + o.encoders + ", IMU " + o.sensor;

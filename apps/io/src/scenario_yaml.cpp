@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <numbers>
 
+#include "hexapose/core/ensure.hpp"
 #include "hexapose/imu/gravity.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
@@ -314,6 +315,15 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
 }
 
 }  // namespace
+
+void replaceSensor(ScenarioConfig* config, const std::string& sensor_path) {
+  HEXAPOSE_ENSURE(config->hexapod.has_value(), "replaceSensor: not a hexapod scenario");
+  sim::HexapodScenario& s = *config->hexapod;
+  s.imu = loadSixAxisImu(sensor_path);
+  std::string why;
+  if (!s.isValid(&why)) throw InputError(sensor_path + ": " + why);
+  config->sensor_path = sensor_path;
+}
 
 ScenarioConfig loadScenario(const std::string& path) {
   const YamlView root = YamlView::loadFile(path);

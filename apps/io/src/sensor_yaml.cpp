@@ -198,6 +198,12 @@ SensorConfig parseSensor(const YamlView& root) {
 
 SensorConfig loadSensor(const std::string& path) { return parseSensor(YamlView::loadFile(path)); }
 
+imu::ImuModel loadSixAxisImu(const std::string& path) {
+  const SensorConfig sensor = loadSensor(path);
+  if (!sensor.six_axis) throw InputError(path + ": key 'kind': --sensor needs a six-axis-imu");
+  return sensor.imu;
+}
+
 std::string sensorKeyHelp() {
   return "bias[_m_s2|_ug|_mg|_g|_rad_s|_deg_s|_deg_h], scale_factor[_ppm|_percent], cross_axis[_ppm|_percent], "
          "mount_misalignment_(rad|deg), noise_density[_ug_per_rtHz|_mg_per_rtHz|_deg_s_per_rtHz|_deg_h_per_rtHz], "

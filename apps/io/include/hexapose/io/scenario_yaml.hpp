@@ -34,4 +34,11 @@ struct ScenarioConfig {
 /// Loads and validates a scenario (and the sensor and geometry files it names).
 ScenarioConfig loadScenario(const std::string& path);
 
+/// Replaces the IMU of config's hexapod scenario by the six-axis sensor file `sensor_path`
+/// (--sensor of estimate and commission: the simulated IMU, and what the estimator or the
+/// commissioning prior knows of it) and names it in config.sensor_path. Throws InputError
+/// naming the sensor file when it is no six-axis IMU or does not suit the scenario (its band
+/// limit above half the sample rate). Precondition: config.hexapod.
+void replaceSensor(ScenarioConfig* config, const std::string& sensor_path);
+
 }  // namespace hexapose::io

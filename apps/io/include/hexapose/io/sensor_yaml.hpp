@@ -31,6 +31,9 @@ struct SensorConfig {
 /// Loads a sensor file; throws InputError naming file, line and key.
 SensorConfig loadSensor(const std::string& path);
 SensorConfig parseSensor(const YamlView& root);
+/// The six-axis IMU of a sensor file (the commands' --sensor); throws InputError naming the
+/// file and key 'kind' when it holds a single-axis sensor.
+imu::ImuModel loadSixAxisImu(const std::string& path);
 
 /// One line per accepted key and unit suffix (for error messages and --help).
 std::string sensorKeyHelp();

@@ -1,0 +1,49 @@
+// hexapose commission --sensor (issue 9): the simulated IMU and the prior from another sensor
+// file than the scenario's, and bad sensor files stopped with one line naming file and key.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "run_command.hpp"
+
+namespace hexapose {
+namespace {
+
+const std::string kExe = HEXAPOSE_EXE;
+const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+const std::string kShort = std::string(HEXAPOSE_SOURCE_DIR) + "/tests/commission/data/commission-short.yaml";
+
+TEST(CommissionCli, SensorReplacesTheScenariosImuAndPrior) {
+  const std::string dir = test::scratchDir("commission-sensor");
+  const std::string nav = kConfig + "/sensors/navigation-grade.yaml";
+  const auto r = test::runCommand(kExe + " commission --scenario " + kShort + " --sensor " + nav + " --out " + dir);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("IMU " + nav), std::string::npos) << r.output;
+  EXPECT_NE(test::readFile(dir + "/machine.yaml").find("IMU " + nav), std::string::npos);
+  // The prior's accelerometer bias sigma is the navigation-grade file's (25 ug, at its 1 mm/s^2
+  // floor), not the scenario's MEMS file's (2 mg + drift: 19.6 mm/s^2).
+  const std::string prior = test::readFile(dir + "/prior.yaml");
+  EXPECT_NE(prior.find("accel_bias: {value: [0, 0, 0], sigma: [0.001, 0.001, 0.001]"), std::string::npos) << prior;
+}
+
+TEST(CommissionCli, BadSensorFilesGiveOneLineNamingFileAndKey) {
+  const std::string dir = test::scratchDir("commission-bad-sensor");
+  const std::string bad = dir + "/bad-sensor.yaml";
+  test::writeFile(bad, "name: bad\nkind: six-axis-imu\naccelerometer:\n  bias_ugg: 3\n");
+  struct Case {
+    std::string sensor, expected;
+  };
+  for (const Case& c : {Case{bad, bad + ":4: key 'accelerometer.bias_ugg': unknown key"},
+                        Case{kConfig + "/sensors/kistler-8304b2.yaml",
+                             "kistler-8304b2.yaml: key 'kind': --sensor needs a six-axis-imu"},
+                        Case{dir + "/missing.yaml", dir + "/missing.yaml: cannot open"}}) {
+    const auto r =
+        test::runCommand(kExe + " commission --scenario " + kShort + " --sensor " + c.sensor + " --out " + dir);
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  }
+}
+
+}  // namespace
+}  // namespace hexapose
