@@ -65,21 +65,13 @@ bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, 
     seed = T[i];
   }
   const double dt = (rec.t.back() - rec.t.front()) / static_cast<double>(n - 1);
-  std::vector<Vec3> w(n);
-  for (size_t i = 0; i < n; ++i) {
-    const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
-    const double span = static_cast<double>(b - a) * dt;
-    w[i] = logSO3(T[a].R.transpose() * T[b].R) / span;
-  }
   for (size_t i = 0; i < n; ++i) {
     Sample& s = samples[i];
     s.t = rec.t[i];
-    const size_t a = i == 0 ? 0 : i - 1, b = i + 1 == n ? n - 1 : i + 1;
-    // Central second difference; one-sided ends (a record starts and ends at rest).
-    const Vec3 acc = (i == 0 || i + 1 == n) ? Vec3::Zero() : Vec3((T[b].p - 2.0 * T[i].p + T[a].p) / (dt * dt));
-    s.f_c = T[i].R.transpose() * (acc - rec.g_b);
-    s.w_c = w[i];
-    s.dw_c = (w[b] - w[a]) / (static_cast<double>(b - a) * dt);
+    const detail::CommandedMotion c = detail::commandedMotion(T, i, dt);
+    s.f_c = T[i].R.transpose() * (c.a_b - rec.g_b);
+    s.w_c = c.w_p;
+    s.dw_c = c.dw_p;
     const StrutLengths l_c = inverseKinematics(rec.geometry, T[i], nullptr, &s.J);
     const Eigen::PartialPivLU<Mat66> lu(s.J.transpose());
     s.A = lu.inverse();

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <vector>
 
+#include "hexapose/kinematics/pose.hpp"
 #include "hexapose/kinematics/types.hpp"
 
 namespace hexapose::commission::detail {
@@ -94,8 +95,40 @@ Motion<T> motionFrom(const V6<T>& d, const V6<T>& dd, const V6<T>& ddd, const V3
   return m;
 }
 
-/// delta, delta', delta'' from four control points at u, spacing h; the motion with the
-/// commanded f_c, w_c, dw_c (already at the right time).
+/// The commanded motion at sample i of the poses T (uniform at dt): acceleration of p's origin
+/// in b, rate and angular acceleration in p.
+struct CommandedMotion {
+  Vec3 a_b = Vec3::Zero(), w_p = Vec3::Zero(), dw_p = Vec3::Zero();
+};
+
+/// Fourth-order differences: in the chart of sample i's own attitude, theta_j = Log(R_i^T
+/// R_i+j), R(t_i + s) = R_i Exp(theta(s)) gives w = theta'(0) and dw = theta''(0) (J_r(0) = I
+/// and its rate times theta'(0) vanishes), the five-point stencils of theta and of p. A
+/// second-order difference errs by dt^2 x'''' / 12 on the acceleration (dt^2 w'' / 6 on the
+/// rate); integrated twice into the deviation the IMU residuals fit, that error is shaped like
+/// the commanded acceleration, so like the strut flex, and biased the compliance by dt^2 / 12
+/// over m / k (2 % at 1 kHz on the machine-tool hexapod) and the inertia over mass by tens of %.
+/// Three-point next to the ends, one-sided at them (a record starts and ends at rest).
+inline CommandedMotion commandedMotion(const std::vector<Pose>& T, size_t i, double dt) {
+  const size_t n = T.size();
+  CommandedMotion c;
+  auto theta = [&](size_t j) { return logSO3(T[i].R.transpose() * T[j].R); };
+  if (i >= 2 && i + 2 < n) {
+    const Vec3 m2 = theta(i - 2), m1 = theta(i - 1), p1 = theta(i + 1), p2 = theta(i + 2);
+    c.w_p = (m2 - 8.0 * m1 + 8.0 * p1 - p2) / (12.0 * dt);
+    c.dw_p = (-m2 + 16.0 * m1 + 16.0 * p1 - p2) / (12.0 * dt * dt);
+    c.a_b = (-T[i - 2].p + 16.0 * T[i - 1].p - 30.0 * T[i].p + 16.0 * T[i + 1].p - T[i + 2].p) / (12.0 * dt * dt);
+  } else if (i >= 1 && i + 1 < n) {
+    const Vec3 m1 = theta(i - 1), p1 = theta(i + 1);
+    c.w_p = (p1 - m1) / (2.0 * dt);
+    c.dw_p = (p1 + m1) / (dt * dt);
+    c.a_b = (T[i - 1].p - 2.0 * T[i].p + T[i + 1].p) / (dt * dt);
+  } else if (n >= 2) {
+    c.w_p = i == 0 ? Vec3(theta(1) / dt) : Vec3(-theta(n - 2) / dt);
+  }
+  return c;
+}
+
 /// The commanded sample i at or before x = (te - t_first) / dt of a uniform series of n >= 2
 /// samples, kept so that i + 1 is a sample too (te past either end extrapolates).
 inline size_t sampleBefore(double x, size_t n) {
@@ -103,9 +136,38 @@ inline size_t sampleBefore(double x, size_t n) {
   return i + 1 >= n ? n - 2 : i;
 }
 
-/// The commanded motion at te, linear between the samples of `cmd` (n of them, uniform at dt
-/// from t_first): specific force, rate and angular acceleration, as commanded (f_c, w_c, dw_c)
-/// or through the IMU's band limit (band_limited: f_cf, w_cf, dw_cf).
+/// Sample i + j - 1 of n (j = 0..3: the four samples around [i, i + 1]), clamped to the record.
+inline size_t stencilSample(size_t i, int j, size_t n) {
+  const long k = static_cast<long>(i) + j - 1;
+  return static_cast<size_t>(std::clamp(k, 0L, static_cast<long>(n) - 1));
+}
+
+/// Cubic (four-point Lagrange) interpolation weights over samples i - 1 .. i + 2 at the
+/// fraction a of [i, i + 1], and optionally their derivatives d/da. The commanded motion is
+/// interpolated by a cubic, not a line, between its samples: a line errs by -a (1 - a) dt^2 x'' / 2,
+/// and that error, integrated twice into the deviation the IMU residuals fit, has the shape of
+/// the commanded acceleration, so of the strut flex: it biased the compliance by
+/// a (1 - a) dt^2 / 2 over m / k (about 3 % for the 0.35 ms IMU lag at 1 kHz). The cubic errs
+/// by O(dt^4) times the fourth derivative.
+template <typename T>
+void cubicWeights(const T& a, T w[4], double* dw = nullptr) {
+  const T am = a - 1.0, ap = a + 1.0, a2 = a - 2.0;
+  w[0] = -a * am * a2 / 6.0;
+  w[1] = ap * am * a2 / 2.0;
+  w[2] = -ap * a * a2 / 2.0;
+  w[3] = ap * a * am / 6.0;
+  if (dw != nullptr) {
+    const double x = scalarOf(a), x2 = x * x;
+    dw[0] = -(3.0 * x2 - 6.0 * x + 2.0) / 6.0;
+    dw[1] = (3.0 * x2 - 4.0 * x - 1.0) / 2.0;
+    dw[2] = -(3.0 * x2 - 2.0 * x - 2.0) / 2.0;
+    dw[3] = (3.0 * x2 - 1.0) / 6.0;
+  }
+}
+
+/// The commanded motion at te, cubic between the samples of `cmd` (n of them, uniform at dt
+/// from t_first; cubicWeights): specific force, rate and angular acceleration, as commanded
+/// (f_c, w_c, dw_c) or through the IMU's band limit (band_limited: f_cf, w_cf, dw_cf).
 template <typename T>
 void commandedMotionAt(const Sample* cmd, size_t n, double t_first, double dt, const T& te, bool band_limited,
                        V3<T>* f_c, V3<T>* w_c, V3<T>* dw_c) {
@@ -114,14 +176,20 @@ void commandedMotionAt(const Sample* cmd, size_t n, double t_first, double dt, c
                                           {&Sample::f_cf, &Sample::w_cf, &Sample::dw_cf}};
   const size_t i = sampleBefore((scalarOf(te) - t_first) / dt, n);
   const T a = (te - t_first) / dt - static_cast<double>(i);
+  T wt[4];
+  cubicWeights(a, wt);
   V3<T>* const out[3] = {f_c, w_c, dw_c};
   for (int j = 0; j < 3; ++j) {
-    const Vec3& y0 = cmd[i].*kFields[band_limited][j];
-    const Vec3& y1 = cmd[i + 1].*kFields[band_limited][j];
-    for (int k = 0; k < 3; ++k) (*out[j])[k] = y0[k] + a * (y1[k] - y0[k]);
+    for (int k = 0; k < 3; ++k) (*out[j])[k] = T(0.0);
+    for (int q = 0; q < 4; ++q) {
+      const Vec3& y = cmd[stencilSample(i, q, n)].*kFields[band_limited][j];
+      for (int k = 0; k < 3; ++k) (*out[j])[k] += wt[q] * y[k];
+    }
   }
 }
 
+/// delta, delta', delta'' from four control points at u, spacing h; the motion with the
+/// commanded f_c, w_c, dw_c (already at the right time).
 template <typename T, typename U>
 Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
   U b[4], db[4], ddb[4];
@@ -162,7 +230,15 @@ bool imuResiduals(const Motion<T>& m, const T* lever, const T* mount, const T* S
   return true;
 }
 
-/// Encoder residual of one sample (6 values, in sigmas).
+/// Encoder residual of one sample (6 values, in sigmas): z + sag - l_c = J delta + flex + play.
+/// The flex load (machine_model.hpp) takes the motion of the commanded pose plus the deviation
+/// with the deviation's angular acceleration phi'' left out (dw_p = dw_c - phi x dw_c - phi' x
+/// w_c): phi'' is the gyro's white noise differentiated through the 2 ms spline (about 1 rad/s^2
+/// per sample with the MEMS gyro), and as a regressor of the inertia over mass and the centre
+/// of mass it diluted them towards zero (errors in variables: inertia_over_mass[2] 0.007 m^2
+/// against 0.058 on the 60 s commissioning, the CoM's x and y near 0). What it leaves out, the
+/// flex of the platform's rotational ringing, is below 40 nm RMS on the machine-tool plant
+/// (tests/commission: Identify.FlexModelMatchesThePlant), against 0.29 um encoder noise.
 struct EncoderResidual {
   const Sample* s;
   double h, u, inv_sigma;
@@ -172,7 +248,18 @@ struct EncoderResidual {
                   const T* const G, const T* const cg, const T* const tau, const T* const backlash,
                   const T* const initial, T* out) const {
     const T* const c[4] = {c0, c1, c2, c3};
-    const Motion<T> m = motionAt(c, u, h, s->f_c.cast<T>().eval(), s->w_c.cast<T>().eval(), s->dw_c.cast<T>().eval());
+    double b[4], db[4], ddb[4];
+    basis(u, b, db, ddb);
+    V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
+    for (int q = 0; q < 4; ++q) {
+      const Eigen::Map<const V6<T>> cq(c[q]);
+      d += b[q] * cq;
+      dd += (db[q] / h) * cq;
+      ddd += (ddb[q] / (h * h)) * cq;
+    }
+    ddd.template tail<3>().setZero();  // no phi'' in the load (EncoderResidual)
+    const Motion<T> m =
+        motionFrom(d, dd, ddd, s->f_c.cast<T>().eval(), s->w_c.cast<T>().eval(), s->dw_c.cast<T>().eval());
     const V3<T> r(cg[0], cg[1], cg[2]);
     const V3<T> g(G[0], G[1], G[2]);
     const V3<T> f_cg = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
@@ -301,7 +388,7 @@ class EncoderCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 3, 6, 6
     for (int k = 0; k < 6; ++k) {
       dJ[k] = J(d[k], k);
       ddJ[k] = J(dd[k], 6 + k);
-      dddJ[k] = J(ddd[k], 12 + k);
+      dddJ[k] = k < 3 ? J(ddd[k], 12 + k) : J(0.0);  // no phi'' in the load (EncoderResidual)
     }
     const double *mk = p[4], *G = p[5], *cg = p[6], *tau = p[7], *backlash = p[8], *initial = p[9];
     const Motion<J> m =
@@ -360,17 +447,20 @@ class ImuCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3,
     const double te = r_.t - r_.filter_delay - offset[0];
     const double x = (te - r_.t_first) / r_.dt;
     const size_t i = sampleBefore(x, r_.n);
-    const double a = x - static_cast<double>(i);
-    const Sample& s0 = r_.cmd[i];
-    const Sample& s1 = r_.cmd[i + 1];
+    double wt[4], dwt[4];
+    cubicWeights(x - static_cast<double>(i), wt, dwt);
     V3<J> f_c, w_c, dw_c;
-    for (int k = 0; k < 3; ++k) {
-      f_c[k] = J(s0.f_c[k] + a * (s1.f_c[k] - s0.f_c[k]));
-      f_c[k].v[18] = -(s1.f_c[k] - s0.f_c[k]) / r_.dt;
-      w_c[k] = J(s0.w_c[k] + a * (s1.w_c[k] - s0.w_c[k]));
-      w_c[k].v[18] = -(s1.w_c[k] - s0.w_c[k]) / r_.dt;
-      dw_c[k] = J(s0.dw_c[k] + a * (s1.dw_c[k] - s0.dw_c[k]));
-      dw_c[k].v[18] = -(s1.dw_c[k] - s0.dw_c[k]) / r_.dt;
+    for (int k = 0; k < 3; ++k) f_c[k] = w_c[k] = dw_c[k] = J(0.0);
+    for (int q = 0; q < 4; ++q) {  // d te / d offset = -1
+      const Sample& sq = r_.cmd[stencilSample(i, q, r_.n)];
+      for (int k = 0; k < 3; ++k) {
+        f_c[k].a += wt[q] * sq.f_c[k];
+        f_c[k].v[18] -= dwt[q] * sq.f_c[k] / r_.dt;
+        w_c[k].a += wt[q] * sq.w_c[k];
+        w_c[k].v[18] -= dwt[q] * sq.w_c[k] / r_.dt;
+        dw_c[k].a += wt[q] * sq.dw_c[k];
+        dw_c[k].v[18] -= dwt[q] * sq.dw_c[k] / r_.dt;
+      }
     }
     const double sw = (te - r_.window_start) / r_.h;
     const int seg = sw < 1.0 ? 0 : 1;

@@ -294,6 +294,9 @@ TEST(Identify, ExactDataThroughTheBandLimit) {
 TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
   Case c = exactCase(3, true, nullptr, 0.004);
   c.options.imu_decimation = 2;
+  // Without the deviation's angular acceleration in the flex load (residuals.hpp, EncoderResidual)
+  // one 1.2-s chunk of this exact record needs 31-40 iterations to converge (30 before).
+  c.options.max_iterations = 40;
   const size_t n = c.record.t.size();
   size_t covered = 0;
   int chunks = 0;
