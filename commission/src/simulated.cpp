@@ -24,14 +24,15 @@ Vec3 deterministicBias(const imu::SensorModel& m, double t_on) {
   return b;
 }
 
-/// Per-sample white-noise sigma: density over the bandwidth the samples carry (the band
-/// limit's equivalent noise bandwidth pi/2 f_c, at most Nyquist), with the quantisation.
+/// Per-sample white-noise sigma, as sensor_model.hpp defines the density N: y_k += N sqrt(f_s) n
+/// after the band limit (the Allan convention, sigma(tau) = N / sqrt(tau)), so the samples carry
+/// N sqrt(f_s) whatever the band limit; with the quantisation. (The density over the band
+/// limit's noise bandwidth pi/2 f_c, as this was before, understated it 1.8 times at 1 kHz and
+/// 200 Hz: the IMU weighed 3 times too much and its parameters' sigmas were too small.)
 Vec3 sampleSigma(const imu::SensorModel& m, double rate_hz) {
-  const double bandwidth =
-      m.band_limit_hz > 0.0 ? std::min(0.5 * rate_hz, 0.5 * std::numbers::pi * m.band_limit_hz) : 0.5 * rate_hz;
   Vec3 s;
   for (int k = 0; k < 3; ++k) {
-    const double white = m.axis[k].white_density * std::sqrt(bandwidth);
+    const double white = m.axis[k].white_density * std::sqrt(rate_hz);
     const double q = m.quantisation / std::sqrt(12.0);
     s[k] = std::max(std::sqrt(white * white + q * q), 1e-12);
   }
