@@ -1,8 +1,7 @@
-// hexapose commission (issue 9): identify the machine model from one excitation record,
-// simulated (--scenario, --sensor for another IMU) or recorded (--imu --encoders --commanded
-// --geometry --sensor --prior), write DIR/machine.yaml (and DIR/prior.yaml, the start), print nominal /
-// identified +- sigma / truth, and optionally a JSON list of every scalar parameter. With
-// --chunk-seconds a long record is identified chunk by chunk (commission/chunks.hpp).
+// hexapose commission (issue 9): identify the machine model from one excitation record, simulated
+// (--scenario, --sensor for another IMU; also DIR/truth.yaml) or recorded (--imu --encoders
+// --commanded --geometry --sensor --prior); write DIR/machine.yaml and DIR/prior.yaml, print nominal /
+// identified +- sigma / truth, optionally JSON. --chunk-seconds: chunk by chunk (commission/chunks.hpp).
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "common.hpp"
 #include "hexapose/commission/chunks.hpp"
 #include "hexapose/commission/simulated.hpp"
 #include "hexapose/io/csv_stream.hpp"
@@ -100,10 +100,7 @@ int runCommission(const CommissionOptions& o) {
   const bool chunked = o.chunk_seconds > 0.0;
   if (!chunked && !commission::checkRecord(u.record, o.max_encoder_gap, &why)) throw io::InputError(why);
   if (!u.prior.isValid(&why)) throw io::InputError(o.prior + ": " + why);
-  const std::filesystem::path dir(o.out);
-  std::error_code ec;
-  std::filesystem::create_directories(dir, ec);
-  if (ec) throw io::InputError(o.out + ": cannot create the output folder: " + ec.message());
+  const std::filesystem::path dir = makeOutputDir(o.out);
 
   const commission::IdentifyResult r =
       !chunked ? commission::identifyMachine(u.record, u.prior, u.options)
@@ -150,7 +147,10 @@ int runCommission(const CommissionOptions& o) {
                       "; unobservable parameters are kept at their prior value and sigma");
   io::saveMachine((dir / "prior.yaml").string(), u.prior,
                   "hexapose commission: the prior (nominal machine) of the fit");
-  std::printf("\nwrote %s (and prior.yaml)\n", machine_path.c_str());
+  if (u.truth)  // a reference to score an estimator against, never a result
+    io::saveMachine((dir / "truth.yaml").string(), commission::truthReference(*u.truth, r.model),
+                    "hexapose commission: the SIMULATOR's truth with the fit's sigmas (commission::truthReference)");
+  std::printf("\nwrote %s (and prior.yaml%s)\n", machine_path.c_str(), u.truth ? ", truth.yaml" : "");
 
   if (!o.json.empty() &&
       !(std::ofstream(o.json) << commission::parametersJson(r.parameters, u.truth ? &truth : nullptr)))
@@ -167,7 +167,8 @@ Runner setup(CLI::App& sub) {
                  "six-axis IMU YAML: the recorded IMU's (noise, band limit, the prior's bias and scale sigmas), or a "
                  "replacement for the scenario's (the simulated IMU and the prior)");
   sub.add_option("--prior", o->prior, "machine file with the nominal values and 1-sigma priors (recorded mode)");
-  sub.add_option("--out", o->out, "output folder: DIR/machine.yaml, DIR/prior.yaml")->required();
+  sub.add_option("--out", o->out, "output folder: DIR/machine.yaml, DIR/prior.yaml (simulated: DIR/truth.yaml)")
+      ->required();
   sub.add_option("--json", o->json,
                  "write every scalar parameter as JSON {name, unit, nominal, estimate, sigma, truth}");
   sub.add_option("--knot-spacing", o->knot_spacing, "deviation spline knot spacing [s] (default 0.002)");

@@ -30,6 +30,13 @@ std::filesystem::path shippedDir(ShippedData what) {
   return {};
 }
 
+std::filesystem::path makeOutputDir(const std::string& path) {
+  std::error_code ec;
+  std::filesystem::create_directories(path, ec);
+  if (ec) throw io::InputError(path + ": cannot create the output folder: " + ec.message());
+  return path;
+}
+
 std::string configPath(const std::string& relative) {
   const std::filesystem::path local = std::filesystem::path("config") / relative;
   if (std::filesystem::exists(local)) return local.string();

@@ -52,6 +52,9 @@ enum class ShippedData {
 /// build writes beside the binary (and does not install). Empty when neither exists.
 std::filesystem::path shippedDir(ShippedData what);
 
+/// Creates the output folder `path` (and its parents); io::InputError naming it when that fails.
+std::filesystem::path makeOutputDir(const std::string& path);
+
 /// Column names of the pose trajectory file.
 std::vector<std::string> poseColumns();
 /// Column names of the strut lengths file.

@@ -10,6 +10,7 @@
 #include <optional>
 
 #include "cli_lists.hpp"
+#include "common.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
@@ -76,7 +77,7 @@ void writeJson(const std::string& path, const std::vector<ex::PaperRow>& rows) {
 }
 
 void writePlotData(const std::string& dir, const std::string& name, const ex::PaperResult& r) {
-  fs::create_directories(dir);
+  makeOutputDir(dir);
   io::CsvWriter run((fs::path(dir) / "run1.csv").string(), r.first_run.columns(),
                     {"hexapose paper: run 1 of " + name + " (m/s, m)"});
   const auto series = r.first_run.series();

@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 
+#include "common.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
@@ -138,10 +139,8 @@ int runSimulate(const SimulateOptions& o) {
   if (runs < 1 || runs > 10000) throw io::InputError("--runs: expected 1..10000, got " + std::to_string(runs));
   if (o.seed && *o.seed < 0) throw io::InputError("--seed: expected a seed >= 0");
   const uint64_t seed = o.seed ? static_cast<uint64_t>(*o.seed) : c.seed;
-  const fs::path dir(o.out);
+  const fs::path dir = makeOutputDir(o.out);
   std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw io::InputError(o.out + ": cannot create the output folder: " + ec.message());
   const std::pair<std::string, const char*> copies[] = {{c.path, "scenario.yaml"},
                                                         {c.sensor_path, "sensor.yaml"},
                                                         {c.geometry_path, "geometry.yaml"},
@@ -157,9 +156,7 @@ int runSimulate(const SimulateOptions& o) {
   writeZeroInput(c, dir, seed);
   double simulated = 0.0;
   for (int run = 0; run < runs; ++run) {
-    const fs::path run_dir = dir / ((run < 9 ? "run-0" : "run-") + std::to_string(run + 1));  // run-01, ...
-    fs::create_directories(run_dir, ec);
-    if (ec) throw io::InputError(run_dir.string() + ": cannot create: " + ec.message());
+    const fs::path run_dir = makeOutputDir((dir / ((run < 9 ? "run-0" : "run-") + std::to_string(run + 1))).string());
     simulated +=
         c.strut_bed ? writeStrutRun(c, run_dir, seed, run) : writeHexapodRun(c, run_dir, seed, run, o.all_files);
     if (tty) {

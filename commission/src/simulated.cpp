@@ -137,6 +137,15 @@ fusion::MachineModel trueMachineModel(const sim::HexapodScenario& s, double time
   return m;
 }
 
+fusion::MachineModel truthReference(const fusion::MachineModel& truth, const fusion::MachineModel& identified) {
+  fusion::MachineModel m = identified;
+  m.flex = truth.flex;
+  m.backlash = truth.backlash;
+  m.imu = truth.imu;
+  m.source = "truth";
+  return m;
+}
+
 bool simulateCommissioning(const sim::HexapodScenario& s, uint64_t seed, bool exact_imu, CommissioningSetup* out,
                            std::string* why) {
   const sim::HexapodRunResult run = sim::runHexapod(s, seed, 0);

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <nlohmann/json.hpp>
 
+#include "hexapose/io/machine_yaml.hpp"
 #include "run_command.hpp"
 
 namespace hexapose {
@@ -24,6 +26,43 @@ TEST(CommissionCli, SensorReplacesTheScenariosImuAndPrior) {
   // floor), not the scenario's MEMS file's (2 mg + drift: 19.6 mm/s^2).
   const std::string prior = test::readFile(dir + "/prior.yaml");
   EXPECT_NE(prior.find("accel_bias: {value: [0, 0, 0], sigma: [0.001, 0.001, 0.001]"), std::string::npos) << prior;
+}
+
+// A simulated run also writes truth.yaml: the simulator's truth (the JSON's "truth" of every
+// parameter) with the identified file's sigmas, so `estimate --machine` with either file
+// differs only in the values.
+TEST(CommissionCli, SimulatedRunWritesTheTruthWithTheFitsSigmas) {
+  const std::string dir = test::scratchDir("commission-truth");
+  const auto r =
+      test::runCommand(kExe + " commission --scenario " + kShort + " --out " + dir + " --json " + dir + "/p.json");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("truth.yaml"), std::string::npos) << r.output;
+  const fusion::MachineModel truth = io::loadMachine(dir + "/truth.yaml");
+  const fusion::MachineModel fitted = io::loadMachine(dir + "/machine.yaml");
+  const auto json = nlohmann::json::parse(test::readFile(dir + "/p.json"));
+  int compared = 0;
+  for (const auto& p : json) {
+    const std::string name = p["name"];
+    for (int k = 0; k < 6; ++k) {
+      if (name == "mass_over_stiffness[" + std::to_string(k) + "]") {
+        EXPECT_DOUBLE_EQ(truth.flex.mass_over_stiffness[k], p["truth"].get<double>()) << name;
+        ++compared;
+      }
+      if (name == "backlash[" + std::to_string(k) + "]") {
+        EXPECT_DOUBLE_EQ(truth.backlash[k], p["truth"].get<double>()) << name;
+        ++compared;
+      }
+    }
+    if (name == "time_offset") {
+      EXPECT_DOUBLE_EQ(truth.imu.time_offset, p["truth"].get<double>());
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 13);
+  EXPECT_NE(truth.flex.mass_over_stiffness, fitted.flex.mass_over_stiffness);
+  EXPECT_EQ(truth.sigma.mass_over_stiffness, fitted.sigma.mass_over_stiffness);
+  EXPECT_EQ(truth.sigma.backlash, fitted.sigma.backlash);
+  EXPECT_EQ(truth.sigma.accel_bias, fitted.sigma.accel_bias);
 }
 
 TEST(CommissionCli, BadSensorFilesGiveOneLineNamingFileAndKey) {

@@ -28,6 +28,12 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
 /// (toIdentifiedGauge). The random bias processes (Gauss-Markov, random walk) are not in it.
 fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, double time_since_power_on);
 
+/// The reference an identified model is scored against: the simulator's `truth` (its values)
+/// with the `identified` model's sigmas, sag feed-forward and every other setting, so that
+/// `estimate --machine` with either differs only in the values. Source "truth". A diagnostic
+/// of the simulation: never what an estimator of a real machine could be given.
+fusion::MachineModel truthReference(const fusion::MachineModel& truth, const fusion::MachineModel& identified);
+
 /// Simulates `scenario` with `seed` and sets up its commissioning (recordFromRun,
 /// priorFromNominal, optionsFor, trueMachineModel; the description names scenario and seed). With `exact_imu` (a
 /// diagnostic that separates the sensor model from the machine model) the record holds the sensor's error-free input
