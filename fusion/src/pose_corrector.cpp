@@ -1,9 +1,11 @@
 #include "hexapose/fusion/pose_corrector.hpp"
 
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <utility>
 
 #include "hexapose/core/option_checks.hpp"
 #include "hexapose/fusion/seeded_fk.hpp"
@@ -65,13 +67,13 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(compliance.strut_stiffness) && HEXAPOSE_OPTION_NESTED(machine) &&
          HEXAPOSE_OPTION_POSITIVE(strut_gate_chi2) && HEXAPOSE_OPTION_NON_NEGATIVE(compliance_random_walk) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(backlash_random_walk) && HEXAPOSE_OPTION_POSITIVE(derivative_cutoff_hz) &&
-         HEXAPOSE_OPTION_NON_NEGATIVE(accel_range) && HEXAPOSE_OPTION_NON_NEGATIVE(gyro_range) &&
-         HEXAPOSE_OPTION_AT_LEAST(nis_window, 1) && HEXAPOSE_OPTION_POSITIVE(nis_threshold) &&
-         HEXAPOSE_OPTION_AT_LEAST(recover_cycles, 0) && HEXAPOSE_OPTION_AT_LEAST(relock_cycles, 1) &&
-         HEXAPOSE_OPTION_AT_LEAST(max_fallback_cycles, 1) && HEXAPOSE_OPTION_NON_NEGATIVE(frozen_encoder_travel) &&
-         HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_position) && HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) &&
-         HEXAPOSE_OPTION_POSITIVE(fallback_rate) && HEXAPOSE_OPTION_POSITIVE(max_time_gap) &&
-         HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(imu_model_correlation_time) && HEXAPOSE_OPTION_NON_NEGATIVE(accel_range) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(gyro_range) && HEXAPOSE_OPTION_AT_LEAST(nis_window, 1) &&
+         HEXAPOSE_OPTION_POSITIVE(nis_threshold) && HEXAPOSE_OPTION_AT_LEAST(recover_cycles, 0) &&
+         HEXAPOSE_OPTION_AT_LEAST(relock_cycles, 1) && HEXAPOSE_OPTION_AT_LEAST(max_fallback_cycles, 1) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(frozen_encoder_travel) && HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_position) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) && HEXAPOSE_OPTION_POSITIVE(fallback_rate) &&
+         HEXAPOSE_OPTION_POSITIVE(max_time_gap) && HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
          HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction);
 }
 
@@ -83,6 +85,10 @@ bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options) {
     return false;
   }
   options->compliance_consider = true;
+  options->backlash_consider = true;
+  options->imu_model_correlation_time = 0.1;
+  options->publish_when_more_certain = true;
+  options->recover_cycles = std::max(options->recover_cycles, 300);
   options->fallback_max_position = 0.0;
   options->fallback_max_rotation = 0.0;
   return true;
@@ -121,6 +127,7 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
   // neither states nor consider parameters: their prior enters as noise (step()), the states stay at 0
   f.compliance_random_walk = complianceInCovariance(o) ? o.compliance_random_walk : 0.0;
   f.consider_compliance = o.compliance_consider && !o.compliance_states;
+  f.consider_backlash = o.backlash_consider;
   f.backlash_random_walk = o.backlash_random_walk;
   return f;
 }
@@ -146,6 +153,7 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   static_assert(noexcept(leadCompensated(last_raw_)));
   static_assert(noexcept(platformFromImu(ekf_.state())));
   static_assert(noexcept(fillHeld(nullptr)));
+  static_assert(noexcept(filterMoreCertain(std::declval<const Mat66&>(), last_flex_static_, last_flex_static_)));
   static_assert(noexcept(playBacklash(0, 0.0)));
   static_assert(noexcept(raise(nullptr, CorrectorStatus::Ok, nullptr)));
   static_assert(noexcept(clampNorm(g_b_, 0.0)));
@@ -233,6 +241,9 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   last_T_b_p_ = T_b_p;
   last_w_p_ = geometry_.T_p_i.R * (cal.w_i - b.b_g);
   dw_p_.setZero();
+  v_b_i_fk_.setZero();
+  last_a_i_ = cal.f_i - b.b_a + T_b_i.R.transpose() * g_b_;
+  accel_rate_.setZero();
   flex_rate_.setZero();
   side_.setZero();
   taken_up_.setConstant(false);
@@ -289,6 +300,30 @@ bool PoseCorrector::playBacklash(int k, double motor_step) noexcept {
   taken_up_[k] = true;
   ekf_.reseedBacklash(k, side_[k] * h, half_play_sigma_[k]);
   return false;
+}
+
+bool PoseCorrector::filterMoreCertain(const Mat66& J, const StrutLengths& variance,
+                                      const StrutLengths& dynamic_flex) const noexcept {
+  using namespace strut_ekf;
+  // The encoder FK's pose covariance: J^-1 (diag(noise) + P_backlash + D P_compliance D) J^-T
+  // in (rho, phi) of p, D = diag(flex - sag) (the flex the FK does not take out).
+  const Eigen::FullPivLU<Mat66> lu(J);
+  if (!lu.isInvertible()) return true;  // no FK covariance to compare with: the NIS decides
+  const Mat66 J_inv = lu.inverse();
+  const MatS& P = ekf_.covariance();
+  Mat66 strut_cov = P.block<6, 6>(kBacklash, kBacklash) +
+                    dynamic_flex.asDiagonal() * P.block<6, 6>(kCompliance, kCompliance) * dynamic_flex.asDiagonal();
+  strut_cov.diagonal() += variance;
+  const Mat66 fk_cov = J_inv * strut_cov * J_inv.transpose();
+  // The filter's platform pose covariance (predictEncoders' d(rho, phi) / d(dtheta, dp)).
+  const Mat3& R_p_i = geometry_.T_p_i.R;
+  Eigen::Matrix<double, 6, 9> A = Eigen::Matrix<double, 6, 9>::Zero();
+  A.block<3, 3>(0, kTheta) = -R_p_i * hat(T_i_p_.p);
+  A.block<3, 3>(0, kPos) = R_p_i * ekf_.state().R_b_i.transpose();
+  A.block<3, 3>(3, kTheta) = R_p_i;
+  const Mat66 filter_cov = A * P.topLeftCorner<9, 9>() * A.transpose();
+  return filter_cov.topLeftCorner<3, 3>().trace() <= fk_cov.topLeftCorner<3, 3>().trace() &&
+         filter_cov.bottomRightCorner<3, 3>().trace() <= fk_cov.bottomRightCorner<3, 3>().trace();
 }
 
 void PoseCorrector::fillHeld(CorrectorOutput* out) const noexcept {
@@ -366,7 +401,12 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   Pose T_fk;
   const SeededFkResult fk = seededForwardKinematics(geometry_, lengths, last_T_fk_, last_T_b_p_, &T_fk, options_.fk);
   const bool fk_ok = fk.summary.converged() && T_fk.allFinite();
-  if (fk_ok) last_T_fk_ = T_fk;
+  if (fk_ok) {
+    // the IMU's velocity as the encoders see it, for a re-seed while moving
+    const Vec3 v = ((T_fk * geometry_.T_p_i).p - (last_T_fk_ * geometry_.T_p_i).p) / dt;
+    if (v.allFinite()) v_b_i_fk_ = v;
+    last_T_fk_ = T_fk;
+  }
   out->fk = fk.summary;
   out->fk_used_fallback = fk.used_fallback;
   out->T_b_p_fk = last_T_fk_;
@@ -374,8 +414,26 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   if (reseed) {
     // Never integrate blindly over a long gap: restart the pose at the encoder FK.
     ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
-                    10.0 * options_.ekf.initial_position_sigma, 1e-2);
-  } else if (ekf_.propagate(sample, g_b_, q_scale) != EkfStatus::Ok) {
+                    10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
+  }
+  double model_accel_density2 = 0.0;
+  if (options_.imu_model_correlation_time > 0.0 && !reseed) {
+    // What the machine model applies to the IMU but does not estimate, in the strapdown: the
+    // mount rotation's prior tilts the kinematic acceleration a_i (sigma_mount |a_i|), the
+    // time offset's prior shifts it by sigma_tau |da_i/dt|. Both persist over a whole
+    // acceleration, so they enter as a noise of density e sqrt(tau_c): over a phase of
+    // length tau_c the velocity variance grows by e^2 tau_c^2, as the systematic error's.
+    const Vec3 a_i = sample.f_i - ekf_.bias().b_a + ekf_.state().R_b_i.transpose() * g_b_;
+    const double alpha_j = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
+    accel_rate_ += alpha_j * ((a_i - last_a_i_) / dt - accel_rate_);
+    last_a_i_ = a_i;
+    const double e =
+        model_.sigma.mount_rotation.maxCoeff() * a_i.norm() + model_.sigma.time_offset * accel_rate_.norm();
+    if (std::isfinite(e)) model_accel_density2 = e * e * options_.imu_model_correlation_time;
+  }
+  if (reseed) {
+    // re-seeded above: no propagation over the gap
+  } else if (ekf_.propagate(sample, g_b_, q_scale, model_accel_density2) != EkfStatus::Ok) {
     fillHeld(out);
     out->T_b_p_fused = last_T_fk_;
     out->p_b_tcp = last_T_fk_.act(geometry_.p_p_tcp);
@@ -515,7 +573,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   Pose T_filter = platformFromImu(ekf_.state());
   if (options_.time_offset_state && twist_p.allFinite()) T_filter = retract(T_filter, ekf_.x().time_offset * twist_p);
   out->T_b_p_filter = T_filter;
-  const bool consistent = (nis_window_.array() < options_.nis_threshold).all() && T_filter.allFinite();
+  bool consistent = (nis_window_.array() < options_.nis_threshold).all() && T_filter.allFinite();
+  if (options_.publish_when_more_certain && consistent)
+    consistent = filterMoreCertain(J, variance, load.flex - load.sag);
   if (consistent) {
     ++consistent_streak_;
   } else {
@@ -532,7 +592,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     // restart the consistency window; the published pose stays the bounded fallback until
     // the filter has been consistent for recover_cycles again.
     ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
-                    10.0 * options_.ekf.initial_position_sigma, 1e-2);
+                    10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
     nis_window_.setConstant(1.0);
     rejected_streak_ = 0;
     fallback_cycles_ = 0;

@@ -55,7 +55,13 @@ bool StrutEkfOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(time_offset_random_walk) && HEXAPOSE_OPTION_POSITIVE(strut_gate_chi2);
 }
 
-StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) { requireValid(options, "StrutEkfOptions"); }
+StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {
+  requireValid(options, "StrutEkfOptions");
+  consider_.setConstant(false);
+  if (options_.consider_compliance) consider_.segment<6>(kCompliance).setConstant(true);
+  if (options_.consider_backlash) consider_.segment<6>(kBacklash).setConstant(true);
+  any_consider_ = consider_.any();
+}
 
 void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
                      const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,
@@ -74,7 +80,8 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
   P_prior_ = P_;
 }
 
-EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale) noexcept {
+EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale,
+                              double model_accel_density2) noexcept {
   imu::NavState next;
   const imu::StrapdownStatus s = imu::strapdownStep(x_.nav, last_sample_, sample, g_b, &next, x_.bias);
   if (s == imu::StrapdownStatus::NonFinite) return EkfStatus::NonFinite;
@@ -112,7 +119,7 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
     P_.middleRows<3>(kPos) += dt * N_v;
   }
   const EkfOptions& o = options_.nav;
-  const double qa = q_scale * o.accel_noise_density * o.accel_noise_density * dt;
+  const double qa = (q_scale * o.accel_noise_density * o.accel_noise_density + model_accel_density2) * dt;
   const double qg = q_scale * o.gyro_noise_density * o.gyro_noise_density * dt;
   const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
   const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
@@ -168,15 +175,17 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     last_d2_ = std::max(last_d2_, d2);
     if (!(d2 <= options_.strut_gate_chi2)) continue;
     VecS K = PHt / S;
-    if (options_.consider_compliance) {
+    if (any_consider_) {
       // Schmidt update: K = [K_x; 0], P - K (P h^T)^T - (P h^T) K^T + K S K^T. Column j
-      // outside the compliance block (K_j = PHt_j / S) loses PHt K_j, column j inside it
+      // outside the consider set (K_j = PHt_j / S) loses PHt K_j, column j inside it
       // (K_j = 0) loses K PHt_j: P_cc stays, each cross covariance is corrected once, at the
       // cost of the ordinary rank-one update.
-      K.segment<6>(kCompliance).setZero();
+      for (int j = 0; j < kStates; ++j) {
+        if (consider_[j]) K[j] = 0.0;
+      }
       dx += K * r;
       for (int j = 0; j < kStates; ++j) {
-        if (j >= kCompliance && j < kCompliance + 6) {
+        if (consider_[j]) {
           P_.col(j) -= K * PHt[j];
         } else {
           P_.col(j) -= PHt * K[j];
@@ -208,10 +217,10 @@ void StrutEkf::clampBacklash(const StrutLengths& bound) noexcept {
 }
 
 void StrutEkf::reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
-                          double position_sigma, double velocity_sigma) noexcept {
+                          double position_sigma, double velocity_sigma, const Vec3& v_b_i) noexcept {
   x_.nav.R_b_i = T_b_i.R;
   x_.nav.p_b_i = T_b_i.p;
-  x_.nav.v_b_i.setZero();
+  x_.nav.v_b_i = v_b_i;
   x_.nav.t = t;
   last_sample_ = sample;
   const double sigmas[3] = {rotation_sigma, velocity_sigma, position_sigma};
@@ -223,6 +232,12 @@ void StrutEkf::reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sam
       P_(i, i) = sigmas[b] * sigmas[b];
     }
   }
+}
+
+void StrutEkf::reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
+                          double position_sigma, double velocity_sigma) noexcept {
+  const Vec3 at_rest = Vec3::Zero();
+  reseedPose(T_b_i, t, sample, rotation_sigma, position_sigma, velocity_sigma, at_rest);
 }
 
 }  // namespace hexapose::fusion

@@ -88,23 +88,32 @@ TEST(Estimator, NeverWorseOnContourAndCommissioningSlow) {
 }
 
 // The navigation-grade IMU holds the attitude better than the encoders measure it
-// (fusion::adaptToHoldingGyro: compliance errors as consider parameters, the fallback the
-// encoder FK itself). Before that it was worse than the encoders on every shipped hexapod
-// scenario (hexapod-100mm seed 2003: 25.7 against 14.6 urad rotation RMS). Measured after,
-// seeds 1-20: rotation RMS still worse on 3 (seeds 10, 11, 19: 16.1, 18.2, 14.65 against
-// 14.59 urad), so only the file's seed is held here; the 60 s records: README.
+// (fusion::adaptToHoldingGyro). With only consider compliance and the encoder-FK fallback,
+// hexapod-100mm seeds 10, 11, 19 were worse than the encoders in rotation RMS (16.1, 18.2,
+// 14.65 against 14.59 urad): the backlash offsets, free to follow the updates, absorbed the
+// attitude error the accelerometer's uncalibrated mount and time offset made during the
+// move. With the offsets as consider parameters and those priors in the strapdown the filter
+// is published throughout; measured seeds 1-20: 4.1 um mean position RMS (encoders 13.2),
+// 11.3 urad rotation RMS (14.6), never worse (README). The 60 s records: README.
 TEST(Estimator, NeverWorseThanTheEncodersWithTheNavigationGradeImu) {
   sim::HexapodScenario scenario = *io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml").hexapod;
   EXPECT_FALSE(test::nominalOptions(scenario).compliance_consider);  // the MEMS gyro: defaults
+  EXPECT_FALSE(test::nominalOptions(scenario).backlash_consider);
   scenario.imu = io::loadSensor(kConfig + "/sensors/navigation-grade.yaml").imu;
   EXPECT_TRUE(test::nominalOptions(scenario).compliance_consider);
-  const Outcome o = estimate(scenario, 2003);
-  const fusion::ErrorRow& enc = o.row("encoder_fk");
-  const fusion::ErrorRow& fused = o.row("fused");
-  EXPECT_LE(fused.position_rms, enc.position_rms);
-  EXPECT_LE(fused.position_max, enc.position_max);
-  EXPECT_LE(fused.rotation_rms, enc.rotation_rms);
-  EXPECT_LE(fused.rotation_max, enc.rotation_max);
+  EXPECT_TRUE(test::nominalOptions(scenario).backlash_consider);
+  for (const uint64_t seed : {uint64_t{2003}, uint64_t{10}, uint64_t{11}, uint64_t{19}}) {
+    const Outcome o = estimate(scenario, seed);
+    const fusion::ErrorRow& enc = o.row("encoder_fk");
+    const fusion::ErrorRow& fused = o.row("fused");
+    const std::string what = "seed " + std::to_string(seed);
+    EXPECT_LE(fused.position_rms, enc.position_rms) << what;
+    EXPECT_LE(fused.position_max, enc.position_max) << what;
+    EXPECT_LE(fused.rotation_rms, enc.rotation_rms) << what;
+    EXPECT_LE(fused.rotation_max, enc.rotation_max) << what;
+    // and not by falling back (before: 12.0-12.4 um): the filter itself is published
+    EXPECT_LE(fused.position_rms, 0.5 * enc.position_rms) << what;
+  }
 }
 
 TEST(Estimator, Hexapod100mmWithTheNominalModel) {
@@ -325,10 +334,11 @@ TEST(Estimator, InconsistentEncodersFallBackToTheEncoderFkAndRecover) {
   EXPECT_TRUE(out.fused_published);
 }
 
-TEST(Estimator, StepAllocatesNothingWithEveryStageOn) {
-  fusion::CorrectorOptions o = restOptions();
-  o.compliance_states = true;
-  o.imu_delay = 1e-3;
+// One tick with every stage on allocates nothing: the compliance states, the IMU lead, and the
+// holding-gyro stages (backlash as consider parameters, the IMU model's noise, the FK
+// covariance comparison of the integrity monitor, which falls back at rest with this
+// short history: the FK is still more certain than the filter's initial sigmas).
+void expectStepAllocatesNothing(const fusion::CorrectorOptions& o, fusion::CorrectorStatus expected) {
   AtRest r(o);
   fusion::CorrectorOutput out;
   for (int k = 0; k < 5; ++k) r.next(&out);
@@ -338,7 +348,20 @@ TEST(Estimator, StepAllocatesNothingWithEveryStageOn) {
   const fusion::CorrectorStatus status = r.step(s, r.l, &out);
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(test::allocationCount() - before, 0u);
-  EXPECT_EQ(status, fusion::CorrectorStatus::Ok);
+  EXPECT_EQ(status, expected);
+}
+
+TEST(Estimator, StepAllocatesNothingWithEveryStageOn) {
+  fusion::CorrectorOptions o = restOptions();
+  o.compliance_states = true;
+  o.imu_delay = 1e-3;
+  expectStepAllocatesNothing(o, fusion::CorrectorStatus::Ok);
+  o.compliance_states = false;
+  o.compliance_consider = true;
+  o.backlash_consider = true;
+  o.imu_model_correlation_time = 0.1;
+  o.publish_when_more_certain = true;
+  expectStepAllocatesNothing(o, fusion::CorrectorStatus::EncoderFallback);
 }
 
 }  // namespace

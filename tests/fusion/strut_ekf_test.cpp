@@ -53,11 +53,11 @@ TEST(StrutEkf, EncoderJacobianMatchesFiniteDifferences) {
   EXPECT_GT(H.middleCols<3>(fusion::strut_ekf::kPos).norm(), 0.5);
 }
 
-// With consider_compliance the six updates are the Schmidt-Kalman filter's: the gain rows of
-// the compliance errors are zero, P+ = (I - K h) P (I - K h)^T + K r K^T strut by strut, so
-// the compliance values and their own covariance block stay as they were while every cross
-// covariance is corrected (the one-sided rank-one form would leave P_cx wrong).
-TEST(StrutEkf, ConsiderComplianceIsTheSchmidtUpdate) {
+// With consider_compliance (and consider_backlash) the six updates are the Schmidt-Kalman
+// filter's: the gain rows of the consider states are zero, P+ = (I - K h) P (I - K h)^T +
+// K r K^T strut by strut, so their values and their own covariance block stay as they were
+// while every cross covariance is corrected (the one-sided rank-one form would leave P_cx wrong).
+void expectSchmidtUpdate(bool consider_compliance, bool consider_backlash) {
   using namespace fusion::strut_ekf;
   const Geometry g = defaultMachineToolGeometry();
   fusion::StrutFilterState x;
@@ -65,10 +65,12 @@ TEST(StrutEkf, ConsiderComplianceIsTheSchmidtUpdate) {
   x.nav.R_b_i = T_b_i.R;
   x.nav.p_b_i = T_b_i.p;
   x.compliance << 0.05, -0.02, 0.0, 0.1, -0.1, 0.03;
+  x.backlash << 1e-6, -2e-6, 0.5e-6, 2.5e-6, -1e-6, 0.0;
   imu::ImuSample sample;
   sample.f_i = T_b_i.R.transpose() * Vec3(0.0, 0.0, 9.81);
   fusion::StrutEkfOptions options;
-  options.consider_compliance = true;
+  options.consider_compliance = consider_compliance;
+  options.consider_backlash = consider_backlash;
   fusion::StrutEkf ekf(options);
   ekf.reset(x, sample, Vec3::Constant(1e-2), Vec3::Constant(1e-5), StrutLengths::Constant(2e-6),
             StrutLengths::Constant(0.3), 1e-3);
@@ -93,21 +95,66 @@ TEST(StrutEkf, ConsiderComplianceIsTheSchmidtUpdate) {
     const fusion::RowS h = H.row(k);
     const double S = h * P * h.transpose() + variance[k];
     fusion::VecS K = P * h.transpose() / S;
-    K.segment<6>(kCompliance).setZero();
+    if (consider_compliance) K.segment<6>(kCompliance).setZero();
+    if (consider_backlash) K.segment<6>(kBacklash).setZero();
     const fusion::MatS A = fusion::MatS::Identity() - K * h;
     P = A * P * A.transpose() + K * variance[k] * K.transpose();
   }
   const Eigen::Matrix<double, 6, 6> P_cc_before = ekf.covariance().block<6, 6>(kCompliance, kCompliance);
+  const Eigen::Matrix<double, 6, 6> P_bb_before = ekf.covariance().block<6, 6>(kBacklash, kBacklash);
   StrutLengths z = z_pred + StrutLengths::Constant(0.5e-6), nis;
   ASSERT_EQ(ekf.updateStruts(g, z, variance, load, &nis), 6);
   const fusion::MatS& P_filter = ekf.covariance();
   EXPECT_LT((P_filter - P).cwiseAbs().maxCoeff(), 1e-9 * P.cwiseAbs().maxCoeff());
-  EXPECT_EQ(ekf.x().compliance, before.compliance);
-  EXPECT_TRUE((P_filter.block<6, 6>(kCompliance, kCompliance) == P_cc_before));
-  // the cross covariances did change (the pose learnt something correlated with c)
-  EXPECT_GT((P_filter.block<6, 6>(kTheta, kCompliance).cwiseAbs().maxCoeff()), 0.0);
-  // the pose moved, the compliance did not
+  if (consider_compliance) {
+    EXPECT_EQ(ekf.x().compliance, before.compliance);
+    EXPECT_TRUE((P_filter.block<6, 6>(kCompliance, kCompliance) == P_cc_before));
+    // the cross covariances did change (the pose learnt something correlated with c)
+    EXPECT_GT((P_filter.block<6, 6>(kTheta, kCompliance).cwiseAbs().maxCoeff()), 0.0);
+  }
+  if (consider_backlash) {
+    EXPECT_EQ(ekf.x().backlash, before.backlash);
+    EXPECT_TRUE((P_filter.block<6, 6>(kBacklash, kBacklash) == P_bb_before));
+    EXPECT_GT((P_filter.block<6, 6>(kTheta, kBacklash).cwiseAbs().maxCoeff()), 0.0);
+  } else {
+    EXPECT_NE(ekf.x().backlash, before.backlash);  // the test can tell the two apart
+  }
+  // the pose moved
   EXPECT_GT((ekf.x().nav.p_b_i - before.nav.p_b_i).norm(), 0.0);
+}
+
+TEST(StrutEkf, ConsiderComplianceIsTheSchmidtUpdate) { expectSchmidtUpdate(true, false); }
+TEST(StrutEkf, ConsiderBacklashIsTheSchmidtUpdate) { expectSchmidtUpdate(false, true); }
+TEST(StrutEkf, ConsiderComplianceAndBacklashIsTheSchmidtUpdate) { expectSchmidtUpdate(true, true); }
+
+// The IMU model's own error density adds to the accelerometer's in the velocity block only,
+// as q dt per step; and a re-seed keeps the velocity it is given (a lock-out while the
+// platform moves must not restart it at rest).
+TEST(StrutEkf, ModelAccelerationNoiseAndReseedVelocity) {
+  using namespace fusion::strut_ekf;
+  fusion::StrutFilterState x;
+  imu::ImuSample sample;
+  sample.f_i = Vec3(0.0, 0.0, 9.81);
+  fusion::StrutEkfOptions options;
+  fusion::StrutEkf plain(options), with_model(options);
+  for (fusion::StrutEkf* e : {&plain, &with_model}) {
+    e->reset(x, sample, Vec3::Constant(1e-3), Vec3::Constant(1e-6), StrutLengths::Constant(1e-6), StrutLengths::Zero());
+  }
+  imu::ImuSample next = sample;
+  next.t = 1e-3;
+  const double q = 4e-7;  // [m^2/s^3]
+  ASSERT_EQ(plain.propagate(next, Vec3(0.0, 0.0, -9.81)), fusion::EkfStatus::Ok);
+  ASSERT_EQ(with_model.propagate(next, Vec3(0.0, 0.0, -9.81), 1.0, q), fusion::EkfStatus::Ok);
+  fusion::MatS d = with_model.covariance() - plain.covariance();
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(d(kVel + k, kVel + k), q * 1e-3, 1e-6 * q * 1e-3);
+  d.block<3, 3>(kVel, kVel).diagonal().setZero();
+  EXPECT_LT(d.cwiseAbs().maxCoeff(), 1e-20);
+
+  const Vec3 v(0.1, -0.05, 0.0);
+  plain.reseedPose(Pose{}, 2e-3, next, 1e-5, 1e-5, 1e-2, v);
+  EXPECT_EQ(plain.state().v_b_i, v);
+  plain.reseedPose(Pose{}, 3e-3, next, 1e-5, 1e-5, 1e-2);
+  EXPECT_EQ(plain.state().v_b_i, Vec3::Zero());
 }
 
 }  // namespace

@@ -53,6 +53,15 @@ struct CorrectorOptions {
   /// Carry the compliance errors c_k as consider (Schmidt) parameters (StrutEkfOptions::
   /// consider_compliance): in the covariance with their prior, never updated.
   bool compliance_consider = false;
+  /// Carry the backlash offsets as consider parameters (StrutEkfOptions::consider_backlash):
+  /// they move only by the play operator (re-seeded to +-h at take-up, shifted with the motor
+  /// inside the dead band), never by an update, and h is not learned.
+  bool backlash_consider = false;
+  /// Correlation time [s] of the IMU model's own errors in the strapdown: the mount
+  /// rotation's and the time offset's priors (machine.sigma) times the kinematic acceleration
+  /// and its rate, added to the accelerometer noise as a density e sqrt(tau) (pose_corrector.cpp
+  /// derives it). 0 = off (the default): the accelerometer's own noise only.
+  double imu_model_correlation_time = 0.0;
   /// Estimate the residual IMU-to-encoder time offset (beyond imu_delay + the machine
   /// model's time_offset) as a state, with the model's time_offset sigma as its prior, and
   /// publish the pose advanced by it. Off by default: measured on the shipped scenarios (nominal
@@ -68,6 +77,10 @@ struct CorrectorOptions {
   /// Integrity monitor: window of the per-strut NIS average [samples], the average above
   /// which a strut is inconsistent, and consistent cycles before the fused pose returns.
   int nis_window = 200;
+  /// Integrity: count the filter as consistent only while its own pose covariance (position
+  /// and attitude traces) is below the encoder FK's, J^-1 (diag(strut noise) + P_backlash)
+  /// J^-T: a filter that is consistent only because it knows it is lost is not published.
+  bool publish_when_more_certain = false;
   double nis_threshold = 6.0;
   int recover_cycles = 100;
   /// Lock-out guard: when every strut fails its gate for `relock_cycles` cycles in a row, or
@@ -110,10 +123,13 @@ struct CorrectorOptions {
 /// with the flex model on (e.g. the navigation-grade IMU, not the MEMS one). Such a gyro keeps
 /// whatever flex-correlated encoder error the updates put into the attitude, so the
 /// compliance errors become consider parameters (compliance_consider) and the fallback
-/// publishes the encoder FK itself (fallback bounds 0). Measured on the shipped hexapod
-/// scenarios (seed of each file): the navigation-grade IMU is then never worse than the
-/// encoders; the MEMS IMU is better with the white-noise treatment (consider: 19.1 against
-/// 10.1 um max on hexapod-100mm) and is left as it is. Returns true when it changed `options`.
+/// publishes the encoder FK itself (fallback bounds 0). Such a gyro also holds whatever pose
+/// error a backlash offset free to follow the updates would absorb, so the offsets become
+/// consider parameters too (backlash_consider), and an accelerometer that quiet is trusted
+/// beyond what its uncalibrated mount and time offset allow during a move, so their priors
+/// enter the strapdown (imu_model_correlation_time 0.1 s, about one acceleration phase).
+/// The MEMS IMU is better with the white-noise treatment (consider: 19.1 against 10.1 um max
+/// on hexapod-100mm) and is left as it is. Returns true when it changed `options`.
 bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options);
 
 enum class CorrectorStatus {
@@ -212,6 +228,7 @@ class PoseCorrector {
   imu::ImuSample leadCompensated(const imu::ImuSample& sample) const noexcept;
   imu::ImuSample calibrated(const imu::ImuSample& sample) const noexcept;
   void fillHeld(CorrectorOutput* out) const noexcept;
+  bool filterMoreCertain(const Mat66& J, const StrutLengths& variance, const StrutLengths& dynamic_flex) const noexcept;
 
   Geometry geometry_;  ///< with the machine model's IMU lever arm
   CorrectorOptions options_;
@@ -222,11 +239,13 @@ class PoseCorrector {
   Mat3 A_accel_ = Mat3::Identity(), A_gyro_ = Mat3::Identity();  ///< measured -> nominal IMU axes
   double lead_ = 0.0;                                            ///< imu_delay + time_offset [s]
 
-  Pose last_T_b_p_;  ///< last published pose
-  Pose last_T_fk_;   ///< last converged encoder FK
+  Pose last_T_b_p_;               ///< last published pose
+  Pose last_T_fk_;                ///< last converged encoder FK
+  Vec3 v_b_i_fk_ = Vec3::Zero();  ///< IMU velocity from the last two converged encoder FKs [m/s]
   imu::ImuSample last_raw_, last_good_;
   double period_ = 0.0;  ///< nominal sample period, from the first step [s]
   Vec3 last_w_p_ = Vec3::Zero(), dw_p_ = Vec3::Zero();
+  Vec3 last_a_i_ = Vec3::Zero(), accel_rate_ = Vec3::Zero();  ///< kinematic acceleration in i and its rate
   StrutLengths last_flex_static_ = StrutLengths::Zero(), flex_rate_ = StrutLengths::Zero();
   StrutLengths last_commanded_ = StrutLengths::Zero(), last_sag_ = StrutLengths::Zero();
   /// Backlash as a play operator (the drive's dead band): the reading follows the motor only

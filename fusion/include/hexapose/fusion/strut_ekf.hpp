@@ -73,6 +73,12 @@ struct StrutEkfOptions {
   /// the filter knows that the flex error of one strut persists over a whole acceleration
   /// instead of averaging it as white noise, without fitting a value motion barely shows.
   bool consider_compliance = false;
+  /// The backlash offsets as consider parameters too: an update never moves them, they move
+  /// only by reseedBacklash / shiftBacklash (the play operator: taken up at +-h, shifted with
+  /// the motor inside the dead band). Once taken up the play is fixed, at rest and in a
+  /// cruise alike, so an offset that may follow the updates takes up whatever pose error the
+  /// other states cannot: with a gyro that holds the attitude, the attitude error.
+  bool consider_backlash = false;
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
   bool keep_prior = false;
@@ -95,8 +101,11 @@ class StrutEkf {
              double time_offset_sigma = 0.0);
 
   /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
-  /// IMU noise (held samples, gaps, saturation). State unchanged unless Ok.
-  EkfStatus propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale = 1.0) noexcept;
+  /// IMU noise (held samples, gaps, saturation); `model_accel_density2` [m^2/s^3] is added to
+  /// the accelerometer's white-noise density squared (the IMU model's own errors, e.g. the
+  /// mount rotation's prior times the acceleration). State unchanged unless Ok.
+  EkfStatus propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale = 1.0,
+                      double model_accel_density2 = 0.0) noexcept;
 
   /// Sequential scalar updates of the struts with finite z and variance > 0; each strut's
   /// normalised innovation squared (NIS, r^2 / S) goes to nis[k] (NaN when skipped), and a
@@ -111,8 +120,13 @@ class StrutEkf {
   void shiftBacklash(int k, double delta) noexcept;
   /// Keeps each backlash offset within +-bound_k.
   void clampBacklash(const StrutLengths& bound) noexcept;
-  /// Re-centres the pose on a new value (a re-seed after a long gap), velocity zeroed, the
-  /// pose and velocity variances set to the given sigmas and their correlations cut.
+  /// Re-centres the pose on a new value (a re-seed after a long gap or a lock-out) with the
+  /// velocity v_b_i [m/s] (the platform may be moving: zero would be a velocity error of the
+  /// whole feed rate), the pose and velocity variances set to the given sigmas and their
+  /// correlations cut.
+  void reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
+                  double position_sigma, double velocity_sigma, const Vec3& v_b_i) noexcept;
+  /// The same at rest (velocity zero).
   void reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sample, double rotation_sigma,
                   double position_sigma, double velocity_sigma) noexcept;
 
@@ -139,6 +153,8 @@ class StrutEkf {
   StrutFilterState x_prior_;
   MatS P_prior_ = MatS::Identity();
   double last_d2_ = 0.0;
+  Eigen::Matrix<bool, strut_ekf::kStates, 1> consider_;  ///< states an update never moves (Schmidt)
+  bool any_consider_ = false;
 };
 
 }  // namespace hexapose::fusion
