@@ -98,6 +98,9 @@ void addClosedLoopFlags(CLI::App& sub, ClosedLoopRequest* request) {
                  "with --closed-loop: integral gain of the correction law [1/s] (time constant 1 / gain)");
   sub.add_option("--damping-gain", request->damping_gain,
                  "with --closed-loop: active damping gain of the correction law [s] (0 = off)");
+  sub.add_option("--compliance-tolerance", request->compliance_tolerance,
+                 "with --closed-loop --machine: relative compliance error the static sag correction is made robust "
+                 "to (0 = trust the file, 0.3 = issue 10's +-30 %; default: the file's 3 sigma)");
 }
 
 int runClosedLoopEstimate(const ClosedLoopRequest& q) {
@@ -117,6 +120,7 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
   }
   if (q.integral_gain >= 0.0) options.law.integral_gain = q.integral_gain;
   if (q.damping_gain >= 0.0) options.law.damping_gain = q.damping_gain;
+  if (q.compliance_tolerance >= 0.0) options.law.compliance_tolerance = q.compliance_tolerance;
   const uint64_t seed = q.seed >= 0 ? static_cast<uint64_t>(q.seed) : config.seed;
 
   const experiments::ClosedLoopResult r = experiments::runClosedLoop(scenario, seed, options);
@@ -135,9 +139,10 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
               config.name.c_str(), sensor_path.c_str(), static_cast<unsigned long long>(seed), r.closed_loop.t.size(),
               scenario.sample_rate_hz);
   std::printf(
-      "controller model: %s; correction law: feed-forward %s, integral %.3g 1/s (dead band %.3g um), "
-      "damping %.3g s\n",
-      r.machine.source.c_str(), options.law.feed_forward ? "on" : "off", options.law.integral_gain,
+      "controller model: %s; correction law: feed-forward %s, static sag %s (compliance tolerance %.3g), integral "
+      "%.3g 1/s (dead band %.3g um), damping %.3g s\n",
+      r.machine.source.c_str(), options.law.feed_forward ? "on" : "off",
+      options.law.static_sag_correction ? "on" : "off", r.compliance_tolerance, options.law.integral_gain,
       options.law.integral_deadband * 1e6, options.law.damping_gain);
   std::printf(
       "loop margins (linearised, every structural mode): gain %.1f dB at %.1f Hz, phase %.1f deg at %.2f Hz\n\n",

@@ -46,6 +46,7 @@ class HexaposeController final : public sim::ServoController {
     T_p_i_ = geometry.T_p_i;
   }
 
+  double complianceTolerance() const { return law_.complianceTolerance(); }
   bool started() const { return started_; }
   bool startFailed() const { return start_failed_; }
 
@@ -244,6 +245,7 @@ ClosedLoopResult runClosedLoop(const sim::HexapodScenario& scenario, uint64_t se
   const size_t n = static_cast<size_t>(std::floor(duration * scenario.sample_rate_hz + 1e-9)) + 1;
   HexaposeController controller(geometry, corrector, r.machine, gravityOf(geometry), law, options.apply_corrections, n,
                                 &r);
+  r.compliance_tolerance = controller.complianceTolerance();
   const auto t0 = std::chrono::steady_clock::now();
   const std::clock_t c0 = std::clock();
   r.closed_loop = sim::runHexapod(scenario, seed, 0, &controller);

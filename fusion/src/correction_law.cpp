@@ -7,6 +7,8 @@
 #include <limits>
 #include <numbers>
 
+#include <Eigen/LU>
+
 #include "hexapose/core/option_checks.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 
@@ -53,11 +55,54 @@ Complex loopGain(const LoopPlant& p, const CorrectionLawOptions& o, double w, do
   return (c_i + c_d) * delay * zoh * servo * mode * estimator;
 }
 
+/// The robust static sag correction u = F_perp + c S of the header: F the model's weight flex,
+/// S the controller's sag feed-forward (strut space [m]), split in the TCP position metric at
+/// the pose whose Jacobian is J; t the compliance tolerance. False when J is singular.
+bool robustStaticSag(const Mat66& J, const Vec3& p_p_tcp, const StrutLengths& F, const StrutLengths& S, double t,
+                     StrutLengths* u, double* beta_out) noexcept {
+  const Eigen::PartialPivLU<Mat66> lu(J);
+  if (!(lu.rcond() > 1e-12)) return false;
+  auto tcp = [&](const StrutLengths& lengths) {
+    const Vec6 xi = lu.solve(lengths);  // (rho, phi): J xi = lengths
+    return Vec3(xi.head<3>() + xi.tail<3>().cross(p_p_tcp));
+  };
+  const Vec3 e_S = tcp(S);
+  const double s2 = e_S.squaredNorm();
+  if (!(s2 > 0.0)) {  // no sag feed-forward: nothing for a scale error to flip
+    *u = F;
+    *beta_out = 0.0;
+    return u->allFinite();
+  }
+  const double beta = tcp(F).dot(e_S) / s2;
+  const double lo = beta / (1.0 + t) - 1.0, hi = beta / (1.0 - t) - 1.0;
+  const double c = lo > 0.0 ? lo : (hi < 0.0 ? hi : 0.0);
+  *u = F - beta * S + c * S;
+  *beta_out = beta;
+  return u->allFinite();
+}
+
+/// Three times the model's 1-sigma of a common factor on all struts' mass_over_stiffness
+/// (weighted least squares of one factor from six independent estimates), capped at 0.9. A
+/// strut whose sigma is 0 is known exactly, and so is the factor: 0 (the model trusted).
+double modelComplianceTolerance(const StrutFlexModel& flex, const MachineModelSigma& sigma) noexcept {
+  double information = 0.0;
+  for (int k = 0; k < 6; ++k) {
+    if (!(flex.mass_over_stiffness[k] > 0.0)) continue;
+    if (!(sigma.mass_over_stiffness[k] > 0.0)) return 0.0;  // a strut known exactly fixes the factor
+    const double r = flex.mass_over_stiffness[k] / sigma.mass_over_stiffness[k];
+    information += r * r;
+  }
+  if (!(information > 0.0)) return 0.0;
+  return std::min(3.0 / std::sqrt(information), 0.9);
+}
+
 }  // namespace
 
 bool CorrectionLawOptions::isValid(std::string* why) const {
   return HEXAPOSE_OPTION_POSITIVE(sample_period) && HEXAPOSE_OPTION_POSITIVE(servo_bandwidth_hz) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(integral_gain) && HEXAPOSE_OPTION_NON_NEGATIVE(integral_deadband) &&
+         HEXAPOSE_OPTION_IN_RANGE(compliance_tolerance, -std::numeric_limits<double>::infinity(), 1.0,
+                                  "below 1 (negative: from the model's sigma)") &&
          HEXAPOSE_OPTION_NON_NEGATIVE(damping_gain) && HEXAPOSE_OPTION_POSITIVE(damping_highpass_hz) &&
          HEXAPOSE_OPTION_POSITIVE(max_correction) && HEXAPOSE_OPTION_POSITIVE(max_correction_rate);
 }
@@ -67,6 +112,8 @@ CorrectionLaw::CorrectionLaw(const Geometry& geometry, const MachineModel& model
     : geometry_(geometry), model_(model), g_b_(g_b), options_(options) {
   requireValid(options, "CorrectionLawOptions");
   requireValid(model, "MachineModel");
+  tolerance_ = options.compliance_tolerance >= 0.0 ? options.compliance_tolerance
+                                                   : modelComplianceTolerance(model.flex, model.sigma);
 }
 
 void CorrectionLaw::reset(const Pose& T_b_p_commanded) {
@@ -110,26 +157,33 @@ CorrectionStatus CorrectionLaw::step(const CorrectionInput& in, CorrectionOutput
     const Vec3 dw_p = (phi_12 - phi_01) / T;
     Mat66 J;
     inverseKinematics(geometry_, T1, nullptr, &J);
-    const Vec3 f_p = T1.R.transpose() * (options_.static_sag_correction ? Vec3(a_b - g_b_) : a_b);
-    const PlatformLoad load = platformLoadFromImu(f_p, w_p, dw_p, Vec3::Zero(), model_.flex.p_p_cg);
-    StrutLengths flex, sag;
-    const bool ok_flex = strutFlex(model_.flex, J, load, &flex);
-    bool ok_sag = true;
+    const PlatformLoad load = platformLoadFromImu(T1.R.transpose() * a_b, w_p, dw_p, Vec3::Zero(), model_.flex.p_p_cg);
+    StrutLengths flex, flex_g = StrutLengths::Zero();
+    bool ok = strutFlex(model_.flex, J, load, &flex);
+    out->static_sag.setZero();
+    out->sag_ratio = 0.0;
     if (options_.static_sag_correction) {
-      ok_sag = sagFeedForward(model_.sag, T1, J, g_b_, &sag);
-    } else {
-      sag.setZero();
+      // strutFlex is linear in the specific force: the weight's flex adds to the inertial one.
+      const PlatformLoad weight = platformLoadFromImu(Vec3(T1.R.transpose() * -g_b_), Vec3::Zero(), Vec3::Zero(),
+                                                      Vec3::Zero(), model_.flex.p_p_cg);
+      StrutLengths sag;
+      ok = ok && strutFlex(model_.flex, J, weight, &flex_g) && sagFeedForward(model_.sag, T1, J, g_b_, &sag) &&
+           robustStaticSag(J, geometry_.p_p_tcp, flex_g, sag, tolerance_, &out->static_sag, &out->sag_ratio);
     }
-    if (!ok_flex || !ok_sag) {
+    if (!ok) {
       status = CorrectionStatus::Singular;
+      out->static_sag.setZero();
     } else {
-      // Spring-damper lag x + tau x' = F / k, then the lead over servo, hook and differences.
-      const StrutLengths flex_rate = cycles_ > 1 ? StrutLengths((flex - last_flex_) / T) : StrutLengths::Zero();
-      const StrutLengths raw = flex - model_.flex.damping_time.cwiseProduct(flex_rate) - sag;
+      // Spring-damper lag x + tau x' = F / k of the whole flex (inertial and weight), then the
+      // lead over servo, hook and differences; the weight's flex itself enters as the robust
+      // static correction u = F_perp + c S (header), not as F - S.
+      const StrutLengths flex_all = flex + flex_g;
+      const StrutLengths flex_rate = cycles_ > 1 ? StrutLengths((flex_all - last_flex_) / T) : StrutLengths::Zero();
+      const StrutLengths raw = flex + out->static_sag - model_.flex.damping_time.cwiseProduct(flex_rate);
       const double t_lead = 1.0 / (kTwoPi * options_.servo_bandwidth_hz) + 2.5 * T;
       const StrutLengths raw_rate = cycles_ > 1 ? StrutLengths((raw - last_ff_raw_) / T) : StrutLengths::Zero();
       out->feed_forward = raw + t_lead * raw_rate;
-      last_flex_ = flex;
+      last_flex_ = flex_all;
       last_ff_raw_ = raw;
     }
   }

@@ -20,6 +20,11 @@
 //
 //   closed_loop_benchmark [--scenario FILE]... [--seeds N] [--first-seed S] [--machine FILE]
 //                         [--deadband M] [--integral-gain K] [--decompose] [--seed S]
+//                         [--case NAME]... [--per-seed] [--trace FILE] [--static]
+//                         [--compliance-tolerance T]
+// --case "m/k x1.3" limits the sweep to the named model cases; --per-seed prints each seed whose
+// corrected run is worse (its five ratios); --trace FILE writes one run's per-sample errors;
+// --static prints the static sag split of the correction law at home (no simulation).
 // Default scenarios: hexapod-100mm and hexapod-contour, 20 seeds from 1. Prints; asserts
 // nothing (a tool, not a test). The brief CI run (--benchmark_min_time=...) runs one seed of
 // hexapod-100mm with the nominal model only.
@@ -30,9 +35,12 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/LU>
+
 #include "hexapose/experiments/closed_loop.hpp"
 #include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
+#include "hexapose/kinematics/inverse.hpp"
 #include "load_average.hpp"
 
 namespace {
@@ -114,16 +122,26 @@ struct Options {
   int first_seed = 1;
   std::string machine;
   double deadband = -1.0, integral_gain = -1.0;
+  double compliance_tolerance = -1.0;  ///< --compliance-tolerance; < 0: the law's default (the file's 3 sigma)
   bool decompose = false;
   long long seed = -1;
   bool brief = false;
+  std::vector<std::string> cases;  ///< --case NAME (repeatable): only these model cases; empty = all
+  bool per_seed = false;           ///< --per-seed: one line per seed whose corrected run is worse
+  std::string trace;               ///< --trace FILE: per-sample TCP errors of one seed and case
+  bool static_split = false;       ///< --static: the static sag split at home (no simulation)
 };
+
+bool selected(const Options& o, const ModelCase& c) {
+  return o.cases.empty() || std::find(o.cases.begin(), o.cases.end(), std::string(c.name)) != o.cases.end();
+}
 
 experiments::ClosedLoopOptions lawOptions(const Options& o) {
   experiments::ClosedLoopOptions c;
   if (o.deadband >= 0.0) c.law.integral_deadband = o.deadband;
   if (o.integral_gain >= 0.0) c.law.integral_gain = o.integral_gain;
   if (!o.machine.empty()) c.law.static_sag_correction = true;  // as hexapose estimate --machine
+  if (o.compliance_tolerance >= 0.0) c.law.compliance_tolerance = o.compliance_tolerance;
   return c;
 }
 
@@ -135,7 +153,7 @@ int sweep(const Options& o) {
   std::printf(
       "| scenario | model | runs | worse | worst corrected / uncorrected: pos RMS | pos max | rot RMS | "
       "rot max | contour RMS | mean contour ratio | gain margin [dB] | phase margin [deg] | RTF (CPU, "
-      "median) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+      "median) | compliance tolerance |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
   int total_worse = 0;
   double worst_gm = 1e300, worst_pm = 1e300;
   for (const std::string& path : o.scenarios) {
@@ -148,30 +166,41 @@ int sweep(const Options& o) {
     const fusion::MachineModel base = o.machine.empty() ? drawingModel(scenario) : io::loadMachine(o.machine);
     const int cases = o.brief ? 1 : static_cast<int>(std::size(kCases));
     std::vector<experiments::TcpErrorRow> uncorrected(o.seeds);
+    std::vector<bool> have_uncorrected(o.seeds, false);
     for (int c = 0; c < cases; ++c) {
+      if (!selected(o, kCases[c])) continue;
       double worst[kColumns] = {0, 0, 0, 0, 0};
       double contour_ratio_sum = 0.0;
       int worse = 0;
       std::vector<double> rtf;
+      double tolerance = 0.0;
       experiments::ClosedLoopOptions options = lawOptions(o);
       options.machine = scaled(base, kCases[c]);
       options.machine->source = kCases[c].name;
       for (int s = 0; s < o.seeds; ++s) {
         const uint64_t seed = static_cast<uint64_t>(o.first_seed + s);
-        options.run_open_loop = c == 0;  // the open loop does not depend on the controller
+        options.run_open_loop = !have_uncorrected[s];  // the open loop does not depend on the controller
         const experiments::ClosedLoopResult r = experiments::runClosedLoop(scenario, seed, options);
         if (!r.ok()) {
           std::fprintf(stderr, "closed_loop_benchmark: %s seed %llu, model %s: %s\n", config.name.c_str(),
                        static_cast<unsigned long long>(seed), kCases[c].name, r.message.c_str());
           return 1;
         }
-        if (c == 0) uncorrected[s] = r.table.front();
+        if (s == 0) tolerance = r.compliance_tolerance;
+        if (!have_uncorrected[s]) uncorrected[s] = r.table.front();
+        have_uncorrected[s] = true;
         const experiments::TcpErrorRow& corrected = r.table.back();
         bool any_worse = false;
         for (int k = 0; k < kColumns; ++k) {
           const double ratio = column(corrected, k) / column(uncorrected[s], k);
           worst[k] = std::max(worst[k], ratio);
           if (column(corrected, k) > column(uncorrected[s], k)) any_worse = true;
+        }
+        if (o.per_seed && any_worse) {
+          std::printf("  worse: %s %s seed %llu: ratios", config.name.c_str(), kCases[c].name,
+                      static_cast<unsigned long long>(seed));
+          for (int k = 0; k < kColumns; ++k) std::printf(" %.4f", column(corrected, k) / column(uncorrected[s], k));
+          std::printf("\n");
         }
         contour_ratio_sum += corrected.contour_rms_m / uncorrected[s].contour_rms_m;
         worse += any_worse ? 1 : 0;
@@ -186,9 +215,9 @@ int sweep(const Options& o) {
       worst_gm = std::min(worst_gm, m.gain_margin_db);
       worst_pm = std::min(worst_pm, m.phase_margin_deg);
       total_worse += worse;
-      std::printf("| %s | %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.1f | %.1f |\n",
+      std::printf("| %s | %s | %d | %d | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.1f | %.1f | %.1f | %.4f |\n",
                   config.name.c_str(), kCases[c].name, o.seeds, worse, worst[0], worst[1], worst[2], worst[3], worst[4],
-                  contour_ratio_sum / o.seeds, m.gain_margin_db, m.phase_margin_deg, rtf[rtf.size() / 2]);
+                  contour_ratio_sum / o.seeds, m.gain_margin_db, m.phase_margin_deg, rtf[rtf.size() / 2], tolerance);
       std::fflush(stdout);
     }
   }
@@ -342,6 +371,123 @@ int decompose(const Options& o) {
   return 0;
 }
 
+/// --trace FILE: one seed (--seed, default the scenario's) and one model case (the first --case,
+/// default "as given") of the first scenario; per sample the TCP position error [m, in b] and the
+/// rotation error log(R_c^T R) [rad, in p] of the open and the closed loop, the fused pose's
+/// error against the commanded one and the correction handed back [m].
+int trace(const Options& o) {
+  const io::ScenarioConfig config = io::loadScenario(o.scenarios.front());
+  if (!config.hexapod) {
+    std::fprintf(stderr, "closed_loop_benchmark: %s: key 'kind': needs a hexapod scenario\n", o.scenarios[0].c_str());
+    return 2;
+  }
+  const sim::HexapodScenario& scenario = *config.hexapod;
+  const uint64_t seed = o.seed >= 0 ? static_cast<uint64_t>(o.seed) : config.seed;
+  const ModelCase* model_case = &kCases[0];
+  for (const ModelCase& c : kCases) {
+    if (!o.cases.empty() && o.cases.front() == c.name) model_case = &c;
+  }
+  experiments::ClosedLoopOptions options = lawOptions(o);
+  options.machine = scaled(o.machine.empty() ? drawingModel(scenario) : io::loadMachine(o.machine), *model_case);
+  const experiments::ClosedLoopResult r = experiments::runClosedLoop(scenario, seed, options);
+  if (!r.ok()) {
+    std::fprintf(stderr, "closed_loop_benchmark: %s\n", r.message.c_str());
+    return 1;
+  }
+  std::FILE* f = std::fopen(o.trace.c_str(), "w");
+  if (f == nullptr) {
+    std::fprintf(stderr, "closed_loop_benchmark: cannot write %s\n", o.trace.c_str());
+    return 2;
+  }
+  const Vec3 p_p_tcp = scenario.geometry.p_p_tcp;
+  std::fprintf(f, "t,ux,uy,uz,urx,ury,urz,cx,cy,cz,crx,cry,crz,fx,fy,fz,frx,fry,frz,u1,u2,u3,u4,u5,u6\n");
+  const size_t n = std::min(r.open_loop.t.size(), r.closed_loop.t.size());
+  for (size_t i = 0; i < n; ++i) {
+    auto errors = [&](const Pose& T, const Pose& T_c) {
+      const Vec3 e = T.act(p_p_tcp) - T_c.act(p_p_tcp);
+      const Vec3 phi = logSO3(T_c.R.transpose() * T.R);
+      std::fprintf(f, ",%.6e,%.6e,%.6e,%.6e,%.6e,%.6e", e.x(), e.y(), e.z(), phi.x(), phi.y(), phi.z());
+    };
+    std::fprintf(f, "%.4f", r.closed_loop.t[i]);
+    errors(r.open_loop.T_b_p[i], r.open_loop.T_b_p_commanded[i]);
+    errors(r.closed_loop.T_b_p[i], r.closed_loop.T_b_p_commanded[i]);
+    errors(i < r.T_b_p_fused.size() ? r.T_b_p_fused[i] : r.closed_loop.T_b_p_commanded[i],
+           r.closed_loop.T_b_p_commanded[i]);
+    const StrutLengths u = i < r.corrections.size() ? r.corrections[i] : StrutLengths::Zero();
+    for (int k = 0; k < 6; ++k) std::fprintf(f, ",%.6e", u[k]);
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+  std::printf("wrote %s: %s seed %llu, model %s\n", o.trace.c_str(), config.name.c_str(),
+              static_cast<unsigned long long>(seed), model_case->name);
+  return 0;
+}
+
+/// --static: the static sag split of correction_law.hpp along the scenario's commanded path
+/// (every 10 ms of the first seed's open-loop run), for the controller's model (nominal or
+/// --machine) and, as a diagnostic, the as-built truth: at the TCP [um], S the controller's
+/// sag feed-forward, d = F_true - S the true static error; per model case beta = <F, S> / <S, S>
+/// (its range over the path), c, and the RMS over the path of the static error left by the
+/// robust correction u and by the trusted F - S, in 3-D and in the x-y plane of b.
+int staticSplit(const Options& o) {
+  const io::ScenarioConfig config = io::loadScenario(o.scenarios.front());
+  if (!config.hexapod) return 2;
+  const sim::HexapodScenario& scenario = *config.hexapod;
+  const Geometry& g = scenario.geometry;
+  const Vec3 g_b(0.0, 0.0, -9.81);
+  const sim::HexapodRunResult run = sim::runHexapod(scenario, static_cast<uint64_t>(o.first_seed), 0);
+  const fusion::MachineModel base = o.machine.empty() ? drawingModel(scenario) : io::loadMachine(o.machine);
+  const fusion::MachineModel truth = asBuiltFlexModel(scenario);
+  const fusion::CorrectionLawOptions law = lawOptions(o).law;
+  auto toleranceOf = [&](const fusion::MachineModel& m) {  // the file's 3 sigma unless given
+    return fusion::CorrectionLaw(g, m, g_b, law).complianceTolerance();
+  };
+  const double t0 = toleranceOf(base);
+  std::printf("static sag split along %s (%zu samples), model %s, tolerance %.2f\n\n", config.name.c_str(),
+              run.T_b_p_commanded.size() / 10, base.source.c_str(), t0);
+  std::printf(
+      "| model case | beta min..max | c min..max | left by robust u: 3-D RMS | x-y RMS | by trusted F - S: 3-D | x-y | "
+      "uncorrected d: 3-D | x-y | S at TCP: 3-D | x-y |\n|---|---|---|---|---|---|---|---|---|---|---|\n");
+  for (const ModelCase& c : kCases) {
+    if (c.f_mass_over_stiffness == 1.0 && std::string(c.name) != "as given") continue;
+    const fusion::MachineModel m = scaled(base, c);
+    const double t = toleranceOf(m);
+    double b_lo = 1e9, b_hi = -1e9, c_lo = 1e9, c_hi = -1e9;
+    double r3 = 0, rxy = 0, q3 = 0, qxy = 0, d3 = 0, dxy = 0, s3 = 0, sxy = 0;
+    int n = 0;
+    for (size_t i = 0; i < run.T_b_p_commanded.size(); i += 10) {
+      const Pose& T = run.T_b_p_commanded[i];
+      Mat66 J;
+      inverseKinematics(g, T, nullptr, &J);
+      const Eigen::PartialPivLU<Mat66> lu(J);
+      auto tcp = [&](const StrutLengths& l) {  // in b
+        const Vec6 xi = lu.solve(l);
+        return Vec3(T.R * (xi.head<3>() + xi.tail<3>().cross(g.p_p_tcp)));
+      };
+      fusion::PlatformLoad w;
+      w.f_p_cg = -(T.R.transpose() * g_b);
+      StrutLengths F, F_true, S;
+      fusion::strutFlex(m.flex, J, w, &F);
+      fusion::strutFlex(truth.flex, J, w, &F_true);
+      fusion::sagFeedForward(base.sag, T, J, g_b, &S);
+      const Vec3 e_S = tcp(S);
+      const double beta = tcp(F).dot(e_S) / e_S.squaredNorm();
+      const double lo = beta / (1.0 + t) - 1.0, hi = beta / (1.0 - t) - 1.0;
+      const double k = lo > 0.0 ? lo : (hi < 0.0 ? hi : 0.0);
+      const Vec3 r = tcp(F_true - S - (F - beta * S + k * S)), q = tcp(F_true - F), d = tcp(F_true - S);
+      b_lo = std::min(b_lo, beta), b_hi = std::max(b_hi, beta), c_lo = std::min(c_lo, k), c_hi = std::max(c_hi, k);
+      r3 += r.squaredNorm(), rxy += r.head<2>().squaredNorm(), q3 += q.squaredNorm(), qxy += q.head<2>().squaredNorm();
+      d3 += d.squaredNorm(), dxy += d.head<2>().squaredNorm(), s3 += e_S.squaredNorm(),
+          sxy += e_S.head<2>().squaredNorm();
+      ++n;
+    }
+    auto rms = [n](double x) { return std::sqrt(x / n) * 1e6; };
+    std::printf("| %s | %.4f..%.4f | %.4f..%.4f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f |\n", c.name,
+                b_lo, b_hi, c_lo, c_hi, rms(r3), rms(rxy), rms(q3), rms(qxy), rms(d3), rms(dxy), rms(s3), rms(sxy));
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -370,6 +516,16 @@ int main(int argc, char** argv) {
       o.deadband = std::atof(value("--deadband"));
     } else if (a == "--integral-gain") {
       o.integral_gain = std::atof(value("--integral-gain"));
+    } else if (a == "--case") {
+      o.cases.push_back(value("--case"));
+    } else if (a == "--per-seed") {
+      o.per_seed = true;
+    } else if (a == "--compliance-tolerance") {
+      o.compliance_tolerance = std::atof(value("--compliance-tolerance"));
+    } else if (a == "--static") {
+      o.static_split = true;
+    } else if (a == "--trace") {
+      o.trace = value("--trace");
     } else if (a == "--decompose") {
       o.decompose = true;
     } else if (a.rfind("--benchmark_min_time", 0) == 0) {
@@ -378,7 +534,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr,
                    "closed_loop_benchmark: unknown argument '%s'\nusage: closed_loop_benchmark [--scenario FILE]... "
                    "[--seeds N] [--first-seed S] [--machine FILE] [--deadband M] [--integral-gain K] [--decompose] "
-                   "[--seed S]\n",
+                   "[--seed S] [--case NAME]... [--per-seed] [--trace FILE] [--static] [--compliance-tolerance T]\n",
                    a.c_str());
       return 2;
     }
@@ -394,6 +550,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    if (o.static_split) return staticSplit(o);
+    if (!o.trace.empty()) return trace(o);
     return o.decompose ? decompose(o) : sweep(o);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "closed_loop_benchmark: %s\n", e.what());

@@ -22,17 +22,25 @@ sim::HexapodScenario shortMove() {
   return s;
 }
 
-/// The nominal machine model with every compliance parameter scaled by `factor`.
+/// The controller's nominal machine model as runClosedLoop builds it (the drawing, with the
+/// controller's sag feed-forward configuration) with every compliance parameter scaled by `factor`.
 fusion::MachineModel scaledModel(const sim::HexapodScenario& s, double factor) {
-  const sim::StrutProperties props = sim::strutProperties(s);
-  fusion::MachineModel m = fusion::nominalMachineModel(s.platform_mass, s.platform_inertia, props.stiffness,
-                                                       props.damping, s.encoder.backlash, s.geometry.T_p_i.p);
+  const sim::HexapodNominal d = s.nominal();
+  fusion::MachineModel m = fusion::nominalMachineModel(d.platform_mass, d.platform_inertia, d.strut_stiffness,
+                                                       d.strut_damping, d.encoder_backlash, d.T_p_i.p);
+  m.sag = {d.sag_mass, d.sag_stiffness};
   m.flex.mass_over_stiffness *= factor;
   m.flex.inertia_over_mass *= factor;
   m.flex.damping_time *= factor;
   m.source = "scaled";
   return m;
 }
+
+double column(const experiments::TcpErrorRow& r, int k) {
+  const double columns[] = {r.pos_rms_m, r.pos_max_m, r.rot_rms_rad, r.rot_max_rad, r.contour_rms_m};
+  return columns[k];
+}
+constexpr const char* kColumnNames[] = {"pos RMS", "pos max", "rot RMS", "rot max", "contour RMS"};
 
 }  // namespace
 
@@ -85,22 +93,34 @@ TEST(ClosedLoop, CorrectedMoveBeatsTheUncorrectedOne) {
 }
 
 TEST(ClosedLoop, WrongComplianceStaysStableAndNoWorse) {
+  // The controller's compliance 30 % off (the robustness case), with its sag
+  // feed-forward configured as the plant's controller is (without it the estimator would see
+  // the whole ~8 um sag per strut as an error). Both uses of the model: the inertial
+  // feed-forward alone (the nominal model's default), and with the static sag correction a
+  // machine file turns on, made robust to a 30 % compliance error (compliance_tolerance 0.3).
   const sim::HexapodScenario s = shortMove();
-  for (const double factor : {0.7, 1.3}) {
-    experiments::ClosedLoopOptions o;
-    o.machine = scaledModel(s, factor);
-    const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 5, o);
-    ASSERT_TRUE(r.ok()) << r.message;
-    const auto& u = r.table[0];
-    const auto& c = r.table[1];
-    EXPECT_LT(c.pos_rms_m, u.pos_rms_m) << "compliance x" << factor;
-    EXPECT_LT(c.pos_max_m, u.pos_max_m) << "compliance x" << factor;
-    EXPECT_LT(c.rot_max_rad, u.rot_max_rad) << "compliance x" << factor;
-    // Settled at the end: the last 0.1 s stays within 10 um of the command.
-    const size_t n = r.closed_loop.t.size();
-    for (size_t i = n - 100; i < n; ++i) {
-      const Vec3 e = r.closed_loop.T_b_tcp[i].p - r.closed_loop.T_b_p_commanded[i].act(s.geometry.p_p_tcp);
-      ASSERT_LT(e.norm(), 10e-6) << "compliance x" << factor << " at t = " << r.closed_loop.t[i];
+  const sim::HexapodNominal d = s.nominal();
+  ASSERT_GT(d.sag_mass, 0.0);
+  ASSERT_GT(d.sag_stiffness, 0.0);
+  for (const bool static_sag : {false, true}) {
+    for (const double factor : {0.7, 1.3}) {
+      experiments::ClosedLoopOptions o;
+      o.machine = scaledModel(s, factor);
+      o.law.static_sag_correction = static_sag;
+      o.law.compliance_tolerance = 0.3;  // the requirement (the default is the model's 3 sigma)
+      const experiments::ClosedLoopResult r = experiments::runClosedLoop(s, 5, o);
+      ASSERT_TRUE(r.ok()) << r.message;
+      const std::string label = "compliance x" + std::to_string(factor) + (static_sag ? ", static sag" : "");
+      for (int k = 0; k < 5; ++k) {
+        EXPECT_LE(column(r.table[1], k), column(r.table[0], k)) << kColumnNames[k] << ", " << label;
+      }
+      EXPECT_LT(r.table[1].pos_rms_m, 0.6 * r.table[0].pos_rms_m) << label;
+      // Settled at the end: the last 0.1 s stays within 10 um of the command.
+      const size_t n = r.closed_loop.t.size();
+      for (size_t i = n - 100; i < n; ++i) {
+        const Vec3 e = r.closed_loop.T_b_tcp[i].p - r.closed_loop.T_b_p_commanded[i].act(s.geometry.p_p_tcp);
+        ASSERT_LT(e.norm(), 10e-6) << label << " at t = " << r.closed_loop.t[i];
+      }
     }
   }
 }

@@ -212,3 +212,102 @@ TEST(CorrectionLaw, StepAllocatesNothingAndHandlesBadInput) {
   EXPECT_FALSE(o.isValid(&why));
   EXPECT_NE(why.find("integral_gain"), std::string::npos);
 }
+
+namespace {
+
+/// The TCP position displacement [m, in p] of strut-length errors at the pose of Jacobian J
+/// (the metric of the static sag correction's split, correction_law.hpp).
+Vec3 tcpOf(const Mat66& J, const Vec3& p_p_tcp, const StrutLengths& lengths) {
+  const Vec6 xi = Eigen::PartialPivLU<Mat66>(J).solve(lengths);
+  return xi.head<3>() + xi.tail<3>().cross(p_p_tcp);
+}
+
+/// The static sag correction at rest at T (the lead and damping terms vanish there).
+fusion::CorrectionOutput staticCorrection(const Geometry& geometry, const fusion::MachineModel& m,
+                                          const fusion::CorrectionLawOptions& o, const Pose& T) {
+  fusion::CorrectionLaw law(geometry, m, Vec3(0.0, 0.0, -9.81), o);
+  law.reset(T);
+  fusion::CorrectionInput in;
+  in.T_b_p_commanded = T;
+  fusion::CorrectionOutput out;
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(law.step(in, &out), fusion::CorrectionStatus::Ok);
+  return out;
+}
+
+}  // namespace
+
+TEST(CorrectionLaw, StaticSagCorrectionIsNoWorseWhenTheComplianceIsOffByTheTolerance) {
+  // A machine unlike its drawing (struts within +-20 % of the nominal stiffness, the CoM 45 mm
+  // off, 3 % more mass) under the controller's nominal sag feed-forward S; the controller's
+  // model is that truth with its compliance scaled by f. The true static error at rest is
+  // F_true - S; the correction u must leave |F_true - S - u| <= |F_true - S| at the TCP for
+  // every f within the tolerance, at several poses; with tolerance 0 (the model trusted) it is
+  // u = F - S, which a 30 % error turns against the machine.
+  const Geometry geometry = defaultMachineToolGeometry();
+  const double k = 1.47e7, mass = 60.0;
+  fusion::MachineModel truth = model();
+  const Vec6 stiffness_factor = (Vec6() << 1.14, 0.87, 1.06, 0.92, 1.18, 0.83).finished();
+  truth.flex.mass_over_stiffness = (61.8 / k) * stiffness_factor.cwiseInverse();
+  truth.flex.p_p_cg = Vec3(0.018, -0.024, 0.035);
+  truth.sag = {mass, k};
+  const Vec3 g_b(0.0, 0.0, -9.81);
+  Pose tilted = geometry.T_b_p_home;
+  tilted.R = expSO3(Vec3(0.035, 0.0, 0.0));
+  tilted.p += Vec3(-0.05, 0.03, 0.0);
+  fusion::CorrectionLawOptions robust;
+  robust.integral_gain = 0.0;
+  robust.static_sag_correction = true;
+  robust.compliance_tolerance = 0.3;  // the robustness requirement
+  fusion::CorrectionLawOptions trusted = robust;
+  trusted.compliance_tolerance = 0.0;
+  bool trusted_worse_somewhere = false;
+  for (const Pose& T : {geometry.T_b_p_home, tilted}) {
+    Mat66 J;
+    inverseKinematics(geometry, T, nullptr, &J);
+    StrutLengths F_true, S;
+    fusion::PlatformLoad weight;
+    weight.f_p_cg = -(T.R.transpose() * g_b);
+    ASSERT_TRUE(fusion::strutFlex(truth.flex, J, weight, &F_true));
+    ASSERT_TRUE(fusion::sagFeedForward(truth.sag, T, J, g_b, &S));
+    const double uncorrected = tcpOf(J, geometry.p_p_tcp, F_true - S).norm();
+    EXPECT_GT(uncorrected, 0.5e-6);
+    for (const double f : {0.7, 0.85, 1.0, 1.15, 1.3}) {
+      fusion::MachineModel m = truth;
+      m.flex.mass_over_stiffness *= f;
+      const fusion::CorrectionOutput u = staticCorrection(geometry, m, robust, T);
+      EXPECT_EQ(u.feed_forward, u.static_sag);
+      const double corrected = tcpOf(J, geometry.p_p_tcp, F_true - S - u.static_sag).norm();
+      EXPECT_LE(corrected, uncorrected) << "f = " << f << ", beta = " << u.sag_ratio;
+      const fusion::CorrectionOutput all = staticCorrection(geometry, m, trusted, T);
+      StrutLengths F;
+      ASSERT_TRUE(fusion::strutFlex(m.flex, J, weight, &F));
+      EXPECT_LT((all.static_sag - (F - S)).cwiseAbs().maxCoeff(), 1e-12);
+      if (tcpOf(J, geometry.p_p_tcp, F_true - S - all.static_sag).norm() > uncorrected) trusted_worse_somewhere = true;
+    }
+  }
+  EXPECT_TRUE(trusted_worse_somewhere) << "the case the tolerance exists for";
+  // Without a sag feed-forward nothing can flip: the whole weight flex is corrected.
+  fusion::MachineModel no_sag = truth;
+  no_sag.sag = {};
+  const fusion::CorrectionOutput u = staticCorrection(geometry, no_sag, robust, geometry.T_b_p_home);
+  StrutLengths F;
+  Mat66 J;
+  inverseKinematics(geometry, geometry.T_b_p_home, nullptr, &J);
+  fusion::PlatformLoad weight;
+  weight.f_p_cg = -g_b;
+  ASSERT_TRUE(fusion::strutFlex(no_sag.flex, J, weight, &F));
+  EXPECT_LT((u.static_sag - F).cwiseAbs().maxCoeff(), 1e-12);
+  // The default tolerance: three sigma of the model's common compliance factor (30 % priors
+  // on six struts: 0.9 / sqrt(6)); a model without sigmas is trusted.
+  fusion::CorrectionLawOptions from_sigma = robust;
+  from_sigma.compliance_tolerance = -1.0;
+  EXPECT_NEAR(fusion::CorrectionLaw(geometry, model(), g_b, from_sigma).complianceTolerance(), 0.9 / std::sqrt(6.0),
+              1e-12);
+  fusion::MachineModel known = model();
+  known.sigma.mass_over_stiffness.setZero();
+  EXPECT_EQ(fusion::CorrectionLaw(geometry, known, g_b, from_sigma).complianceTolerance(), 0.0);
+  std::string why;
+  robust.compliance_tolerance = 1.0;
+  EXPECT_FALSE(robust.isValid(&why));
+  EXPECT_NE(why.find("compliance_tolerance"), std::string::npos) << why;
+}

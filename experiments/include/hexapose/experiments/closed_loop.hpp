@@ -76,8 +76,9 @@ struct ClosedLoopResult {
   std::string message;  ///< one line when status != Ok
   bool ok() const { return status == ClosedLoopStatus::Ok; }
   fusion::LoopMargins margins;
-  fusion::MachineModel machine;     ///< the model the controller used
-  sim::HexapodRunResult open_loop;  ///< empty when !options.run_open_loop
+  fusion::MachineModel machine;       ///< the model the controller used
+  double compliance_tolerance = 0.0;  ///< the law's static sag tolerance in use (CorrectionLaw::complianceTolerance)
+  sim::HexapodRunResult open_loop;    ///< empty when !options.run_open_loop
   sim::HexapodRunResult closed_loop;
   std::vector<StrutLengths> corrections;                         ///< handed back at each cycle [m]
   std::vector<Pose> T_b_p_fused;                                 ///< the controller's fused pose at each cycle

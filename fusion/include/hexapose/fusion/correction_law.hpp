@@ -20,6 +20,31 @@
 ///    it is advanced by a first-order lead u_ff + t_lead du_ff/dt with
 ///      t_lead = 1 / w_s + 2.5 T      (servo, hook delay, difference lag: 1 + 1 + 0.5 T).
 ///    The feed-forward is open loop: it cannot destabilise, it only needs the model.
+///
+///    The static part (static_sag_correction), made robust to a compliance scale error. Its
+///    strut-space correction is D = F - S, F = flex(R_c^T (-g_b)) the model's gravity flex and
+///    S the controller's sag feed-forward. F ~ 8 um per strut on the machine-tool hexapod, the
+///    machine's true mismatch F_true - S ~ 1-2 um: a model whose compliance is off by a factor
+///    f (F = f F_true) predicts D = (f - 1) F_true + (F_true - S), and for |f - 1| = 0.3 the
+///    first term outweighs the second, so applying D makes the machine worse than no
+///    correction. Split F in the metric in which the TCP error is measured (the TCP position:
+///    <a, b> = (A a).(A b), A a = rho + phi x p_p_tcp with (rho, phi) = J^-1 a) into the part
+///    along the controller's own sag and the rest:  F = beta S + F_perp,  beta = <F, S> / <S, S>.
+///    Suppose the true compliance is the model's divided by some f in [1 - t, 1 + t] (t =
+///    compliance_tolerance). Then the true static error is
+///      d(f) = (beta / f - 1) S + F_perp / f,
+///    and the correction u = F_perp + c S leaves d(f) - u. The F_perp part: <S, F_perp> = 0, so
+///    |d - u|^2 = |d|^2 - 2 <d, u> + |u|^2 with <d, F_perp> = |F_perp|^2 / f, a decrease by
+///    |F_perp|^2 (2 / f - 1) > 0 for every f < 2: always applied in full. The part along S:
+///    the true coefficient beta / f - 1 lies in [beta / (1 + t) - 1, beta / (1 - t) - 1], and a
+///    c makes no f worse only if c lies between 0 and twice every value of that interval: when
+///    the interval holds 0 (|beta - 1| below about t: the model cannot tell whether the sag
+///    feed-forward is too small or too large) the only such c is 0; otherwise c is the
+///    interval's end nearest 0 (right for the extreme f, better than nothing for every other
+///    one). t = 0 gives c = beta - 1, u = D (the whole correction, trusted). This is the
+///    minimax version of shrinking a correction by its uncertainty (the MMSE gain
+///    D^2 / (D^2 + sigma^2) with sigma = t |beta| |S| along S, ~t |F_perp| across it).
+///    Without a sag feed-forward (S = 0) u = F.
 /// 2. Integral action on the fused pose error xi (T_fused = T_c Exp(xi), right perturbation):
 ///    the strut-length error e = J(T_c) xi, and u_I[k+1] = u_I[k] - K_i T e[k], clamped to
 ///    +-max_correction (anti-windup), e reduced by a dead band first. K_i [1/s] sets the time constant 1 / K_i with
@@ -56,6 +81,15 @@ struct CorrectionLawOptions {
   /// inertial part only, f_cg = R_c^T a_c, and the configured sag is trusted (right for the
   /// nominal model, whose compliance error would otherwise become a static offset).
   bool static_sag_correction = false;
+  /// The relative error t of the model's compliance (mass_over_stiffness, all struts by one
+  /// factor) that the static sag correction must not turn against the machine [-], < 1: the
+  /// part of the correction along the controller's own sag feed-forward is applied only
+  /// beyond it (derivation above). 0 = the model trusted as it is; 0.3 = issue 10's
+  /// robustness requirement (costs a commissioned file most of its static correction).
+  /// Negative (default): three times the model's own 1-sigma of that common factor,
+  /// sigma_s = 1 / sqrt(sum_k (value_k / sigma_k)^2) over the struts (MachineModelSigma):
+  /// ~0.6 % for a commissioned file, 37 % for the drawing's 30 % priors; capped at 0.9.
+  double compliance_tolerance = -1.0;
   double servo_bandwidth_hz = 30.0;  ///< the controller's own servo bandwidth, for the lead [Hz]
   double integral_gain = 0.5;        ///< K_i [1/s]; 0 = off; time constant 1 / K_i
   /// Dead band of the integral [m]: each strut integrates sign(e) max(|e| - band, 0), so an
@@ -102,9 +136,12 @@ struct CorrectionInput {
 struct CorrectionOutput {
   StrutLengths correction = StrutLengths::Zero();    ///< add to the commanded lengths [m]
   StrutLengths feed_forward = StrutLengths::Zero();  ///< term 1 (with lead) [m]
-  StrutLengths integral = StrutLengths::Zero();      ///< term 2 [m]
-  StrutLengths damping = StrutLengths::Zero();       ///< term 3 [m]
-  StrutLengths strut_error = StrutLengths::Zero();   ///< e = J xi [m]
+  /// The static sag part of term 1 (u = F_perp + c S above; 0 without static_sag_correction) [m]
+  StrutLengths static_sag = StrutLengths::Zero();
+  double sag_ratio = 0.0;  ///< beta = <F, S> / <S, S> of this cycle (0 without a sag feed-forward) [-]
+  StrutLengths integral = StrutLengths::Zero();     ///< term 2 [m]
+  StrutLengths damping = StrutLengths::Zero();      ///< term 3 [m]
+  StrutLengths strut_error = StrutLengths::Zero();  ///< e = J xi [m]
 };
 
 class CorrectionLaw {
@@ -122,12 +159,15 @@ class CorrectionLaw {
   CorrectionStatus step(const CorrectionInput& in, CorrectionOutput* out) noexcept;
 
   const CorrectionLawOptions& options() const noexcept { return options_; }
+  /// The compliance tolerance t in use (the option, or the one derived from the model's sigma).
+  double complianceTolerance() const noexcept { return tolerance_; }
 
  private:
   Geometry geometry_;
   MachineModel model_;
   Vec3 g_b_;
   CorrectionLawOptions options_;
+  double tolerance_ = 0.0;
   Pose history_[3];  ///< commanded poses k-2, k-1, k
   StrutLengths last_ff_raw_ = StrutLengths::Zero();
   StrutLengths last_flex_ = StrutLengths::Zero();
