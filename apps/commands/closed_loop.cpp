@@ -138,11 +138,14 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
   std::printf("hexapose estimate --closed-loop: scenario %s (simulated), IMU %s, seed %llu; %zu cycles at %.0f Hz\n",
               config.name.c_str(), sensor_path.c_str(), static_cast<unsigned long long>(seed), r.closed_loop.t.size(),
               scenario.sample_rate_hz);
+  char static_sag[64] = "off";
+  if (options.law.static_sag_correction) {
+    std::snprintf(static_sag, sizeof static_sag, "on (compliance tolerance %.3g)", r.compliance_tolerance);
+  }
   std::printf(
-      "controller model: %s; correction law: feed-forward %s, static sag %s (compliance tolerance %.3g), integral "
-      "%.3g 1/s (dead band %.3g um), damping %.3g s\n",
-      r.machine.source.c_str(), options.law.feed_forward ? "on" : "off",
-      options.law.static_sag_correction ? "on" : "off", r.compliance_tolerance, options.law.integral_gain,
+      "controller model: %s; correction law: feed-forward %s, static sag %s, integral %.3g 1/s (dead band %.3g um), "
+      "damping %.3g s\n",
+      r.machine.source.c_str(), options.law.feed_forward ? "on" : "off", static_sag, options.law.integral_gain,
       options.law.integral_deadband * 1e6, options.law.damping_gain);
   std::printf(
       "loop margins (linearised, every structural mode): gain %.1f dB at %.1f Hz, phase %.1f deg at %.2f Hz\n\n",
