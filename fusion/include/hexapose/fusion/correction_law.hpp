@@ -44,7 +44,8 @@
 ///    one). t = 0 gives c = beta - 1, u = D (the whole correction, trusted). This is the
 ///    minimax version of shrinking a correction by its uncertainty (the MMSE gain
 ///    D^2 / (D^2 + sigma^2) with sigma = t |beta| |S| along S, ~t |F_perp| across it).
-///    Without a sag feed-forward (S = 0) u = F.
+///    Without a sag feed-forward (S = 0) u = F. The guarantee is for the static TCP position
+///    error at each pose; rotation and contour error are checked by closed_loop_benchmark.
 /// 2. Integral action on the fused pose error xi (T_fused = T_c Exp(xi), right perturbation):
 ///    the strut-length error e = J(T_c) xi, and u_I[k+1] = u_I[k] - K_i T e[k], clamped to
 ///    +-max_correction (anti-windup), e reduced by a dead band first. K_i [1/s] sets the time constant 1 / K_i with
