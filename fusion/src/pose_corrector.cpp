@@ -244,6 +244,9 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   v_b_i_fk_.setZero();
   last_a_i_ = cal.f_i - b.b_a + T_b_i.R.transpose() * g_b_;
   accel_rate_.setZero();
+  dw_p_cmd_.setZero();
+  last_w_p_cmd_.setZero();
+  commanded_attitudes_ = 0;
   flex_rate_.setZero();
   side_.setZero();
   taken_up_.setConstant(false);
@@ -475,6 +478,20 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   const double alpha = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
   dw_p_ += alpha * ((w_p - last_w_p_) / dt - dw_p_);
   last_w_p_ = w_p;
+  // the commanded attitude's angular acceleration in p: w = Log(R_prev^T R) / dt; a step beyond
+  // the gyro's range (a jump, not a motion) restarts the differences instead of entering them
+  if (command_ok) {
+    const Vec3 w_cmd = logSO3(last_R_b_p_cmd_.transpose() * T_b_p_commanded.R) / dt;
+    const bool plausible = w_cmd.allFinite() && (!(options_.gyro_range > 0.0) || w_cmd.norm() < options_.gyro_range);
+    commanded_attitudes_ = !plausible ? 1 : std::min(commanded_attitudes_ + 1, 3);
+    if (commanded_attitudes_ == 3) dw_p_cmd_ += alpha * ((w_cmd - last_w_p_cmd_) / dt - dw_p_cmd_);
+    if (commanded_attitudes_ >= 2) last_w_p_cmd_ = w_cmd;
+    last_R_b_p_cmd_ = T_b_p_commanded.R;
+  } else {  // no commanded attitude: the differences restart, the last acceleration fades
+    commanded_attitudes_ = 0;
+    dw_p_cmd_ *= 1.0 - alpha;
+  }
+  const Vec3& dw_p = options_.angular_acceleration_from_gyro ? dw_p_ : dw_p_cmd_;
   StrutLoadInput load;
   load.sag = last_sag_;
   StrutLengths variance = StrutLengths::Constant(options_.strut_length_sigma * options_.strut_length_sigma);
@@ -482,7 +499,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   inverseKinematics(geometry_, T_pred, nullptr, &J);
   if (model_.flex.enabled()) {
     const PlatformLoad pl =
-        platformLoadFromImu(R_p_i * (sample.f_i - x.bias.b_a), w_p, dw_p_, geometry_.T_p_i.p, model_.flex.p_p_cg);
+        platformLoadFromImu(R_p_i * (sample.f_i - x.bias.b_a), w_p, dw_p, geometry_.T_p_i.p, model_.flex.p_p_cg);
     StrutLengths flex_static;
     const bool flex_ok = strutFlex(model_.flex, J, pl, &flex_static) &&
                          strutFlexAccelJacobian(model_.flex, J, R_p_i, &load.d_flex_d_accel_bias) &&
@@ -498,7 +515,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       // rotation tilts the specific force, the lever arm moves it, the time offset shifts the
       // flex in time (all first order)
       const double s_mount = model_.sigma.mount_rotation.maxCoeff() * pl.f_p_cg.norm();
-      const double s_lever = model_.sigma.lever_arm.maxCoeff() * (dw_p_.norm() + w_p.squaredNorm());
+      const double s_lever = model_.sigma.lever_arm.maxCoeff() * (dw_p.norm() + w_p.squaredNorm());
       const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
       variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
       if (!options_.time_offset_state) variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();

@@ -69,9 +69,16 @@ struct CorrectorOptions {
   /// costs the MEMS IMU (3.7 -> 5.6 um RMS), whose noise hides the lag it would fit.
   bool time_offset_state = false;
   double backlash_random_walk = 1e-8;  ///< [m/sqrt(s)]
-  /// -3 dB frequency of the first-order low-pass on the gyro derivative (torque term) and
+  /// -3 dB frequency of the first-order low-pass on the angular acceleration (torque term) and
   /// on the flex rate (damping term) [Hz].
   double derivative_cutoff_hz = 100.0;
+  /// The torque term's angular acceleration from the gyro's derivative instead of the commanded
+  /// attitude's. Off by default: the derivative of a MEMS gyro's white noise (about 1 rad/s^2
+  /// per sample at 1 kHz) through the platform inertia made the predicted flex noisier than the
+  /// encoders, and the more so the better the inertia was known (hexapod-100mm with the true
+  /// machine parameters: 9.71 um RMS / 47.7 um max this way, 1.3 / 2.3 um from the commanded).
+  /// The commanded attitude is smooth; the servo lag and the ringing it misses are small terms.
+  bool angular_acceleration_from_gyro = false;
   /// IMU saturation levels (the sensor file's range) [m/s^2], [rad/s]; 0 = not checked.
   double accel_range = 0.0, gyro_range = 0.0;
   /// Integrity monitor: window of the per-strut NIS average [samples], the average above
@@ -246,6 +253,10 @@ class PoseCorrector {
   double period_ = 0.0;  ///< nominal sample period, from the first step [s]
   Vec3 last_w_p_ = Vec3::Zero(), dw_p_ = Vec3::Zero();
   Vec3 last_a_i_ = Vec3::Zero(), accel_rate_ = Vec3::Zero();  ///< kinematic acceleration in i and its rate
+  /// The commanded attitude's last value, rate and (low-passed) angular acceleration in p.
+  Mat3 last_R_b_p_cmd_ = Mat3::Identity();
+  Vec3 last_w_p_cmd_ = Vec3::Zero(), dw_p_cmd_ = Vec3::Zero();
+  int commanded_attitudes_ = 0;  ///< consecutive finite commanded attitudes (0, 1, 2 = rate known)
   StrutLengths last_flex_static_ = StrutLengths::Zero(), flex_rate_ = StrutLengths::Zero();
   StrutLengths last_commanded_ = StrutLengths::Zero(), last_sag_ = StrutLengths::Zero();
   /// Backlash as a play operator (the drive's dead band): the reading follows the motor only
