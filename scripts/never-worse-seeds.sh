@@ -5,7 +5,9 @@
 # on every fused figure above the encoders', then a summary per scenario x sensor.
 # Not a test: 120 runs take a few minutes on this machine.
 #   scripts/never-worse-seeds.sh [HEXAPOSE] [N] [FIRST] [OUTDIR]
-# SCENARIOS and SENSORS (space-separated paths) override the defaults; JOBS the parallelism.
+# SCENARIOS and SENSORS (space-separated paths) override the defaults; JOBS the parallelism;
+# EXTRA more estimate flags for every run, e.g. EXTRA="--machine comm/machine.yaml" (with one
+# sensor in SENSORS: a machine file belongs to the IMU it was commissioned with).
 set -euo pipefail
 exe=${1:-build/release/apps/hexapose}
 n=${2:-20}
@@ -14,6 +16,7 @@ out=${4:-$(mktemp -d)}
 scenarios=${SCENARIOS:-"config/scenarios/hexapod-100mm.yaml config/scenarios/hexapod-contour.yaml config/scenarios/commissioning.yaml"}
 sensors=${SENSORS:-"config/sensors/mems-industrial.yaml config/sensors/navigation-grade.yaml"}
 jobs=${JOBS:-2}
+EXTRA=${EXTRA:-}
 mkdir -p "$out"
 runs=()
 for sc in $scenarios; do
@@ -26,11 +29,12 @@ done
 run_one() {
   IFS='|' read -r sc se s <<<"$1"
   tag="$(basename "$sc" .yaml)_$(basename "$se" .yaml)_$s"
-  nice -n 10 "$exe" estimate --scenario "$sc" --sensor "$se" --seed "$s" --json "$out/$tag.json" \
+  # shellcheck disable=SC2086  # EXTRA is a list of flags
+  nice -n 10 "$exe" estimate --scenario "$sc" --sensor "$se" --seed "$s" $EXTRA --json "$out/$tag.json" \
     >"$out/$tag.log" 2>&1 || echo "$tag: exit $? (see $out/$tag.log)" >&2
 }
 export -f run_one
-export exe out
+export exe out EXTRA
 printf '%s\n' "${runs[@]}" | xargs -P "$jobs" -I{} bash -c 'run_one "$@"' _ {}
 python3 - "$out" "$first" "$n" "$scenarios" "$sensors" <<'PY'
 import json, sys, os

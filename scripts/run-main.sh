@@ -6,7 +6,10 @@
 #      the per-strut fused estimate), then the same with a navigation-grade IMU;
 #   2. the closed loop: the controller applies hexapose's strut corrections in its 1 kHz servo
 #      cycle; the true TCP against the commanded one, uncorrected and corrected, on the
-#      100 mm move and on the 60 s circular contour that never stops.
+#      100 mm move and on the 60 s circular contour that never stops;
+#   3. commissioning: identify the machine model (compliance, backlash, IMU calibration) from
+#      the 60 s excitation record (commissioning.yaml, its own seed), then the 100 mm move's
+#      estimate and both closed loops again with that machine file instead of the drawing.
 # Outputs go to out/main/.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -24,3 +27,15 @@ $hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml --closed-loop 
 echo
 $hexapose estimate --scenario config/scenarios/hexapod-contour.yaml --closed-loop --out out/main/closed-loop-contour \
   --json out/main/closed-loop-contour.json
+echo
+$hexapose commission --scenario config/scenarios/commissioning.yaml --out out/main/commission \
+  --json out/main/commission.json
+echo
+$hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml --machine out/main/commission/machine.yaml \
+  --out out/main/commissioned --json out/main/commissioned.json
+echo
+$hexapose estimate --scenario config/scenarios/hexapod-100mm.yaml --closed-loop \
+  --machine out/main/commission/machine.yaml --out out/main/closed-loop-100mm-commissioned
+echo
+$hexapose estimate --scenario config/scenarios/hexapod-contour.yaml --closed-loop \
+  --machine out/main/commission/machine.yaml --out out/main/closed-loop-contour-commissioned
