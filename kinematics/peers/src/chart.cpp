@@ -6,8 +6,7 @@ namespace hexapose::fk_peers::detail {
 
 bool evaluateChart(const Geometry& g, const StrutLengths& lengths, const Mat3& R0, const Vec6& x, Vec6* f, Mat66* J) {
   const Mat3 R = R0 * expSO3(x.tail<3>());
-  Mat3 Jr;
-  if (J != nullptr) Jr = lie::rightJacobianSO3<double>(x.tail<3>());
+  const Mat3 Jr = J != nullptr ? lie::rightJacobianSO3<double>(x.tail<3>()) : Mat3::Identity();
   for (int k = 0; k < 6; ++k) {
     const Vec3 c = R * g.P_p.col(k);
     const Vec3 s = c + x.head<3>() - g.B_b.col(k);
