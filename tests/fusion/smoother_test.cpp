@@ -5,6 +5,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "hexapose/fusion/pipeline.hpp"
@@ -111,18 +112,14 @@ TEST(StrutSmoother, LinearGaussianEqualsBatchLeastSquares) {
   EXPECT_EQ(smoother.summary().smoothed, n - 1);
 }
 
-// The same model over 1.2 s at 1 kHz with the velocity walking: windowed and spilled (every
-// window beyond 37 records goes to the file) give bit-identical poses to in-memory windows.
-// Fast, so that the sanitizer pass covers the spill file (the hexapod tests below are *Slow*).
-TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
-  const int n = 1200;
-  const double dt = 1e-3, r = 1e-10, q = 1e-2;
-  Geometry g = defaultMachineToolGeometry();
-  g.T_p_i = Pose{};
-  std::mt19937 rng(3);
+// A 1-D constant-velocity Kalman filter (states kPos, kVel; velocity random walk q, position
+// measured with variance r) run on the positions truth(k) as SmootherSteps; every other state
+// has zero variance.
+std::vector<fusion::SmootherStep> linearFilterSteps(int n, double dt, double q, double r, std::mt19937* rng,
+                                                    const std::function<double(int)>& truth) {
   std::normal_distribution<double> normal;
   std::vector<fusion::SmootherStep> steps(n);
-  double p = 0.0, v = 0.0, pt = 0.0, vt = 0.0;
+  double p = 0.0, v = 0.0;
   Eigen::Matrix2d P = Eigen::Vector2d(1e-8, 1e-4).asDiagonal();
   for (int k = 0; k < n; ++k) {
     fusion::SmootherStep& s = steps[k];
@@ -132,8 +129,6 @@ TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
     s.P_prior.setZero();
     s.P_post.setZero();
     if (k > 0) {
-      vt += std::sqrt(q * dt) * normal(rng);
-      pt += vt * dt;
       p += v * dt;
       Eigen::Matrix2d F;
       F << 1, dt, 0, 1;
@@ -144,15 +139,32 @@ TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
     s.x_prior.nav.p_b_i.x() = p, s.x_prior.nav.v_b_i.x() = v;
     s.P_prior(kPos, kPos) = P(0, 0), s.P_prior(kPos, kVel) = s.P_prior(kVel, kPos) = P(0, 1);
     s.P_prior(kVel, kVel) = P(1, 1);
-    const double z = pt + std::sqrt(r) * normal(rng);
+    const double innovation = truth(k) + std::sqrt(r) * normal(*rng) - p;
     const Eigen::Vector2d K = P.col(0) / (P(0, 0) + r);
-    const double innovation = z - p;
     p += K[0] * innovation, v += K[1] * innovation;
     P -= K * P.row(0);
     s.x_post.nav.p_b_i.x() = p, s.x_post.nav.v_b_i.x() = v;
     s.P_post(kPos, kPos) = P(0, 0), s.P_post(kPos, kVel) = s.P_post(kVel, kPos) = P(0, 1);
     s.P_post(kVel, kVel) = P(1, 1);
   }
+  return steps;
+}
+
+// The same model over 1.2 s at 1 kHz with the velocity walking: windowed and spilled (every
+// window beyond 37 records goes to the file) give bit-identical poses to in-memory windows.
+// Fast, so that the sanitizer pass covers the spill file (the hexapod tests below are *Slow*).
+TEST(StrutSmoother, SpilledWindowsEqualInMemoryOnesOnALinearModel) {
+  const int n = 1200;
+  const double dt = 1e-3, r = 1e-10, q = 1e-2;
+  Geometry g = defaultMachineToolGeometry();
+  g.T_p_i = Pose{};
+  std::mt19937 rng(3), walk(4);
+  std::normal_distribution<double> normal;
+  double pt = 0.0, vt = 0.0;  // the truth: a velocity random walk
+  const std::vector<fusion::SmootherStep> steps = linearFilterSteps(n, dt, q, r, &rng, [&](int k) {
+    if (k > 0) vt += std::sqrt(q * dt) * normal(walk), pt += vt * dt;
+    return pt;
+  });
   auto run = [&](std::size_t memory_records, double max_window_s) {
     fusion::SmootherOptions o;
     o.max_window_s = max_window_s;
@@ -195,35 +207,9 @@ TEST(StrutSmoother, ChainBreaksWhereAStrutIsKeptInWhileThePlayShiftsItsOffset) {
   Geometry g = defaultMachineToolGeometry();
   g.T_p_i = Pose{};
   std::mt19937 rng(11);
-  std::normal_distribution<double> normal;
-  std::vector<fusion::SmootherStep> steps(n);
-  double p = 0.0, v = 0.0;
-  Eigen::Matrix2d P = Eigen::Vector2d(1e-8, 1e-4).asDiagonal();
-  for (int k = 0; k < n; ++k) {
-    fusion::SmootherStep& s = steps[k];
-    s.t = k * dt;
-    s.Phi.setIdentity();
-    s.Phi(kPos, kVel) = dt;
-    s.P_prior.setZero();
-    s.P_post.setZero();
-    if (k > 0) {
-      p += v * dt;
-      Eigen::Matrix2d F;
-      F << 1, dt, 0, 1;
-      P = F * P * F.transpose();
-      P(1, 1) += 1e-2 * dt;
-    }
-    s.x_prior.nav.t = s.x_post.nav.t = s.t;
-    s.x_prior.nav.p_b_i.x() = p, s.x_prior.nav.v_b_i.x() = v;
-    s.P_prior(kPos, kPos) = P(0, 0), s.P_prior(kPos, kVel) = s.P_prior(kVel, kPos) = P(0, 1);
-    s.P_prior(kVel, kVel) = P(1, 1);
-    const double innovation = 1e-6 * std::sin(0.05 * k) + std::sqrt(r) * normal(rng) - p;
-    const Eigen::Vector2d K = P.col(0) / (P(0, 0) + r);
-    p += K[0] * innovation, v += K[1] * innovation;
-    P -= K * P.row(0);
-    s.x_post.nav.p_b_i.x() = p, s.x_post.nav.v_b_i.x() = v;
-    s.P_post(kPos, kPos) = P(0, 0), s.P_post(kPos, kVel) = s.P_post(kVel, kPos) = P(0, 1);
-    s.P_post(kVel, kVel) = P(1, 1);
+  std::vector<fusion::SmootherStep> steps =
+      linearFilterSteps(n, dt, 1e-2, r, &rng, [](int k) { return 1e-6 * std::sin(0.05 * k); });
+  for (fusion::SmootherStep& s : steps) {
     // strut 0's backlash offset: an uncorrelated state, 1 um
     s.P_prior(kBacklash, kBacklash) = s.P_post(kBacklash, kBacklash) = 1e-12;
     s.strut_in.setConstant(true);
