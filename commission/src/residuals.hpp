@@ -188,19 +188,28 @@ void commandedMotionAt(const Sample* cmd, size_t n, double t_first, double dt, c
   }
 }
 
-/// delta, delta', delta'' from four control points at u, spacing h; the motion with the
-/// commanded f_c, w_c, dw_c (already at the right time).
+/// delta, delta', delta'' from four control points at u, spacing h.
 template <typename T, typename U>
-Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
+void deviationAt(const T* const c[4], const U& u, double h, V6<T>* d, V6<T>* dd, V6<T>* ddd) {
   U b[4], db[4], ddb[4];
   basis(u, b, db, ddb);
-  V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
+  d->setZero();
+  dd->setZero();
+  ddd->setZero();
   for (int m = 0; m < 4; ++m) {
     const Eigen::Map<const V6<T>> cm(c[m]);
-    d += b[m] * cm;
-    dd += (db[m] / h) * cm;
-    ddd += (ddb[m] / (h * h)) * cm;
+    *d += b[m] * cm;
+    *dd += (db[m] / h) * cm;
+    *ddd += (ddb[m] / (h * h)) * cm;
   }
+}
+
+/// The motion with the commanded f_c, w_c, dw_c (already at the right time) and the deviation
+/// of four control points at u, spacing h (deviationAt).
+template <typename T, typename U>
+Motion<T> motionAt(const T* const c[4], const U& u, double h, const V3<T>& f_c, const V3<T>& w_c, const V3<T>& dw_c) {
+  V6<T> d, dd, ddd;
+  deviationAt(c, u, h, &d, &dd, &ddd);
   return motionFrom(d, dd, ddd, f_c, w_c, dw_c);
 }
 
@@ -248,15 +257,8 @@ struct EncoderResidual {
                   const T* const G, const T* const cg, const T* const tau, const T* const backlash,
                   const T* const initial, T* out) const {
     const T* const c[4] = {c0, c1, c2, c3};
-    double b[4], db[4], ddb[4];
-    basis(u, b, db, ddb);
-    V6<T> d = V6<T>::Zero(), dd = V6<T>::Zero(), ddd = V6<T>::Zero();
-    for (int q = 0; q < 4; ++q) {
-      const Eigen::Map<const V6<T>> cq(c[q]);
-      d += b[q] * cq;
-      dd += (db[q] / h) * cq;
-      ddd += (ddb[q] / (h * h)) * cq;
-    }
+    V6<T> d, dd, ddd;
+    deviationAt(c, u, h, &d, &dd, &ddd);
     ddd.template tail<3>().setZero();  // no phi'' in the load (EncoderResidual)
     const Motion<T> m =
         motionFrom(d, dd, ddd, s->f_c.cast<T>().eval(), s->w_c.cast<T>().eval(), s->dw_c.cast<T>().eval());
