@@ -318,12 +318,12 @@ bool PoseCorrector::filterMoreCertain(const Mat66& J, const StrutLengths& varian
                     dynamic_flex.asDiagonal() * P.block<6, 6>(kCompliance, kCompliance) * dynamic_flex.asDiagonal();
   strut_cov.diagonal() += variance;
   const Mat66 fk_cov = J_inv * strut_cov * J_inv.transpose();
-  // The filter's platform pose covariance (predictEncoders' d(rho, phi) / d(dtheta, dp)).
-  const Mat3& R_p_i = geometry_.T_p_i.R;
+  // The filter's platform pose covariance (the tangent predictEncoders linearises with).
+  const PlatformTangent d = platformTangent(geometry_.T_p_i.R, T_i_p_.p, ekf_.state().R_b_i);
   Eigen::Matrix<double, 6, 9> A = Eigen::Matrix<double, 6, 9>::Zero();
-  A.block<3, 3>(0, kTheta) = -R_p_i * hat(T_i_p_.p);
-  A.block<3, 3>(0, kPos) = R_p_i * ekf_.state().R_b_i.transpose();
-  A.block<3, 3>(3, kTheta) = R_p_i;
+  A.block<3, 3>(0, kTheta) = d.d_rho_d_theta;
+  A.block<3, 3>(0, kPos) = d.d_rho_d_p;
+  A.block<3, 3>(3, kTheta) = d.d_phi_d_theta;
   const Mat66 filter_cov = A * P.topLeftCorner<9, 9>() * A.transpose();
   return filter_cov.topLeftCorner<3, 3>().trace() <= fk_cov.topLeftCorner<3, 3>().trace() &&
          filter_cov.bottomRightCorner<3, 3>().trace() <= fk_cov.bottomRightCorner<3, 3>().trace();
@@ -414,11 +414,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   out->fk_used_fallback = fk.used_fallback;
   out->T_b_p_fk = last_T_fk_;
 
-  if (reseed) {
-    // Never integrate blindly over a long gap: restart the pose at the encoder FK.
-    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
-                    10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
-  }
+  // the first-order low-pass of every derivative below (kinematic acceleration, angular
+  // acceleration, flex rate)
+  const double alpha = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
   double model_accel_density2 = 0.0;
   if (options_.imu_model_correlation_time > 0.0 && !reseed) {
     // What the machine model applies to the IMU but does not estimate, in the strapdown: the
@@ -427,15 +425,16 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     // acceleration, so they enter as a noise of density e sqrt(tau_c): over a phase of
     // length tau_c the velocity variance grows by e^2 tau_c^2, as the systematic error's.
     const Vec3 a_i = sample.f_i - ekf_.bias().b_a + ekf_.state().R_b_i.transpose() * g_b_;
-    const double alpha_j = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
-    accel_rate_ += alpha_j * ((a_i - last_a_i_) / dt - accel_rate_);
+    accel_rate_ += alpha * ((a_i - last_a_i_) / dt - accel_rate_);
     last_a_i_ = a_i;
     const double e =
         model_.sigma.mount_rotation.maxCoeff() * a_i.norm() + model_.sigma.time_offset * accel_rate_.norm();
     if (std::isfinite(e)) model_accel_density2 = e * e * options_.imu_model_correlation_time;
   }
   if (reseed) {
-    // re-seeded above: no propagation over the gap
+    // Never integrate blindly over a long gap: restart the pose at the encoder FK.
+    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
+                    10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
   } else if (ekf_.propagate(sample, g_b_, q_scale, model_accel_density2) != EkfStatus::Ok) {
     fillHeld(out);
     out->T_b_p_fused = last_T_fk_;
@@ -475,7 +474,6 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   const StrutFilterState& x = ekf_.x();
   const Mat3& R_p_i = geometry_.T_p_i.R;
   const Vec3 w_p = R_p_i * (sample.w_i - x.bias.b_g);
-  const double alpha = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
   dw_p_ += alpha * ((w_p - last_w_p_) / dt - dw_p_);
   last_w_p_ = w_p;
   // the commanded attitude's angular acceleration in p: w = Log(R_prev^T R) / dt; a step beyond

@@ -21,6 +21,10 @@ StrutFilterState retract(const StrutFilterState& x, const VecS& dx) noexcept {
   return y;
 }
 
+PlatformTangent platformTangent(const Mat3& R_p_i, const Vec3& p_i_p, const Mat3& R_b_i) noexcept {
+  return {-R_p_i * hat(p_i_p), R_p_i * R_b_i.transpose(), R_p_i};
+}
+
 void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const StrutLoadInput& load, StrutLengths* z,
                      StrutJacobian* H) noexcept {
   const Pose T_b_i{x.nav.R_b_i, x.nav.p_b_i};
@@ -34,13 +38,10 @@ void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const 
   const StrutLengths dynamic = load.flex - load.sag;
   *z = l + load.flex + x.compliance.cwiseProduct(dynamic) - load.sag + x.backlash + x.time_offset * load.reading_rate;
   if (H == nullptr) return;
-  // T_b_p (+) (rho, phi): rho = R_p_i (R_b_i^T dp - [p_i_p]x dtheta), phi = R_p_i dtheta.
-  const Mat3 R_p_i = geometry.T_p_i.R;
-  const Mat3 d_rho_d_theta = -R_p_i * hat(T_i_p.p);
-  const Mat3 d_rho_d_p = R_p_i * x.nav.R_b_i.transpose();
+  const PlatformTangent d = platformTangent(geometry.T_p_i.R, T_i_p.p, x.nav.R_b_i);
   H->setZero();
-  H->middleCols<3>(kTheta) = J.leftCols<3>() * d_rho_d_theta + J.rightCols<3>() * R_p_i;
-  H->middleCols<3>(kPos) = J.leftCols<3>() * d_rho_d_p;
+  H->middleCols<3>(kTheta) = J.leftCols<3>() * d.d_rho_d_theta + J.rightCols<3>() * d.d_phi_d_theta;
+  H->middleCols<3>(kPos) = J.leftCols<3>() * d.d_rho_d_p;
   // flex is predicted from f - b_a: d flex / d b_a = -d flex / d f.
   const StrutLengths scale = StrutLengths::Ones() + x.compliance;
   H->middleCols<3>(kAccelBias) = -(scale.asDiagonal() * load.d_flex_d_accel_bias);

@@ -56,6 +56,14 @@ struct StrutLoadInput {
   StrutLengths reading_rate = StrutLengths::Zero();
 };
 
+/// The platform pose's tangent against the IMU's attitude and position errors of the state:
+/// T_b_p (+) (rho, phi) with T_b_p = T_b_i T_i_p, rho = R_p_i (R_b_i^T dp - [p_i_p]x dtheta),
+/// phi = R_p_i dtheta (R_p_i the IMU mount's rotation, p_i_p = T_i_p's translation).
+struct PlatformTangent {
+  Mat3 d_rho_d_theta, d_rho_d_p, d_phi_d_theta;
+};
+PlatformTangent platformTangent(const Mat3& R_p_i, const Vec3& p_i_p, const Mat3& R_b_i) noexcept;
+
 /// Predicted encoder readings z(x) and their Jacobian H = dz / d dx for the IMU mount T_p_i
 /// (T_b_p = T_b_i T_p_i^-1). The load is taken as given (its dependence on the pose is
 /// second order); its dependence on b_a is d_flex_d_accel_bias.
