@@ -55,32 +55,6 @@ Complex loopGain(const LoopPlant& p, const CorrectionLawOptions& o, double w, do
   return (c_i + c_d) * delay * zoh * servo * mode * estimator;
 }
 
-/// The robust static sag correction u = F_perp + c S of the header: F the model's weight flex,
-/// S the controller's sag feed-forward (strut space [m]), split in the TCP position metric at
-/// the pose whose Jacobian is J; t the compliance tolerance. False when J is singular.
-bool robustStaticSag(const Mat66& J, const Vec3& p_p_tcp, const StrutLengths& F, const StrutLengths& S, double t,
-                     StrutLengths* u, double* beta_out) noexcept {
-  const Eigen::PartialPivLU<Mat66> lu(J);
-  if (!(lu.rcond() > 1e-12)) return false;
-  auto tcp = [&](const StrutLengths& lengths) {
-    const Vec6 xi = lu.solve(lengths);  // (rho, phi): J xi = lengths
-    return Vec3(xi.head<3>() + xi.tail<3>().cross(p_p_tcp));
-  };
-  const Vec3 e_S = tcp(S);
-  const double s2 = e_S.squaredNorm();
-  if (!(s2 > 0.0)) {  // no sag feed-forward: nothing for a scale error to flip
-    *u = F;
-    *beta_out = 0.0;
-    return u->allFinite();
-  }
-  const double beta = tcp(F).dot(e_S) / s2;
-  const double lo = beta / (1.0 + t) - 1.0, hi = beta / (1.0 - t) - 1.0;
-  const double c = lo > 0.0 ? lo : (hi < 0.0 ? hi : 0.0);
-  *u = F - beta * S + c * S;
-  *beta_out = beta;
-  return u->allFinite();
-}
-
 /// Three times the model's 1-sigma of a common factor on all struts' mass_over_stiffness
 /// (weighted least squares of one factor from six independent estimates), capped at 0.9. A
 /// strut whose sigma is 0 is known exactly, and so is the factor: 0 (the model trusted).
@@ -97,6 +71,27 @@ double modelComplianceTolerance(const StrutFlexModel& flex, const MachineModelSi
 }
 
 }  // namespace
+
+bool robustStaticSag(const Mat66& J, const Vec3& p_p_tcp, const StrutLengths& F, const StrutLengths& S, double t,
+                     StaticSagSplit* out) noexcept {
+  const Eigen::PartialPivLU<Mat66> lu(J);
+  if (!(lu.rcond() > 1e-12)) return false;
+  auto tcp = [&](const StrutLengths& lengths) {
+    const Vec6 xi = lu.solve(lengths);  // (rho, phi): J xi = lengths
+    return Vec3(xi.head<3>() + xi.tail<3>().cross(p_p_tcp));
+  };
+  const Vec3 e_S = tcp(S);
+  const double s2 = e_S.squaredNorm();
+  if (!(s2 > 0.0)) {  // no sag feed-forward: nothing for a scale error to flip
+    *out = {F, 0.0, 0.0};
+    return F.allFinite();
+  }
+  const double beta = tcp(F).dot(e_S) / s2;
+  const double lo = beta / (1.0 + t) - 1.0, hi = beta / (1.0 - t) - 1.0;
+  const double c = lo > 0.0 ? lo : (hi < 0.0 ? hi : 0.0);
+  *out = {F - beta * S + c * S, beta, c};
+  return out->correction.allFinite();
+}
 
 bool CorrectionLawOptions::isValid(std::string* why) const {
   return HEXAPOSE_OPTION_POSITIVE(sample_period) && HEXAPOSE_OPTION_POSITIVE(servo_bandwidth_hz) &&
@@ -160,19 +155,19 @@ CorrectionStatus CorrectionLaw::step(const CorrectionInput& in, CorrectionOutput
     const PlatformLoad load = platformLoadFromImu(T1.R.transpose() * a_b, w_p, dw_p, Vec3::Zero(), model_.flex.p_p_cg);
     StrutLengths flex, flex_g = StrutLengths::Zero();
     bool ok = strutFlex(model_.flex, J, load, &flex);
-    out->static_sag.setZero();
-    out->sag_ratio = 0.0;
+    StaticSagSplit split;  // zero without static_sag_correction
     if (options_.static_sag_correction) {
       // strutFlex is linear in the specific force: the weight's flex adds to the inertial one.
       const PlatformLoad weight = platformLoadFromImu(Vec3(T1.R.transpose() * -g_b_), Vec3::Zero(), Vec3::Zero(),
                                                       Vec3::Zero(), model_.flex.p_p_cg);
       StrutLengths sag;
       ok = ok && strutFlex(model_.flex, J, weight, &flex_g) && sagFeedForward(model_.sag, T1, J, g_b_, &sag) &&
-           robustStaticSag(J, geometry_.p_p_tcp, flex_g, sag, tolerance_, &out->static_sag, &out->sag_ratio);
+           robustStaticSag(J, geometry_.p_p_tcp, flex_g, sag, tolerance_, &split);
     }
+    out->sag_ratio = split.sag_ratio;
+    out->static_sag = ok ? split.correction : StrutLengths::Zero();
     if (!ok) {
       status = CorrectionStatus::Singular;
-      out->static_sag.setZero();
     } else {
       // Spring-damper lag x + tau x' = F / k of the whole flex (inertial and weight), then the
       // lead over servo, hook and differences; the weight's flex itself enters as the robust

@@ -470,11 +470,11 @@ int staticSplit(const Options& o) {
       fusion::strutFlex(m.flex, J, w, &F);
       fusion::strutFlex(truth.flex, J, w, &F_true);
       fusion::sagFeedForward(base.sag, T, J, g_b, &S);
+      fusion::StaticSagSplit split;  // the law's own split (u = F_perp + c S)
+      fusion::robustStaticSag(J, g.p_p_tcp, F, S, t, &split);
       const Vec3 e_S = tcp(S);
-      const double beta = tcp(F).dot(e_S) / e_S.squaredNorm();
-      const double lo = beta / (1.0 + t) - 1.0, hi = beta / (1.0 - t) - 1.0;
-      const double k = lo > 0.0 ? lo : (hi < 0.0 ? hi : 0.0);
-      const Vec3 r = tcp(F_true - S - (F - beta * S + k * S)), q = tcp(F_true - F), d = tcp(F_true - S);
+      const double beta = split.sag_ratio, k = split.sag_coefficient;
+      const Vec3 r = tcp(F_true - S - split.correction), q = tcp(F_true - F), d = tcp(F_true - S);
       b_lo = std::min(b_lo, beta), b_hi = std::max(b_hi, beta), c_lo = std::min(c_lo, k), c_hi = std::max(c_hi, k);
       r3 += r.squaredNorm(), rxy += r.head<2>().squaredNorm(), q3 += q.squaredNorm(), qxy += q.head<2>().squaredNorm();
       d3 += d.squaredNorm(), dxy += d.head<2>().squaredNorm(), s3 += e_S.squaredNorm(),

@@ -145,6 +145,18 @@ struct CorrectionOutput {
   StrutLengths strut_error = StrutLengths::Zero();  ///< e = J xi [m]
 };
 
+/// The robust static sag correction of the header, u = F_perp + c S: F the model's weight
+/// flex, S the controller's sag feed-forward (strut space [m]), split in the TCP position
+/// metric at the pose whose Jacobian is J (p_p_tcp the TCP in p); t the compliance tolerance.
+struct StaticSagSplit {
+  StrutLengths correction = StrutLengths::Zero();  ///< u [m]
+  double sag_ratio = 0.0;                          ///< beta = <F, S> / <S, S> (0 without S) [-]
+  double sag_coefficient = 0.0;                    ///< c, the part of S applied [-]
+};
+/// False when J is singular or u is not finite.
+bool robustStaticSag(const Mat66& J, const Vec3& p_p_tcp, const StrutLengths& F, const StrutLengths& S, double t,
+                     StaticSagSplit* out) noexcept;
+
 class CorrectionLaw {
  public:
   /// `model` is what the controller knows (the nominal model or a machine file), `g_b` the
