@@ -129,13 +129,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
-    const io::ScenarioConfig config = io::loadScenario(scenario_path);
+    io::ScenarioConfig config = io::loadScenario(scenario_path);
     if (!config.hexapod) {
       std::fprintf(stderr, "consistency_benchmark: %s: key 'kind': needs a hexapod scenario\n", scenario_path.c_str());
       return 2;
     }
+    if (!sensor.empty()) io::replaceSensor(&config, sensor);
     sim::HexapodScenario scenario = *config.hexapod;
-    if (!sensor.empty()) scenario.imu = io::loadSensor(sensor).imu;
     if (!as_built) scenario.as_built = sim::HexapodAsBuilt{};
     double nees = 0.0;
     StrutLengths nis = StrutLengths::Zero();
@@ -151,7 +151,7 @@ int main(int argc, char** argv) {
                  nees_hi = chiSquareQuantile(6.0 * seeds, z) / seeds;
     const double nis_lo = chiSquareQuantile(seeds, -z) / seeds, nis_hi = chiSquareQuantile(seeds, z) / seeds;
     std::printf("consistency of the estimator: %s, IMU %s, %d seeds, plant %s\n", config.name.c_str(),
-                sensor.empty() ? config.sensor_path.c_str() : sensor.c_str(), seeds,
+                config.sensor_path.c_str(), seeds,
                 as_built ? "as built (plant file), honest priors" : "built to the drawing, drawing-exact priors");
     std::printf("mean NEES (6-D pose)  %8.3f   95 %% band [%.3f, %.3f]  %s\n", nees, nees_lo, nees_hi,
                 nees >= nees_lo && nees <= nees_hi ? "inside" : "OUTSIDE");

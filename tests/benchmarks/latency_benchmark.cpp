@@ -143,13 +143,13 @@ struct ScenarioSetup {
 
 bool scenarioSetup(const std::string& scenario_path, const std::string& sensor_path, int n, ScenarioSetup* out,
                    std::string* why) {
-  const io::ScenarioConfig config = io::loadScenario(scenario_path);
+  io::ScenarioConfig config = io::loadScenario(scenario_path);
   if (!config.hexapod) {
     *why = scenario_path + ": not a hexapod scenario";
     return false;
   }
-  sim::HexapodScenario scenario = *config.hexapod;
-  if (!sensor_path.empty()) scenario.imu = io::loadSensor(sensor_path).imu;
+  if (!sensor_path.empty()) io::replaceSensor(&config, sensor_path);
+  const sim::HexapodScenario& scenario = *config.hexapod;
   const sim::HexapodRunResult run = sim::runHexapod(scenario, config.seed, 0);
   if (!run.summary.ok()) {
     *why = scenario_path + ": the simulation failed: " + run.summary.message;
@@ -162,8 +162,7 @@ bool scenarioSetup(const std::string& scenario_path, const std::string& sensor_p
   out->record.lengths.assign(run.encoders.begin(), run.encoders.begin() + m);
   out->record.commanded.assign(run.T_b_p_commanded.begin(), run.T_b_p_commanded.begin() + m);
   out->record.reset_seed = run.T_b_p_commanded[0];
-  out->description = "scenario " + scenario_path + ", sensor " +
-                     (sensor_path.empty() ? config.sensor_path : sensor_path) + ", seed " +
+  out->description = "scenario " + scenario_path + ", sensor " + config.sensor_path + ", seed " +
                      std::to_string(config.seed) + ", nominal machine model";
   return true;
 }

@@ -56,13 +56,13 @@ void printRow(const fusion::ErrorRow& r) {
 
 int run(const std::string& scenario_path, const std::string& sensor_path, long long seed_arg, bool ringing,
         double long_seconds, bool compliance_states) {
-  const io::ScenarioConfig config = io::loadScenario(scenario_path);
+  io::ScenarioConfig config = io::loadScenario(scenario_path);
   if (!config.hexapod) {
     std::fprintf(stderr, "smoother_benchmark: %s: not a hexapod scenario\n", scenario_path.c_str());
     return 2;
   }
+  if (!sensor_path.empty()) io::replaceSensor(&config, sensor_path);
   sim::HexapodScenario scenario = *config.hexapod;
-  if (!sensor_path.empty()) scenario.imu = io::loadSensor(sensor_path).imu;
   if (ringing) {
     scenario.damping_ratio = 0.002;
     const sim::TcpMove first = scenario.moves.front();
@@ -83,8 +83,7 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
   const uint64_t seed = seed_arg >= 0 ? static_cast<uint64_t>(seed_arg) : config.seed;
   std::printf("smoother_benchmark: scenario %s%s%s, sensor %s, seed %llu; load before: %s\n", scenario_path.c_str(),
               ringing ? " (ringing variant)" : "", compliance_states ? ", compliance states on" : "",
-              sensor_path.empty() ? config.sensor_path.c_str() : sensor_path.c_str(),
-              static_cast<unsigned long long>(seed), loadAverage().c_str());
+              config.sensor_path.c_str(), static_cast<unsigned long long>(seed), loadAverage().c_str());
   const sim::HexapodRunResult run = sim::runHexapod(scenario, seed, 0);
   if (!run.summary.ok()) {
     std::fprintf(stderr, "smoother_benchmark: simulation failed: %s\n", run.summary.message.c_str());
