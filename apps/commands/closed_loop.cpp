@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "common.hpp"
 #include "hexapose/experiments/closed_loop.hpp"
 #include "hexapose/io/csv.hpp"
 #include "hexapose/io/errors.hpp"
@@ -168,7 +169,7 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
 
   const Vec3 p_p_tcp = scenario.geometry.p_p_tcp;
   if (!q.out.empty()) {
-    fs::create_directories(q.out);
+    makeOutputDir(q.out);
     writeCsv((fs::path(q.out) / "closed_loop.csv").string(), r, p_p_tcp);
     std::printf("wrote %s/closed_loop.csv\n", q.out.c_str());
   }
@@ -177,7 +178,7 @@ int runClosedLoopEstimate(const ClosedLoopRequest& q) {
     std::printf("wrote %s\n", q.json.c_str());
   }
   if (!q.plots.empty()) {
-    fs::create_directories(q.plots);
+    makeOutputDir(q.plots);
     writeCsv((fs::path(q.plots) / "closed_loop.csv").string(), r, p_p_tcp);
     if (!runPlotScript("hexapose estimate --closed-loop", "closed_loop_plots.py", q.plots)) return 1;
     std::printf("figures in %s\n", q.plots.c_str());

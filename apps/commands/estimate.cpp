@@ -84,7 +84,7 @@ int runEstimate(const EstimateOptions& o) {
   };
   std::unique_ptr<io::EstimateCsvWriter> writer, smoothed;  // smoothed.csv: --smooth, same columns
   if (!o.out.empty()) {
-    std::filesystem::create_directories(o.out);
+    makeOutputDir(o.out);
     writer = std::make_unique<io::EstimateCsvWriter>(o.out + "/estimate.csv", with_truth, setup.geometry.p_p_tcp);
     if (o.smooth) {
       smoothed = std::make_unique<io::EstimateCsvWriter>(o.out + "/smoothed.csv", with_truth, setup.geometry.p_p_tcp);
