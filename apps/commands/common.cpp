@@ -39,7 +39,8 @@ std::filesystem::path makeOutputDir(const std::string& path) {
 
 std::string configPath(const std::string& relative) {
   const std::filesystem::path local = std::filesystem::path("config") / relative;
-  if (std::filesystem::exists(local)) return local.string();
+  std::error_code ignored;  // a path the file system refuses falls through to the reader's error
+  if (std::filesystem::exists(local, ignored)) return local.string();
   const std::filesystem::path shipped = shippedDir(ShippedData::Config);
   // Not found anywhere: the local path, so that the reader's error names what was looked for.
   return shipped.empty() ? local.string() : (shipped / relative).string();

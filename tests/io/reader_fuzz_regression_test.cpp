@@ -12,6 +12,7 @@
 #include "hexapose/io/geometry_yaml.hpp"
 #include "hexapose/io/machine_yaml.hpp"
 #include "hexapose/io/peer_nga.hpp"
+#include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/yaml.hpp"
 #include "scratch_files.hpp"
 
@@ -74,10 +75,19 @@ TEST(YamlRegression, ADirectoryIsAnInputError) {
   EXPECT_NE(message.find(dir + ": cannot read"), std::string::npos) << message;
 }
 
+// fuzz_yaml_scenario: a sensor or geometry name longer than the file system allows (NAME_MAX)
+// made std::filesystem::exists throw filesystem_error (std::terminate in the fuzzer).
+TEST(YamlRegression, ANameTooLongIsAnInputError) {
+  const std::string path =
+      writeFile("long-name.yaml", "name: x\nkind: hexapod\nsensor: ../" + std::string(300, 'a') + ".yaml\n");
+  const std::string message = inputError([&] { io::loadScenario(path); });
+  EXPECT_NE(message.find(path), std::string::npos) << message;
+  EXPECT_NE(message.find("cannot be looked up: File name too long"), std::string::npos) << message;
+}
+
 int openDescriptors() {
   int n = 0;
-  for (const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) (void)entry;
-  ++n;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator("/proc/self/fd")) ++n;
   return n;
 }
 

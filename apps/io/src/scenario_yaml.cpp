@@ -18,7 +18,10 @@ std::string resolve(const std::string& scenario_path, const YamlView& key) {
   const std::filesystem::path p(key.asString());
   if (p.is_absolute()) return p.string();
   const std::filesystem::path resolved = std::filesystem::path(scenario_path).parent_path() / p;
-  if (!std::filesystem::exists(resolved)) key.fail("file '" + resolved.string() + "' does not exist");
+  std::error_code ec;  // a name the file system refuses (too long, a loop) is an error too
+  if (!std::filesystem::exists(resolved, ec)) {
+    key.fail("file '" + resolved.string() + (ec ? "' cannot be looked up: " + ec.message() : "' does not exist"));
+  }
   return resolved.lexically_normal().string();
 }
 
