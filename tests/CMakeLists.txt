@@ -63,6 +63,12 @@ if(HEXAPOSE_BUILD_TESTS)
     endif()
     add_executable(hexapose_${module}_tests ${_tests})
     target_link_libraries(hexapose_${module}_tests PRIVATE GTest::gtest GTest::gtest_main hexapose_test_common ${_libs})
+    # CI time (the test command builds two trees on 2 cores): every suite's TUs share one
+    # precompiled GoogleTest + Eigen header, and a Release tree compiles the test code itself at
+    # -O1 (the libraries under test stay -O2 -DNDEBUG). Measured on three fusion test TUs (GCC 12,
+    # user time, load 8): -O2 14.1-19.8 s, -O1 with the header 8.4-13.7 s.
+    target_precompile_headers(hexapose_${module}_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <string> <vector>)
+    target_compile_options(hexapose_${module}_tests PRIVATE $<$<CONFIG:Release>:-O1>)
     if(module STREQUAL "apps")
       add_dependencies(hexapose_apps_tests hexapose)
       target_compile_definitions(hexapose_apps_tests PRIVATE HEXAPOSE_EXE="$<TARGET_FILE:hexapose>")

@@ -251,7 +251,9 @@ TEST(Identify, ParametersJsonHasOneObjectPerParameter) {
 
 // Through the sensor's band limit (the 200 Hz Butterworth of the industrial MEMS file as
 // its impulse response): exact filtered data give back the parameters the filter lets through.
-TEST(Identify, ExactDataThroughTheBandLimit) {
+// "Slow" (the sanitizer pass skips it, CI time): 14 s in Release but 142 s under ASan, where the
+// Identify tests above run the same residuals and solver on shorter records.
+TEST(Identify, ExactDataThroughTheBandLimitSlow) {
   sim::HexapodScenario s = excitationScenario(1, true);
   s.imu.accelerometer.band_limit_hz = 200.0;
   const commission::IdentifyOptions band = commission::optionsFor(s.imu, s.sample_rate_hz, 1e-6);
@@ -290,8 +292,9 @@ TEST(Identify, ExactDataThroughTheBandLimit) {
 // record: 1e-4). Not exact: a chunk does not know where the play sits at its cut (it models an
 // unknown but centred start, while after a move the play rests on a flank), so the first
 // motion of each strut after a cut misfits by up to half the backlash; measured worst 8.5 %
-// (gyro_misalignment[1][2]), most within 4 %.
-TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
+// (gyro_misalignment[1][2]), most within 4 %. This and the next: "Slow", Release only (15 and
+// 10 s; 69 and 60 s under ASan).
+TEST(Identify, ChunksCutAtRestsCombineToTheExactParametersSlow) {
   Case c = exactCase(3, true, nullptr, 0.004);
   c.options.imu_decimation = 2;
   // Without the deviation's angular acceleration in the flex load (residuals.hpp, EncoderResidual)
@@ -332,7 +335,7 @@ TEST(Identify, ChunksCutAtRestsCombineToTheExactParameters) {
 
 // Issue 15, the documented decimation (--chunk-every): every k-th chunk is solved, the others
 // are read, checked and counted. The result is exactly that of the chunks solved alone.
-TEST(Identify, DecimatedChunksEqualTheSolvedChunksAlone) {
+TEST(Identify, DecimatedChunksEqualTheSolvedChunksAloneSlow) {
   Case c = exactCase(3, true, nullptr, 0.004);
   c.options.imu_decimation = 2;
   std::vector<commission::CommissioningRecord> all;

@@ -10,7 +10,7 @@ get_filename_component(HEXAPOSE_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." ABSOLUT
 # Coverage instrumentation (what guides libFuzzer) on the code the targets exercise: the readers
 # (hexapose_io), the commands' argument parsing, and the targets. Not on the numerical
 # libraries: instrumented, the commissioning tests ran four times slower under the sanitizers
-# (Identify.ExactDataThroughTheBandLimit 550 s against 138 s), for coverage no fuzzer reaches.
+# (Identify.ExactDataThroughTheBandLimitSlow 550 s against 138 s), for coverage no fuzzer reaches.
 set(HEXAPOSE_FUZZ_COVERAGE -fsanitize=fuzzer-no-link)
 target_compile_options(hexapose_io PRIVATE ${HEXAPOSE_FUZZ_COVERAGE})
 target_compile_options(hexapose_commands PRIVATE ${HEXAPOSE_FUZZ_COVERAGE})
