@@ -9,6 +9,7 @@
 #include <memory>
 #include <optional>
 
+#include "cli_lists.hpp"
 #include "common.hpp"
 #include "hexapose/commission/chunks.hpp"
 #include "hexapose/commission/simulated.hpp"
@@ -32,6 +33,7 @@ struct CommissionOptions : RecordedFiles {
   double knot_spacing = 0.0, chunk_seconds = 0.0, max_encoder_gap = 2e-3;
   int imu_decimation = 0, max_iterations = 0, chunk_every = 1;
   bool verbose = false, exact_imu = false, band_limit_model = false;
+  std::string band_limit = "filtered";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -90,7 +92,8 @@ commission::ChunkSource streamedChunks(const CommissionOptions& o, const commiss
 int runCommission(const CommissionOptions& o) {
   if (o.out.empty()) throw io::InputError("--out: the output folder is required");
   commission::CommissioningSetup u = o.scenario.empty() ? recorded(o) : simulated(o);
-  if (!o.band_limit_model) u.options.imu_filter.clear();
+  u.options.band_limit = o.band_limit_model ? commission::BandLimitModel::Filtered
+                                            : parseFlag<commission::BandLimitModel>("--band-limit", o.band_limit);
   if (o.knot_spacing > 0.0) u.options.knot_spacing = o.knot_spacing;
   if (o.imu_decimation > 0) u.options.imu_decimation = o.imu_decimation;
   if (o.max_iterations > 0) u.options.max_iterations = o.max_iterations;
@@ -185,8 +188,12 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
                  "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
   sub.add_flag("--verbose", o->verbose, "print Ceres' full report");
-  sub.add_flag("--band-limit-model", o->band_limit_model,
-               "filter the predicted IMU samples by the sensor file's band limit (default: a pure group delay)");
+  sub.add_option("--band-limit", o->band_limit,
+                 "how the fit takes the sensor file's band limit: filtered (default: the predicted IMU samples "
+                 "through its impulse response) or group_delay (the motion at its DC group delay: faster, but the "
+                 "delay grows with frequency and biased the time offset by +30 us on the MEMS commissioning)")
+      ->capture_default_str();
+  sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
   sub.add_flag("--exact-imu", o->exact_imu,
                "simulated only, diagnostic: identify from the IMU's error-free input (true mount and time offset)");
   return [o] { return runCommission(*o); };

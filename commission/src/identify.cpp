@@ -416,6 +416,9 @@ size_t imuWindow(const DeviationSpline& s, double t_motion) {
   return static_cast<size_t>(std::clamp(j, 0L, static_cast<long>(s.control.size()) - 5));
 }
 
+/// Whether the IMU residuals filter the whole prediction (FilteredImuResidual).
+bool fullFilter(const IdentifyOptions& o) { return !o.imu_filter.empty() && o.band_limit == BandLimitModel::Filtered; }
+
 /// The record's sample period (uniform) [s].
 double recordPeriod(const CommissioningRecord& rec) {
   return (rec.t.back() - rec.t.front()) / static_cast<double>(rec.t.size() - 1);
@@ -481,7 +484,7 @@ void imuResidualAt(const std::vector<Sample>& samples, const CommissioningRecord
   IdentifyOptions unit = o;
   unit.accel_sigma.setOnes();
   unit.gyro_sigma.setOnes();
-  if (!o.imu_filter.empty()) {
+  if (fullFilter(o)) {
     size_t first;
     const detail::FilteredImuResidual r = filteredResidual(samples, rec, i, s, window_offset, unit, &first);
     const std::vector<double*> p = filteredParameters(control, first, r.K, b);
@@ -625,16 +628,12 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
                              b.backlash.data(), b.initial_play.data());
   }
   for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
-    if (!options.imu_filter.empty()) {
+    if (fullFilter(options)) {
       size_t first;
       const detail::FilteredImuResidual r =
           filteredResidual(P.samples, rec, i, P.spline, prior.imu.time_offset, options, &first);
-      auto* cost =
-          new ceres::DynamicAutoDiffCostFunction<detail::FilteredImuResidual, 16>(new detail::FilteredImuResidual(r));
+      auto* cost = new detail::FilteredImuCost(r);
       P.bandwidth = std::max(P.bandwidth, r.K - 1);
-      for (int q = 0; q < r.K; ++q) cost->AddParameterBlock(6);
-      for (int size : {3, 9, 3, 9, 3, 3, 1}) cost->AddParameterBlock(size);
-      cost->SetNumResiduals(6);
       problem.AddResidualBlock(cost, loss, filteredParameters(P.control, first, r.K, b));
       continue;
     }

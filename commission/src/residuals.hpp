@@ -7,6 +7,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -280,9 +281,9 @@ struct EncoderResidual {
 };
 
 /// IMU residual of one sample (3 accelerometer, 3 gyro values, in sigmas). The motion is
-/// taken at t - time_offset - filter_delay: the spline over the window of two segments
-/// c0..c4 starting at knot j (t0 + j h), the commanded motion interpolated linearly between
-/// its samples (`cmd` the whole series, uniform at dt from t_first).
+/// taken at t - time_offset - filter_delay (BandLimitModel::GroupDelay): the spline over the
+/// window of two segments c0..c4 starting at knot j (t0 + j h), the commanded motion cubic
+/// between its samples (`cmd` the whole series, uniform at dt from t_first).
 struct ImuResidual {
   const Sample* cmd;
   size_t n;
@@ -436,6 +437,124 @@ class EncoderCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 3, 6, 6
   EncoderResidual r_;
 };
 
+/// The Jet over ImuCost's and FilteredImuCost's 25 slots (0..17 delta, delta', delta'' and 18
+/// the time offset, seeded by the caller; 19..21 the lever arm and 22..24 the mount rotation,
+/// seeded here) from the commanded motion and the deviation through the calibration: the
+/// residuals `out`; with `jac`, the Jacobians of the calibration blocks p[base .. base + 6]
+/// (b_a, S_a, b_g, S_g, mount, lever arm, time offset) and in *D_out the residuals' derivative
+/// by the slots (for the control points' chain).
+using ImuJet = ceres::Jet<double, 25>;
+inline void imuCalibrationTail(const V3<ImuJet>& f_c, const V3<ImuJet>& w_c, const V3<ImuJet>& dw_c,
+                               const V6<ImuJet>& dJ, const V6<ImuJet>& ddJ, const V6<ImuJet>& dddJ,
+                               double const* const* p, int base, const Mat3& R_i_p, const Vec3& f_meas,
+                               const Vec3& w_meas, const Vec3& inv_sigma_f, const Vec3& inv_sigma_w, double* out,
+                               double** jac, Eigen::Matrix<double, 6, 25>* D_out) {
+  using J = ImuJet;
+  const double *ba = p[base], *Sa = p[base + 1], *bg = p[base + 2], *Sg = p[base + 3], *mount = p[base + 4],
+               *lever = p[base + 5];
+  const Motion<J> m = motionFrom(dJ, ddJ, dddJ, f_c, w_c, dw_c);
+  const V3<J> r(J(lever[0], 19), J(lever[1], 20), J(lever[2], 21));
+  const V3<J> f_r = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
+  const V3<J> f_n = mulConst(R_i_p, f_r);
+  const V3<J> w_n = mulConst(R_i_p, m.w_p);
+  const J minus_theta[3] = {J(-mount[0], 22), J(-mount[1], 23), J(-mount[2], 24)};
+  V3<J> f_m, w_m;
+  ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
+  ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
+  const Eigen::Map<const Mat3> S_a(Sa), S_g(Sg);
+  Vec3 fm, wm;
+  for (int k = 0; k < 3; ++k) {
+    fm[k] = f_m[k].a;
+    wm[k] = w_m[k].a;
+  }
+  Eigen::Matrix<double, 3, 25> Df, Dw;
+  for (int k = 0; k < 3; ++k) {
+    Df.row(k) = f_m[k].v.transpose();
+    Dw.row(k) = w_m[k].v.transpose();
+  }
+  // The mount slots were seeded with d(-theta): flip them to d/d theta.
+  Df.rightCols<3>() *= -1.0;
+  Dw.rightCols<3>() *= -1.0;
+  Eigen::Matrix<double, 6, 25> D;  // d(prediction)/d(slots)
+  D.topRows<3>() = (Mat3::Identity() + S_a) * Df;
+  D.bottomRows<3>() = (Mat3::Identity() + S_g) * Dw;
+  const Vec3 f_pred = fm + S_a * fm + Eigen::Map<const Vec3>(ba);
+  const Vec3 w_pred = wm + S_g * wm + Eigen::Map<const Vec3>(bg);
+  Eigen::Matrix<double, 6, 1> inv;
+  inv << inv_sigma_f, inv_sigma_w;
+  for (int k = 0; k < 3; ++k) {
+    out[k] = (f_meas[k] - f_pred[k]) * inv[k];
+    out[3 + k] = (w_meas[k] - w_pred[k]) * inv[3 + k];
+  }
+  if (jac == nullptr) return;
+  auto fill = [&](int blk, int col0, int cols) {
+    if (jac[blk] == nullptr) return;
+    for (int row = 0; row < 6; ++row)
+      for (int c = 0; c < cols; ++c) jac[blk][row * cols + c] = -D(row, col0 + c) * inv[row];
+  };
+  fill(base + 6, 18, 1);
+  fill(base + 5, 19, 3);
+  fill(base + 4, 22, 3);
+  for (int blk : {base, base + 2}) {
+    if (jac[blk] == nullptr) continue;
+    const int row0 = blk == base ? 0 : 3;
+    Eigen::Map<Eigen::Matrix<double, 6, 3, Eigen::RowMajor>> Jb(jac[blk]);
+    Jb.setZero();
+    for (int k = 0; k < 3; ++k) Jb(row0 + k, k) = -inv[row0 + k];
+  }
+  for (int blk : {base + 1, base + 3}) {
+    if (jac[blk] == nullptr) continue;
+    const int row0 = blk == base + 1 ? 0 : 3;
+    const Vec3& x_m = blk == base + 1 ? fm : wm;
+    Eigen::Map<Eigen::Matrix<double, 6, 9, Eigen::RowMajor>> JS(jac[blk]);
+    JS.setZero();
+    // S column-major: entry (row k, col c) at k + 3 c multiplies x_m[c] into row k.
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) JS(row0 + k, k + 3 * c) = -x_m[c] * inv[row0 + k];
+  }
+  *D_out = -(inv.asDiagonal() * D);
+}
+
+/// The commanded motion at time x_time (cubic between the samples of `cmd`; Sample::f_c, w_c,
+/// dw_c or with `filtered` f_cf, w_cf, dw_cf) as Jets whose slot 18 is d/d time offset (x_time
+/// = t - ... - offset).
+inline void commandedJet(const Sample* cmd, size_t n, double t_first, double dt, double x_time, bool filtered,
+                         V3<ImuJet>* f_c, V3<ImuJet>* w_c, V3<ImuJet>* dw_c) {
+  const double x = (x_time - t_first) / dt;
+  const size_t i = sampleBefore(x, n);
+  double wt[4], dwt[4];
+  cubicWeights(x - static_cast<double>(i), wt, dwt);
+  for (int k = 0; k < 3; ++k) (*f_c)[k] = (*w_c)[k] = (*dw_c)[k] = ImuJet(0.0);
+  for (int q = 0; q < 4; ++q) {  // d x_time / d offset = -1
+    const Sample& sq = cmd[stencilSample(i, q, n)];
+    const Vec3& sf = filtered ? sq.f_cf : sq.f_c;
+    const Vec3& sw = filtered ? sq.w_cf : sq.w_c;
+    const Vec3& sdw = filtered ? sq.dw_cf : sq.dw_c;
+    for (int k = 0; k < 3; ++k) {
+      (*f_c)[k].a += wt[q] * sf[k];
+      (*f_c)[k].v[18] -= dwt[q] * sf[k] / dt;
+      (*w_c)[k].a += wt[q] * sw[k];
+      (*w_c)[k].v[18] -= dwt[q] * sw[k] / dt;
+      (*dw_c)[k].a += wt[q] * sdw[k];
+      (*dw_c)[k].v[18] -= dwt[q] * sdw[k] / dt;
+    }
+  }
+}
+
+/// delta, delta', delta'' as Jets over slots 0..17, slot 18 their derivative by the time
+/// offset (minus the next time derivative; dddd = delta''').
+inline void deviationJets(const Vec6& d, const Vec6& dd, const Vec6& ddd, const Vec6& dddd, V6<ImuJet>* dJ,
+                          V6<ImuJet>* ddJ, V6<ImuJet>* dddJ) {
+  for (int k = 0; k < 6; ++k) {
+    (*dJ)[k] = ImuJet(d[k], k);
+    (*dJ)[k].v[18] = -dd[k];
+    (*ddJ)[k] = ImuJet(dd[k], 6 + k);
+    (*ddJ)[k].v[18] = -ddd[k];
+    (*dddJ)[k] = ImuJet(ddd[k], 12 + k);
+    (*dddJ)[k].v[18] = -dddd[k];
+  }
+}
+
 /// ImuResidual with its Jacobians: a 25-dimensional Jet through (delta, delta', delta'',
 /// time offset, lever arm, mount rotation) up to the motion in the sensor's axes, by hand
 /// through the linear calibration (S, b) and the spline basis. The time offset moves both the
@@ -444,26 +563,11 @@ class ImuCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3,
  public:
   explicit ImuCost(const ImuResidual& r) : r_(r) {}
   bool Evaluate(double const* const* p, double* out, double** jac) const override {
-    using J = ceres::Jet<double, 25>;
-    const double *ba = p[5], *Sa = p[6], *bg = p[7], *Sg = p[8], *mount = p[9], *lever = p[10], *offset = p[11];
+    using J = ImuJet;
+    const double* offset = p[11];
     const double te = r_.t - r_.filter_delay - offset[0];
-    const double x = (te - r_.t_first) / r_.dt;
-    const size_t i = sampleBefore(x, r_.n);
-    double wt[4], dwt[4];
-    cubicWeights(x - static_cast<double>(i), wt, dwt);
     V3<J> f_c, w_c, dw_c;
-    for (int k = 0; k < 3; ++k) f_c[k] = w_c[k] = dw_c[k] = J(0.0);
-    for (int q = 0; q < 4; ++q) {  // d te / d offset = -1
-      const Sample& sq = r_.cmd[stencilSample(i, q, r_.n)];
-      for (int k = 0; k < 3; ++k) {
-        f_c[k].a += wt[q] * sq.f_c[k];
-        f_c[k].v[18] -= dwt[q] * sq.f_c[k] / r_.dt;
-        w_c[k].a += wt[q] * sq.w_c[k];
-        w_c[k].v[18] -= dwt[q] * sq.w_c[k] / r_.dt;
-        dw_c[k].a += wt[q] * sq.dw_c[k];
-        dw_c[k].v[18] -= dwt[q] * sq.dw_c[k] / r_.dt;
-      }
-    }
+    commandedJet(r_.cmd, r_.n, r_.t_first, r_.dt, te, false, &f_c, &w_c, &dw_c);
     const double sw = (te - r_.window_start) / r_.h;
     const int seg = sw < 1.0 ? 0 : 1;
     const double u = sw - static_cast<double>(seg);
@@ -480,48 +584,10 @@ class ImuCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3,
       dddd += (dddb[m] / h3) * c;
     }
     V6<J> dJ, ddJ, dddJ;
-    for (int k = 0; k < 6; ++k) {
-      dJ[k] = J(d[k], k);
-      dJ[k].v[18] = -dd[k];
-      ddJ[k] = J(dd[k], 6 + k);
-      ddJ[k].v[18] = -ddd[k];
-      dddJ[k] = J(ddd[k], 12 + k);
-      dddJ[k].v[18] = -dddd[k];
-    }
-    const Motion<J> m = motionFrom(dJ, ddJ, dddJ, f_c, w_c, dw_c);
-    const V3<J> r(J(lever[0], 19), J(lever[1], 20), J(lever[2], 21));
-    const V3<J> f_r = m.f_p + m.dw_p.cross(r) + m.w_p.cross(m.w_p.cross(r));
-    const V3<J> f_n = mulConst(r_.R_i_p, f_r);
-    const V3<J> w_n = mulConst(r_.R_i_p, m.w_p);
-    const J minus_theta[3] = {J(-mount[0], 22), J(-mount[1], 23), J(-mount[2], 24)};
-    V3<J> f_m, w_m;
-    ceres::AngleAxisRotatePoint(minus_theta, f_n.data(), f_m.data());
-    ceres::AngleAxisRotatePoint(minus_theta, w_n.data(), w_m.data());
-    const Eigen::Map<const Mat3> S_a(Sa), S_g(Sg);
-    Vec3 fm, wm;
-    for (int k = 0; k < 3; ++k) {
-      fm[k] = f_m[k].a;
-      wm[k] = w_m[k].a;
-    }
-    Eigen::Matrix<double, 3, 25> Df, Dw;
-    for (int k = 0; k < 3; ++k) {
-      Df.row(k) = f_m[k].v.transpose();
-      Dw.row(k) = w_m[k].v.transpose();
-    }
-    // The mount slots were seeded with d(-theta): flip them to d/d theta.
-    Df.rightCols<3>() *= -1.0;
-    Dw.rightCols<3>() *= -1.0;
-    Eigen::Matrix<double, 6, 25> D;  // d(prediction)/d(slots)
-    D.topRows<3>() = (Mat3::Identity() + S_a) * Df;
-    D.bottomRows<3>() = (Mat3::Identity() + S_g) * Dw;
-    const Vec3 f_pred = fm + S_a * fm + Eigen::Map<const Vec3>(ba);
-    const Vec3 w_pred = wm + S_g * wm + Eigen::Map<const Vec3>(bg);
-    Eigen::Matrix<double, 6, 1> inv;
-    inv << r_.inv_sigma_f, r_.inv_sigma_w;
-    for (int k = 0; k < 3; ++k) {
-      out[k] = (r_.f_meas[k] - f_pred[k]) * inv[k];
-      out[3 + k] = (r_.w_meas[k] - w_pred[k]) * inv[3 + k];
-    }
+    deviationJets(d, dd, ddd, dddd, &dJ, &ddJ, &dddJ);
+    Eigen::Matrix<double, 6, 25> D;
+    imuCalibrationTail(f_c, w_c, dw_c, dJ, ddJ, dddJ, p, 5, r_.R_i_p, r_.f_meas, r_.w_meas, r_.inv_sigma_f,
+                       r_.inv_sigma_w, out, jac, &D);
     if (jac == nullptr) return true;
     for (int q = 0; q < 5; ++q) {
       if (jac[q] == nullptr) continue;
@@ -531,39 +597,76 @@ class ImuCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3,
         Jq.setZero();
         continue;
       }
-      Jq = -(b[mm] * D.middleCols<6>(0) + (db[mm] / h) * D.middleCols<6>(6) + (ddb[mm] / h2) * D.middleCols<6>(12));
-      Jq = inv.asDiagonal() * Jq;
-    }
-    auto fill = [&](int blk, int col0, int cols) {
-      if (jac[blk] == nullptr) return;
-      for (int row = 0; row < 6; ++row)
-        for (int c = 0; c < cols; ++c) jac[blk][row * cols + c] = -D(row, col0 + c) * inv[row];
-    };
-    fill(11, 18, 1);
-    fill(10, 19, 3);
-    fill(9, 22, 3);
-    for (int blk : {5, 7}) {
-      if (jac[blk] == nullptr) continue;
-      const int row0 = blk == 5 ? 0 : 3;
-      Eigen::Map<Eigen::Matrix<double, 6, 3, Eigen::RowMajor>> Jb(jac[blk]);
-      Jb.setZero();
-      for (int k = 0; k < 3; ++k) Jb(row0 + k, k) = -inv[row0 + k];
-    }
-    for (int blk : {6, 8}) {
-      if (jac[blk] == nullptr) continue;
-      const int row0 = blk == 6 ? 0 : 3;
-      const Vec3& x_m = blk == 6 ? fm : wm;
-      Eigen::Map<Eigen::Matrix<double, 6, 9, Eigen::RowMajor>> JS(jac[blk]);
-      JS.setZero();
-      // S column-major: entry (row k, col c) at k + 3 c multiplies x_m[c] into row k.
-      for (int k = 0; k < 3; ++k)
-        for (int c = 0; c < 3; ++c) JS(row0 + k, k + 3 * c) = -x_m[c] * inv[row0 + k];
+      Jq = b[mm] * D.middleCols<6>(0) + (db[mm] / h) * D.middleCols<6>(6) + (ddb[mm] / h2) * D.middleCols<6>(12);
     }
     return true;
   }
 
  private:
   ImuResidual r_;
+};
+
+/// FilteredImuResidual with its Jacobians, as ImuCost: the filtered deviation is linear in the
+/// K control points with one scalar weight per point for delta, delta', delta'' (the taps'
+/// h_m times the basis at t - m dt - time offset), so one 25-dimensional Jet runs through the
+/// motion and the chain to the control points is by hand. The same value as
+/// FilteredImuResidual (tests/commission compares the Jacobians with its autodiff); several
+/// times cheaper than DynamicAutoDiffCostFunction over its 6 K + 31 parameters.
+class FilteredImuCost : public ceres::CostFunction {
+ public:
+  explicit FilteredImuCost(const FilteredImuResidual& r) : r_(r) {
+    for (int q = 0; q < r.K; ++q) mutable_parameter_block_sizes()->push_back(6);
+    for (int size : {3, 9, 3, 9, 3, 3, 1}) mutable_parameter_block_sizes()->push_back(size);
+    set_num_residuals(6);
+  }
+  bool Evaluate(double const* const* p, double* out, double** jac) const override {
+    using J = ImuJet;
+    const int K = r_.K;
+    const double te = r_.t - p[K + 6][0];
+    V3<J> f_c, w_c, dw_c;
+    commandedJet(r_.cmd, r_.n, r_.t_first, r_.dt, te, true, &f_c, &w_c, &dw_c);
+    // Per control point: the weights of delta, delta', delta'' and delta''' (d/dt of delta'').
+    std::vector<double> weights(4 * static_cast<size_t>(K), 0.0);
+    double *w0 = weights.data(), *w1 = w0 + K, *w2 = w1 + K, *w3 = w2 + K;
+    const double h = r_.h, h2 = h * h, h3 = h2 * h;
+    const double dddb[4] = {-1.0, 3.0, -3.0, 1.0};
+    const std::vector<double>& hm = *r_.filter;
+    for (size_t m = 0; m < hm.size(); ++m) {
+      const double sm = (te - static_cast<double>(m) * r_.dt - r_.window_start) / h;
+      const int seg = std::clamp(static_cast<int>(std::floor(sm)), 0, K - 4);
+      double b[4], db[4], ddb[4];
+      basis(sm - static_cast<double>(seg), b, db, ddb);
+      for (int q = 0; q < 4; ++q) {
+        w0[seg + q] += hm[m] * b[q];
+        w1[seg + q] += hm[m] * db[q] / h;
+        w2[seg + q] += hm[m] * ddb[q] / h2;
+        w3[seg + q] += hm[m] * dddb[q] / h3;
+      }
+    }
+    Vec6 d = Vec6::Zero(), dd = Vec6::Zero(), ddd = Vec6::Zero(), dddd = Vec6::Zero();
+    for (int q = 0; q < K; ++q) {
+      const Eigen::Map<const Vec6> c(p[q]);
+      d += w0[q] * c;
+      dd += w1[q] * c;
+      ddd += w2[q] * c;
+      dddd += w3[q] * c;
+    }
+    V6<J> dJ, ddJ, dddJ;
+    deviationJets(d, dd, ddd, dddd, &dJ, &ddJ, &dddJ);
+    Eigen::Matrix<double, 6, 25> D;
+    imuCalibrationTail(f_c, w_c, dw_c, dJ, ddJ, dddJ, p, K, r_.R_i_p, r_.f_meas, r_.w_meas, r_.inv_sigma_f,
+                       r_.inv_sigma_w, out, jac, &D);
+    if (jac == nullptr) return true;
+    for (int q = 0; q < K; ++q) {
+      if (jac[q] == nullptr) continue;
+      Eigen::Map<Eigen::Matrix<double, 6, 6, Eigen::RowMajor>> Jq(jac[q]);
+      Jq = w0[q] * D.middleCols<6>(0) + w1[q] * D.middleCols<6>(6) + w2[q] * D.middleCols<6>(12);
+    }
+    return true;
+  }
+
+ private:
+  FilteredImuResidual r_;
 };
 
 }  // namespace hexapose::commission::detail

@@ -1,6 +1,7 @@
 // The hand-chained Jacobians of EncoderCost and ImuCost (commission/src/residuals.hpp) against
 // Ceres autodiff of the same residual functors, at random samples and parameters.
 #include <ceres/autodiff_cost_function.h>
+#include <ceres/dynamic_autodiff_cost_function.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -31,6 +32,9 @@ Sample randomSample(double t) {
   s.f_c = rand<3>(5.0) + Vec3(0, 0, 9.8);
   s.w_c = rand<3>(0.5);
   s.dw_c = rand<3>(5.0);
+  s.f_cf = rand<3>(5.0) + Vec3(0, 0, 9.8);
+  s.w_cf = rand<3>(0.5);
+  s.dw_cf = rand<3>(5.0);
   s.load_rate = rand<6>(50.0);
   s.side = rand<6>(1.0);
   for (int k = 0; k < 6; ++k) s.untouched[k] = k == 2 ? 1.0 : 0.0;
@@ -111,6 +115,45 @@ TEST(CommissionCosts, ImuJacobianMatchesAutodiff) {
         new ImuResidual(r));  // owned: deleted with it
     std::vector<std::vector<double>> params;
     for (int q = 0; q < 5; ++q) {
+      const Vec6 c = rand<6>(1e-4);
+      params.emplace_back(c.data(), c.data() + 6);
+    }
+    for (auto [n, scale] : {std::pair{3, 1e-2}, {9, 1e-3}, {3, 1e-3}, {9, 1e-3}, {3, 3e-3}, {3, 0.1}, {1, 3e-4}}) {
+      std::vector<double> v(static_cast<size_t>(n));
+      for (double& x : v) x = uni(scale);
+      params.push_back(v);
+    }
+    EXPECT_LT(worstGap(analytic, autodiff, params), 1e-9) << "trial " << trial;
+  }
+}
+
+TEST(CommissionCosts, FilteredImuJacobianMatchesAutodiff) {
+  std::vector<Sample> cmd;
+  for (int i = 0; i < 80; ++i) cmd.push_back(randomSample(0.001 * i));
+  const std::vector<double> filter = {0.207, 0.489, 0.347, 0.0324, -0.056, -0.027, 0.001, 0.0065};
+  for (int trial = 0; trial < 12; ++trial) {
+    FilteredImuResidual r;
+    r.cmd = cmd.data();
+    r.n = cmd.size();
+    r.t_first = 0.0;
+    r.dt = 0.001;
+    r.t = 0.04 + 0.001 * (trial % 7) + 0.0003;
+    r.h = 0.002;
+    r.K = 11;
+    r.window_start = r.t - 0.0003 - 0.0095 - (trial % 2) * 0.002;
+    r.filter = &filter;
+    r.f_meas = rand<3>(5.0);
+    r.w_meas = rand<3>(0.5);
+    r.R_i_p = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+    r.inv_sigma_f = Vec3(100, 120, 90);
+    r.inv_sigma_w = Vec3(1e4, 2e4, 1e4);
+    FilteredImuCost analytic(r);
+    ceres::DynamicAutoDiffCostFunction<FilteredImuResidual, 16> autodiff(new FilteredImuResidual(r));
+    for (int q = 0; q < r.K; ++q) autodiff.AddParameterBlock(6);
+    for (int size : {3, 9, 3, 9, 3, 3, 1}) autodiff.AddParameterBlock(size);
+    autodiff.SetNumResiduals(6);
+    std::vector<std::vector<double>> params;
+    for (int q = 0; q < r.K; ++q) {
       const Vec6 c = rand<6>(1e-4);
       params.emplace_back(c.data(), c.data() + 6);
     }

@@ -286,6 +286,57 @@ TEST(Identify, ExactDataThroughTheBandLimitSlow) {
   }
 }
 
+// The time offset through the band limit (issue 9: +30 us on every seed of the 60 s MEMS
+// commissioning with 2.5 us sigmas). Exact data through the 200 Hz Butterworth's impulse
+// response, weighed as the MEMS IMU and the 1 um encoders are (noise-free, so no seed decides):
+// the band limit's group delay grows with frequency (973 us at DC, 1018 us at 40 Hz), the
+// encoders fix the deviation's 40 Hz part, and a fit that takes the band limit as its DC group
+// delay moves the time offset to match that part's phase; the fit through the impulse
+// response (BandLimitModel::Filtered, the default) finds it within its sigma.
+TEST(Identify, TimeOffsetThroughTheBandLimitIsUnbiased) {
+  sim::HexapodScenario s = excitationScenario(2, true);
+  s.imu.accelerometer.band_limit_hz = 200.0;
+  Case c;
+  c.scenario = s;
+  c.record = commandedRecord(s);
+  c.prior = testPrior(s);
+  c.truth = perturbedTruth(c.prior);
+  commission::IdentifyOptions o = commission::optionsFor(s.imu, s.sample_rate_hz, 1e-6);
+  ASSERT_GT(o.imu_filter.size(), 3u);
+  EXPECT_EQ(o.band_limit, commission::BandLimitModel::Filtered);
+  // The MEMS file's per-sample sigmas at 1 kHz: 60 ug/rtHz and 0.15 deg/rth times sqrt(1 kHz).
+  o.accel_sigma.setConstant(60e-6 * 9.80665 * std::sqrt(1000.0));
+  o.gyro_sigma.setConstant(0.15 * M_PI / 180.0 / 60.0 * std::sqrt(1000.0));
+  o.covariance = true;
+  // A deviation with a 70 Hz part the encoders see (10 um, 20 urad; the group delay there is 1106 us).
+  commission::DeviationSpline deviation = smoothDeviation(c.record, o.knot_spacing);
+  for (size_t j = 0; j < deviation.control.size(); ++j) {
+    const double t = deviation.t0 + (static_cast<double>(j) - 1.0) * deviation.h;
+    for (int k = 0; k < 6; ++k) deviation.control[j][k] += (k < 3 ? 1e-5 : 2e-5) * std::sin(2.0 * M_PI * 70.0 * t + k);
+  }
+  commission::synthesizeRecord(&c.record, c.truth, deviation, o);
+  const double truth = c.truth.imu.time_offset;
+  for (const auto model : {commission::BandLimitModel::Filtered, commission::BandLimitModel::GroupDelay}) {
+    commission::IdentifyOptions fit = o;
+    fit.band_limit = model;
+    fit.covariance = model == commission::BandLimitModel::Filtered;  // the control needs no sigma (time)
+    const commission::IdentifyResult r = commission::identifyMachine(c.record, c.prior, fit);
+    ASSERT_TRUE(r.usable()) << r.message;
+    const commission::ParameterReport* p = find(r, "time_offset");
+    ASSERT_NE(p, nullptr);
+    const double error = p->fitted - truth;
+    std::printf("%s: time offset %.2f us - truth %.2f us = %+.2f us, sigma %.2f us\n", commission::toString(model),
+                p->fitted * 1e6, truth * 1e6, error * 1e6, p->fitted_sigma * 1e6);
+    if (model == commission::BandLimitModel::Filtered) {
+      ASSERT_TRUE(p->observable);
+      EXPECT_LT(std::abs(error), 3.0 * p->sigma);  // measured -0.5 us, sigma 6.6 us
+      EXPECT_LT(std::abs(error), 5e-6);
+    } else {  // the control: the fit before, +13.7 us on the same data, fails the bound above
+      EXPECT_GT(std::abs(error), 10e-6);
+    }
+  }
+}
+
 // Issue 15: a long record is identified chunk by chunk. chunksOf covers every sample once and
 // cuts at rests; the chunks' fits, combined by their information with the prior counted once,
 // give back the exact parameters to within 10 % of their distance from the nominal (the whole

@@ -17,8 +17,9 @@
 ///   d/dt of the load from the measured IMU, a second-order term), s_k the side of the play:
 ///   the backlash hysteresis run on the commanded motor-side length l_c + sag (+1 pushing
 ///   out, -1 pulling in, 0 before the first move).
-/// IMU residual at sample t (the motion at t - time_offset - filter_delay, filter_delay the
-/// sensor file's band-limit group delay, known):
+/// IMU residual at sample t (the motion at t - time_offset through the sensor file's band
+/// limit, known: its impulse response, BandLimitModel::Filtered, or its DC group delay,
+/// GroupDelay):
 ///   f_meas - (I + S_a) Exp(theta)^T R_p_i^T (f_p + dw x r + w x (w x r)) - b_a,
 ///   w_meas - (I + S_g) Exp(theta)^T R_p_i^T w_p - b_g,   r the lever arm.
 /// Each residual is divided by its 1-sigma (encoder resolution / sqrt(12), IMU white noise
@@ -82,6 +83,30 @@ struct DeviationSpline {
   Vec6 value(double t) const;
 };
 
+/// How the IMU residuals take the sensor's band limit (its impulse response imu_filter and its
+/// DC group delay filter_delay, both from the sensor file; without imu_filter both models are
+/// GroupDelay). In both, time_offset is the IMU's clock lag alone, the band limit's delay
+/// excluded: the sample stamped t is the band limit's output for the motion sampled at
+/// t - time_offset, t - time_offset - dt, ... (fusion::MachineModel, docs/formats.md).
+enum class BandLimitModel {
+  /// The whole motion at t - time_offset - filter_delay. The band limit's group delay grows
+  /// with frequency (2nd-order 200 Hz Butterworth at 1 kHz: 973 us at DC, 1018 us at 40 Hz,
+  /// 1149 us at 80 Hz): on the 60 s MEMS commissioning the time offset came out +29 to +35 us
+  /// late with a 2.5 us sigma. (Taking only the commanded motion through the filter, the
+  /// deviation at the DC delay, left +26.5 us on seed 4001: the deviation's phase sets it.)
+  GroupDelay,
+  /// The whole prediction through imu_filter (FilteredImuResidual: the commanded motion
+  /// filtered on its sample grid, the deviation through its filtered spline basis over the
+  /// impulse response's span, the default): time offset -5.6 us on seed 4001, about twice the
+  /// solve time of GroupDelay.
+  Filtered,
+};
+inline constexpr EnumName<BandLimitModel> kBandLimitModelNames[] = {
+    {BandLimitModel::GroupDelay, "group_delay"},
+    {BandLimitModel::Filtered, "filtered"},
+};
+HEXAPOSE_ENUM_TABLE(BandLimitModel, kBandLimitModelNames, Filtered);
+
 struct IdentifyOptions {
   double knot_spacing = 0.002;                       ///< [s] of the deviation spline
   int imu_decimation = 2;                            ///< use every n-th IMU sample (its noise is band-limited)
@@ -89,9 +114,10 @@ struct IdentifyOptions {
   Vec3 accel_sigma = Vec3::Constant(1e-2);           ///< per sample [m/s^2]
   Vec3 gyro_sigma = Vec3::Constant(1e-4);            ///< per sample [rad/s]
   double filter_delay = 0.0;                         ///< the IMU's known band-limit group delay [s]
-  /// The IMU's band limit as its impulse response per sample (h_0..h_M, sum 1): when given,
-  /// the predicted IMU samples are filtered by it (and filter_delay is not used).
+  /// The IMU's band limit as its impulse response per sample (h_0..h_M, sum 1), for
+  /// band_limit (empty: GroupDelay whatever band_limit says).
   std::vector<double> imu_filter;
+  BandLimitModel band_limit = BandLimitModel::Filtered;
   double huber = 4.0;  ///< Huber threshold in sigmas
   int max_iterations = 20;
   /// Relative cost change that ends a pass (the cost is ~0.5 per residual at the optimum; on

@@ -23,8 +23,9 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
 
 /// The simulator's truth as a MachineModel: per-strut m/k_k, I/m, CoM, c_k/k_k, backlash,
 /// the IMU's true mount (as_built and the sensor model's own mount rotation), lever arm,
-/// time offset, and the sensor file's deterministic bias (with eq. 2's switch-on drift at
-/// time_since_power_on), scale factor and cross-axis terms, in the fit's gauge
+/// time offset (as_built's clock lag alone, the band limit's delay excluded: the quantity
+/// identifyMachine fits and the estimator reads, fusion/machine_model.hpp), and the sensor file's deterministic bias
+/// (with eq. 2's switch-on drift at time_since_power_on), scale factor and cross-axis terms, in the fit's gauge
 /// (toIdentifiedGauge). The random bias processes (Gauss-Markov, random walk) are not in it.
 fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, double time_since_power_on);
 

@@ -33,7 +33,10 @@
 /// S_* diagonal = scale-factor errors, off-diagonal = misalignment (cross-axis), R_mount =
 /// Exp(imu_mount_rotation) the rotation of the real IMU axes against the nominal mount
 /// T_p_i of the geometry, imu_lever_arm the real p_p_i [m] (replaces the nominal one), and
-/// time_offset [s] the IMU's lag: the sample stamped t measures the motion at t - time_offset.
+/// time_offset [s] the IMU's clock lag, the sensor's documented band limit excluded: the
+/// sample stamped t is that filter's output for the motion sampled at t - time_offset (and
+/// the samples before). The estimator adds the filter's DC group delay from the sensor file
+/// (CorrectorOptions::imu_delay); commissioning fits the filter itself (commission::BandLimitModel).
 #include <string>
 
 #include "hexapose/kinematics/pose.hpp"
@@ -66,7 +69,7 @@ struct ImuCalibration {
   Mat3 gyro_scale_misalignment = Mat3::Zero();   ///< S_g [-]
   Vec3 mount_rotation = Vec3::Zero();            ///< rotation vector of the real axes against T_p_i [rad]
   Vec3 lever_arm = Vec3::Zero();                 ///< real p_p_i [m] (nominal: the geometry's)
-  double time_offset = 0.0;                      ///< IMU lag behind the encoders [s]
+  double time_offset = 0.0;                      ///< IMU clock lag behind the encoders, band limit excluded [s]
 };
 
 /// 1-sigma of each parameter (the prior where nothing better is known, the identification's

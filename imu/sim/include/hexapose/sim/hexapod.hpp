@@ -102,7 +102,7 @@ struct HexapodAsBuilt {
   std::optional<Vec6> backlash;             ///< per-strut play [m]; none = the nominal encoder's
   Vec3 imu_mount_rotation = Vec3::Zero();   ///< true IMU axes R_p_i Exp(this) [rad, rotation vector]
   Vec3 imu_lever_arm_error = Vec3::Zero();  ///< true p_p_i - nominal p_p_i [m]
-  double imu_time_offset = 0.0;             ///< IMU lag: sample stamped t measures t - offset [s], in [0, 1/rate]
+  double imu_time_offset = 0.0;             ///< IMU clock lag (band limit after it) [s], in [0, 1/rate]
   bool isValid(std::string* why) const;
 };
 
