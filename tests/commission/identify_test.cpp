@@ -292,8 +292,9 @@ TEST(Identify, ExactDataThroughTheBandLimitSlow) {
 // the band limit's group delay grows with frequency (973 us at DC, 1018 us at 40 Hz), the
 // encoders fix the deviation's 40 Hz part, and a fit that takes the band limit as its DC group
 // delay moves the time offset to match that part's phase; the fit through the impulse
-// response (BandLimitModel::Filtered, the default) finds it within its sigma.
-TEST(Identify, TimeOffsetThroughTheBandLimitIsUnbiased) {
+// response (BandLimitModel::Filtered, the default) finds it within its sigma. "Slow" (Release
+// only, CI time): two fits of a 2-cycle record through the filtered residual, 8-20 s at load 2-8.
+TEST(Identify, TimeOffsetThroughTheBandLimitIsUnbiasedSlow) {
   sim::HexapodScenario s = excitationScenario(2, true);
   s.imu.accelerometer.band_limit_hz = 200.0;
   Case c;
@@ -325,8 +326,8 @@ TEST(Identify, TimeOffsetThroughTheBandLimitIsUnbiased) {
     const commission::ParameterReport* p = find(r, "time_offset");
     ASSERT_NE(p, nullptr);
     const double error = p->fitted - truth;
-    std::printf("%s: time offset %.2f us - truth %.2f us = %+.2f us, sigma %.2f us\n", commission::toString(model),
-                p->fitted * 1e6, truth * 1e6, error * 1e6, p->fitted_sigma * 1e6);
+    std::printf("%s: time offset %.2f us - truth %.2f us = %+.2f us\n", commission::toString(model), p->fitted * 1e6,
+                truth * 1e6, error * 1e6);
     if (model == commission::BandLimitModel::Filtered) {
       ASSERT_TRUE(p->observable);
       EXPECT_LT(std::abs(error), 3.0 * p->sigma);  // measured -0.5 us, sigma 6.6 us
