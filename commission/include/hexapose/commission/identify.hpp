@@ -97,8 +97,8 @@ enum class BandLimitModel {
   GroupDelay,
   /// The whole prediction through imu_filter (FilteredImuResidual: the commanded motion
   /// filtered on its sample grid, the deviation through its filtered spline basis over the
-  /// impulse response's span, the default): time offset -5.6 us on seed 4001, about twice the
-  /// solve time of GroupDelay.
+  /// impulse response's span, the default): time offset -5.6 us on seed 4001; 64.9 s wall
+  /// against GroupDelay's 51.2 s there (side by side, load 4).
   Filtered,
 };
 inline constexpr EnumName<BandLimitModel> kBandLimitModelNames[] = {
