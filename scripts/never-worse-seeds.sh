@@ -3,7 +3,7 @@
 # on each scenario x sensor for seeds FIRST..FIRST+N-1 (two at a time, niced), prints per run
 # fused against encoder_fk (position RMS / max [um], rotation RMS / max [urad]) with a `*`
 # on every fused figure above the encoders', then a summary per scenario x sensor.
-# Not a test: 120 runs take a few minutes on this machine.
+# Not a test: 160 runs (the four hexapod scenarios, both IMUs) take a few minutes on this machine.
 #   scripts/never-worse-seeds.sh [HEXAPOSE] [N] [FIRST] [OUTDIR]
 # SCENARIOS and SENSORS (space-separated paths) override the defaults; JOBS the parallelism;
 # EXTRA more estimate flags for every run, e.g. EXTRA="--machine comm/machine.yaml" (with one
@@ -13,7 +13,7 @@ exe=${1:-build/release/apps/hexapose}
 n=${2:-20}
 first=${3:-1}
 out=${4:-$(mktemp -d)}
-scenarios=${SCENARIOS:-"config/scenarios/hexapod-100mm.yaml config/scenarios/hexapod-contour.yaml config/scenarios/commissioning.yaml"}
+scenarios=${SCENARIOS:-"config/scenarios/hexapod-100mm.yaml config/scenarios/hexapod-contour.yaml config/scenarios/commissioning.yaml config/scenarios/hexapod-dwell.yaml"}
 sensors=${SENSORS:-"config/sensors/mems-industrial.yaml config/sensors/navigation-grade.yaml"}
 jobs=${JOBS:-2}
 EXTRA=${EXTRA:-}

@@ -384,8 +384,11 @@ std::vector<std::string> estimateSummaryLines(const CorrectorStatusCounts& statu
                                               const std::string& machine_source) {
   std::vector<std::string> lines;
   char text[512];
-  std::snprintf(text, sizeof text, "machine model: %s; integrity: fused pose published in %lld of %lld cycles",
-                machine_source.c_str(), static_cast<long long>(fused_published), static_cast<long long>(samples));
+  std::snprintf(text, sizeof text,
+                "machine model: %s; integrity: fused pose published in %lld of %lld cycles; stationary (held at "
+                "rest) in %lld",
+                machine_source.c_str(), static_cast<long long>(fused_published), static_cast<long long>(samples),
+                static_cast<long long>(last != nullptr ? last->stationary_cycles : 0));
   lines.emplace_back(text);
   std::string statuses = "statuses:";
   for (const CorrectorStatus s : enumValues<CorrectorStatus>()) {

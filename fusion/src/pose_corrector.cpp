@@ -74,7 +74,15 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(frozen_encoder_travel) && HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_position) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) && HEXAPOSE_OPTION_POSITIVE(fallback_rate) &&
          HEXAPOSE_OPTION_POSITIVE(max_time_gap) && HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
-         HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction);
+         HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_settle_time) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_command_tolerance) &&
+         HEXAPOSE_OPTION_IN_RANGE(stationary_window, 2, StationaryDetector::kMaxWindow + 1, "in [2, 512] samples") &&
+         HEXAPOSE_OPTION_FINITE(stationary_threshold_z) &&
+         HEXAPOSE_OPTION_IN_RANGE(stationary_exit_z, stationary_threshold_z, INFINITY, ">= stationary_threshold_z") &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_velocity_sigma) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_position_walk) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_rotation_walk);
 }
 
 bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options) {
@@ -141,7 +149,8 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
       T_i_p_(geometry_.T_p_i.inverse()),
       g_b_(imu::gravityInBase(geometry.site.latitude_rad, geometry.site.height_m, geometry.R_level_b,
                               geometry.site.gravity)),
-      ekf_(filterOptions(options)) {
+      ekf_(filterOptions(options)),
+      detector_(options.stationary_window, options.stationary_threshold_z, options.stationary_exit_z) {
   // measured axes -> nominal mount axes: f = R_mount (I + S)^-1 f_meas (machine_model.hpp)
   const Mat3 R_mount = expSO3(model_.imu.mount_rotation);
   A_accel_ = R_mount * (Mat3::Identity() + model_.imu.accel_scale_misalignment).inverse();
@@ -261,6 +270,11 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   rejected_streak_ = 0;
   fallback_cycles_ = 0;
   filter_reseeds_ = 0;
+  detector_.reset(true);  // at rest (the precondition): the first window tests it
+  command_still_ = options_.stationary_settle_time;
+  have_last_cmd_ = T_b_p_seed.allFinite();  // the seed is the commanded pose at rest
+  last_T_cmd_ = T_b_p_seed;
+  stationary_cycles_ = 0;
   last_reading_ = lengths;
   travel_.setZero();
   // the seed is the commanded pose at rest: the motors' reference for the drives' play
@@ -351,6 +365,8 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   out->t = raw_sample.t;
   out->status_flags = 0;
   out->filter_reseeds = filter_reseeds_;
+  out->stationary = false;
+  out->stationary_cycles = stationary_cycles_;
   const double dt = raw_sample.t - last_raw_.t;
   if (!(dt > 0.0) || !std::isfinite(raw_sample.t)) {
     fillHeld(out);
@@ -431,11 +447,41 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
         model_.sigma.mount_rotation.maxCoeff() * a_i.norm() + model_.sigma.time_offset * accel_rate_.norm();
     if (std::isfinite(e)) model_accel_density2 = e * e * options_.imu_model_correlation_time;
   }
+  // --- stationarity: the commanded pose held for the settle time and the IMU's window still
+  const bool command_ok = T_b_p_commanded.allFinite();
+  const double tol = options_.stationary_command_tolerance;
+  const bool command_held = command_ok && have_last_cmd_ && (T_b_p_commanded.p - last_T_cmd_.p).norm() <= tol &&
+                            (T_b_p_commanded.R - last_T_cmd_.R).norm() <= std::numbers::sqrt2 * tol;
+  command_still_ = command_held ? command_still_ + dt : 0.0;
+  if (command_ok) {
+    last_T_cmd_ = T_b_p_commanded;
+    have_last_cmd_ = true;
+  }
+  bool stationary = false;
+  if (options_.stationary_updates) {
+    const unsigned faults = (1u << static_cast<unsigned>(CorrectorStatus::ImuFault)) |
+                            (1u << static_cast<unsigned>(CorrectorStatus::ImuSaturated)) |
+                            (1u << static_cast<unsigned>(CorrectorStatus::TimeGap));
+    if (command_still_ <= 0.0 || (out->status_flags & faults) != 0 || reseed) {
+      detector_.reset();
+    } else {
+      const double rate = std::sqrt(1.0 / dt);  // white noise per sample: density sqrt(rate)
+      const bool still = detector_.push(input.f_i / (options_.ekf.accel_noise_density * rate),
+                                        input.w_i / (options_.ekf.gyro_noise_density * rate));
+      stationary = still && command_still_ >= options_.stationary_settle_time;
+    }
+  }
+  out->stationary = stationary;
+  if (stationary) ++stationary_cycles_;
+  out->stationary_cycles = stationary_cycles_;
+
   if (reseed) {
     // Never integrate blindly over a long gap: restart the pose at the encoder FK.
     ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
                     10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
-  } else if (ekf_.propagate(sample, g_b_, q_scale, model_accel_density2) != EkfStatus::Ok) {
+  } else if ((stationary ? ekf_.propagateStationary(sample, options_.stationary_position_walk,
+                                                    options_.stationary_rotation_walk)
+                         : ekf_.propagate(sample, g_b_, q_scale, model_accel_density2)) != EkfStatus::Ok) {
     fillHeld(out);
     out->T_b_p_fused = last_T_fk_;
     out->p_b_tcp = last_T_fk_.act(geometry_.p_p_tcp);
@@ -447,7 +493,6 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
 
   // --- the commanded pose: sag feed-forward, the drives' play (backlash dead band)
   Eigen::Matrix<bool, 6, 1> in_deadband = Eigen::Matrix<bool, 6, 1>::Constant(false);
-  const bool command_ok = T_b_p_commanded.allFinite();
   StrutLengths l_commanded = last_commanded_;
   Mat66 J_cmd;
   if (command_ok) {
@@ -496,23 +541,30 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   Mat66 J;
   inverseKinematics(geometry_, T_pred, nullptr, &J);
   if (model_.flex.enabled()) {
-    const PlatformLoad pl =
-        platformLoadFromImu(R_p_i * (sample.f_i - x.bias.b_a), w_p, dw_p, geometry_.T_p_i.p, model_.flex.p_p_cg);
+    // At rest the load is gravity alone, R_b_p^T (-g_b) at the filter's attitude: the static
+    // flex follows neither the accelerometer's noise nor its bias (d flex / d b_a = 0).
+    const PlatformLoad pl = stationary ? platformLoadFromImu(T_pred.R.transpose() * (-g_b_), Vec3::Zero(), Vec3::Zero(),
+                                                             geometry_.T_p_i.p, model_.flex.p_p_cg)
+                                       : platformLoadFromImu(R_p_i * (sample.f_i - x.bias.b_a), w_p, dw_p,
+                                                             geometry_.T_p_i.p, model_.flex.p_p_cg);
     StrutLengths flex_static;
-    const bool flex_ok = strutFlex(model_.flex, J, pl, &flex_static) &&
-                         strutFlexAccelJacobian(model_.flex, J, R_p_i, &load.d_flex_d_accel_bias) &&
-                         flex_static.allFinite();
+    bool flex_ok = strutFlex(model_.flex, J, pl, &flex_static) && flex_static.allFinite();
+    if (stationary) {
+      load.d_flex_d_accel_bias.setZero();
+    } else {
+      flex_ok = flex_ok && strutFlexAccelJacobian(model_.flex, J, R_p_i, &load.d_flex_d_accel_bias);
+    }
     if (flex_ok) {
       flex_rate_ += alpha * ((flex_static - last_flex_static_) / dt - flex_rate_);
       last_flex_static_ = flex_static;
       // spring-damper: k x + c x' = F, so x = F/k - (c/k) d/dt(F/k) to first order
       load.flex = flex_static - model_.flex.damping_time.cwiseProduct(flex_rate_);
       // the accelerometer's white noise per sample, through the flex model
-      const double s_f = options_.ekf.accel_noise_density * std::sqrt(1.0 / dt);
+      const double s_f = stationary ? 0.0 : options_.ekf.accel_noise_density * std::sqrt(1.0 / dt);
       // what the machine model applies but does not estimate enters with its prior: the mount
       // rotation tilts the specific force, the lever arm moves it, the time offset shifts the
       // flex in time (all first order)
-      const double s_mount = model_.sigma.mount_rotation.maxCoeff() * pl.f_p_cg.norm();
+      const double s_mount = stationary ? 0.0 : model_.sigma.mount_rotation.maxCoeff() * pl.f_p_cg.norm();
       const double s_lever = model_.sigma.lever_arm.maxCoeff() * (dw_p.norm() + w_p.squaredNorm());
       const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
       variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
@@ -557,6 +609,13 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     if (side_[k] == 0) continue;  // taken up: the offset is the half play, learned here
     half_play_[k] = std::max(0.0, side_[k] * ekf_.x().backlash[k]);
     half_play_sigma_[k] = std::sqrt(ekf_.covariance()(strut_ekf::kBacklash + k, strut_ekf::kBacklash + k));
+  }
+  if (stationary) {
+    // at rest: zero velocity, and the IMU sample (without the lead, which adds only noise
+    // here) as a measurement of its biases and of the attitude
+    const double rate = std::sqrt(1.0 / dt);
+    ekf_.updateStationary(calibrated(input), g_b_, options_.stationary_velocity_sigma,
+                          options_.ekf.gyro_noise_density * rate, options_.ekf.accel_noise_density * rate);
   }
   int skipped = 0, rejected = 0;  // skipped: left out for a cause (a NaN, a frozen encoder), not the dead band
   for (int k = 0; k < 6; ++k) {

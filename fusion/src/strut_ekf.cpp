@@ -142,6 +142,93 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   return EkfStatus::Ok;
 }
 
+EkfStatus StrutEkf::propagateStationary(const imu::ImuSample& sample, double position_walk,
+                                        double rotation_walk) noexcept {
+  const double dt = sample.t - last_sample_.t;
+  if (!(dt > 0.0) || !std::isfinite(dt)) return EkfStatus::BadTimeStep;
+  Phi_.setIdentity();
+  const EkfOptions& o = options_.nav;
+  const double qp = position_walk * position_walk * dt;
+  const double qr = rotation_walk * rotation_walk * dt;
+  const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
+  const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
+  for (int k = 0; k < 3; ++k) {
+    P_(kTheta + k, kTheta + k) += qr;
+    P_(kPos + k, kPos + k) += qp;
+    P_(kAccelBias + k, kAccelBias + k) += qba;
+    P_(kGyroBias + k, kGyroBias + k) += qbg;
+  }
+  const double qb = options_.backlash_random_walk * options_.backlash_random_walk * dt;
+  const double qc = options_.compliance_random_walk * options_.compliance_random_walk * dt;
+  for (int k = 0; k < 6; ++k) {
+    P_(kBacklash + k, kBacklash + k) += qb;
+    P_(kCompliance + k, kCompliance + k) += qc;
+  }
+  P_(kTimeOffset, kTimeOffset) += options_.time_offset_random_walk * options_.time_offset_random_walk * dt;
+  x_.nav.t = sample.t;
+  last_sample_ = sample;
+  return EkfStatus::Ok;
+}
+
+bool StrutEkf::scalarUpdate(const RowS& h, double r, double variance, const ConsiderMask& consider) noexcept {
+  VecS PHt = VecS::Zero();
+  for (int j = 0; j < kStates; ++j) {
+    if (h[j] != 0.0) PHt += P_.col(j) * h[j];
+  }
+  const double S = h.dot(PHt) + variance;
+  if (!(S > 0.0) || !std::isfinite(S) || !std::isfinite(r)) return false;
+  VecS K = PHt / S;
+  for (int j = 0; j < kStates; ++j) {
+    if (consider[j]) K[j] = 0.0;
+  }
+  for (int j = 0; j < kStates; ++j) {
+    if (consider[j]) {
+      P_.col(j) -= K * PHt[j];
+    } else {
+      P_.col(j) -= PHt * K[j];
+    }
+  }
+  x_ = retract(x_, K * r);
+  return true;
+}
+
+int StrutEkf::updateStationary(const imu::ImuSample& sample, const Vec3& g_b, double velocity_sigma, double gyro_sigma,
+                               double accel_sigma) noexcept {
+  int used = 0;
+  RowS h;
+  if (velocity_sigma > 0.0) {  // ZUPT: 0 = v_b_i + n
+    for (int k = 0; k < 3; ++k) {
+      h.setZero();
+      h[kVel + k] = 1.0;
+      used += scalarUpdate(h, -x_.nav.v_b_i[k], velocity_sigma * velocity_sigma, consider_) ? 1 : 0;
+    }
+  }
+  if (gyro_sigma > 0.0) {  // ZARU: w = b_g + n
+    for (int k = 0; k < 3; ++k) {
+      h.setZero();
+      h[kGyroBias + k] = 1.0;
+      used += scalarUpdate(h, sample.w_i[k] - x_.bias.b_g[k], gyro_sigma * gyro_sigma, consider_) ? 1 : 0;
+    }
+  }
+  if (accel_sigma > 0.0) {  // f = R^T (-g) + b_a + n; R Exp(dtheta): d f / d dtheta = [R^T (-g)]x
+    // Only the bias moves (every other state a consider state of this update): the attitude's
+    // uncertainty enters the gain, but a tilt the encoders measure a thousand times better is
+    // not pulled by this bias-contaminated one, directly or through its correlations.
+    ConsiderMask consider = ConsiderMask::Constant(true);
+    consider.segment<3>(kAccelBias).setConstant(false);
+    for (int k = 0; k < 3; ++k) {
+      const Vec3 u = x_.nav.R_b_i.transpose() * (-g_b);
+      const Mat3 U = hat(u);
+      h.setZero();
+      h.segment<3>(kTheta) = U.row(k);
+      h[kAccelBias + k] = 1.0;
+      used += scalarUpdate(h, sample.f_i[k] - u[k] - x_.bias.b_a[k], accel_sigma * accel_sigma, consider) ? 1 : 0;
+    }
+  }
+  P_ = 0.5 * (P_ + P_.transpose());
+  return used;
+}
+
 int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
                            const StrutLoadInput& load, StrutLengths* nis) noexcept {
   if (options_.keep_prior) {

@@ -24,6 +24,7 @@ const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
 struct Outcome {
   std::vector<fusion::ErrorRow> rows;
   fusion::PipelineResult result;
+  std::vector<Pose> T_b_p_commanded;  ///< of samples 0..n-1 (result.samples[k] is sample k + 1)
   const fusion::ErrorRow& row(const std::string& id) const {
     for (const auto& r : rows) {
       if (r.id == id) return r;
@@ -40,6 +41,7 @@ Outcome estimate(const sim::HexapodScenario& scenario, uint64_t seed) {
                                  {run.imu, run.encoders, run.T_b_p_commanded});
   EXPECT_TRUE(o.result.ok()) << o.result.message;
   o.rows = fusion::errorTable(scenario.geometry, o.result, run.T_b_p, run.T_b_p_commanded, scenario.sample_rate_hz);
+  o.T_b_p_commanded = run.T_b_p_commanded;
   return o;
 }
 
@@ -79,6 +81,19 @@ TEST(Estimator, NeverWorseOnContourAndCommissioningSlow) {
     ASSERT_TRUE(config.hexapod);
     for (const uint64_t seed : {config.seed, uint64_t{7}, uint64_t{11}}) {
       const Outcome o = estimate(*config.hexapod, seed);
+      // the contour never stops once it has started (its command moves by more than the
+      // stationarity's tolerance per cycle): never stationary from there on
+      if (std::string(name) == "hexapod-contour.yaml") {
+        const double tolerance = fusion::CorrectorOptions{}.stationary_command_tolerance;
+        bool started = false;
+        int stationary = 0;
+        for (size_t k = 0; k < o.result.samples.size(); ++k) {
+          started = started || poseError(o.T_b_p_commanded[k], o.T_b_p_commanded[k + 1]).norm() > tolerance;
+          stationary += started && o.result.samples[k].output.stationary ? 1 : 0;
+        }
+        EXPECT_TRUE(started);
+        EXPECT_EQ(stationary, 0) << seed;
+      }
       EXPECT_LE(o.row("fused").position_rms, o.row("encoder_fk").position_rms) << name << " " << seed;
       EXPECT_LE(o.row("fused").position_max, o.row("encoder_fk").position_max) << name << " " << seed;
       EXPECT_LE(o.row("fused").rotation_rms, o.row("encoder_fk").rotation_rms) << name << " " << seed;
@@ -114,6 +129,80 @@ TEST(Estimator, NeverWorseThanTheEncodersWithTheNavigationGradeImu) {
     // and not by falling back (before: 12.0-12.4 um): the filter itself is published
     EXPECT_LE(fused.position_rms, 0.5 * enc.position_rms) << what;
   }
+}
+
+// A minute at rest (hexapod-dwell): the encoder reading is constant, and before the stationary
+// updates the filter jittered around it (nominal MEMS: 3.23 / 3.99 um against the encoders'
+// constant 3.22, 12.80 / 16.27 urad against 12.74). Held at rest it converges: measured
+// 3.2199 / 3.2199 um, 12.7379 / 12.7379 urad with either IMU (encoders 3.2202, 12.7379).
+TEST(Estimator, AStaticDwellIsHeldAndNeverWorseThanTheEncodersWithEitherImu) {
+  const io::ScenarioConfig config = io::loadScenario(kConfig + "/scenarios/hexapod-dwell.yaml");
+  ASSERT_TRUE(config.hexapod);
+  for (const char* sensor : {"mems-industrial", "navigation-grade"}) {
+    sim::HexapodScenario scenario = *config.hexapod;
+    scenario.imu = io::loadSensor(kConfig + "/sensors/" + sensor + ".yaml").imu;
+    const Outcome o = estimate(scenario, config.seed);
+    const fusion::ErrorRow& enc = o.row("encoder_fk");
+    const fusion::ErrorRow& fused = o.row("fused");
+    EXPECT_LE(fused.position_rms, enc.position_rms) << sensor;
+    EXPECT_LE(fused.position_max, enc.position_max) << sensor;
+    EXPECT_LE(fused.rotation_rms, enc.rotation_rms) << sensor;
+    EXPECT_LE(fused.rotation_max, enc.rotation_max) << sensor;
+    // stationary in every cycle (a reset is at rest), and no jitter left: max within 1 nm of RMS
+    EXPECT_EQ(o.result.samples.back().output.stationary_cycles, static_cast<int64_t>(o.result.samples.size()));
+    EXPECT_LT(fused.position_max - fused.position_rms, 1e-9) << sensor;
+  }
+  // without the stationary updates the MEMS filter follows its own noise (the issue)
+  const sim::HexapodRunResult run = sim::runHexapod(*config.hexapod, config.seed, 0);
+  fusion::CorrectorOptions off = test::nominalOptions(*config.hexapod);
+  off.stationary_updates = false;
+  Outcome o;
+  o.result = fusion::runPipeline(config.hexapod->geometry, off, {run.imu, run.encoders, run.T_b_p_commanded});
+  o.rows = fusion::errorTable(config.hexapod->geometry, o.result, run.T_b_p, run.T_b_p_commanded,
+                              config.hexapod->sample_rate_hz);
+  EXPECT_GT(o.row("fused").position_max, o.row("encoder_fk").position_max + 0.3e-6);
+  EXPECT_EQ(o.result.samples.back().output.stationary_cycles, 0);
+}
+
+// The stationary updates start only once the command has been held for the settle time, after
+// the structure's ringing: at every stationary cycle of hexapod-100mm the true TCP is within
+// 0.1 um of where it comes to rest (the 40 Hz ringing: 0.9 um 0.1 s after the move, 0.04 um at
+// 0.5 s), and the move itself and its first 0.5 s after are never stationary.
+TEST(Estimator, StationaryOnlyAtRestAfterTheRinging) {
+  const sim::HexapodScenario scenario = *io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml").hexapod;
+  const sim::HexapodRunResult run = sim::runHexapod(scenario, 2003, 0);
+  ASSERT_TRUE(run.summary.ok());
+  const fusion::CorrectorOptions options = test::nominalOptions(scenario);
+  const fusion::PipelineResult r =
+      fusion::runPipeline(scenario.geometry, options, {run.imu, run.encoders, run.T_b_p_commanded});
+  ASSERT_TRUE(r.ok());
+  size_t first_move = 0, last_move = 0;  // the samples whose command moved by more than the tolerance
+  for (size_t k = 1; k < run.T_b_p_commanded.size(); ++k) {
+    const Vec6 d = poseError(run.T_b_p_commanded[k - 1], run.T_b_p_commanded[k]);
+    if (d.norm() <= options.stationary_command_tolerance) continue;
+    if (first_move == 0) first_move = k;
+    last_move = k;
+  }
+  ASSERT_GE(first_move, 500u);
+  ASSERT_GT(last_move, first_move);
+  const Vec3 p_rest = run.T_b_p.back().act(scenario.geometry.p_p_tcp);
+  int before = 0, moving = 0, after = 0;
+  for (size_t k = 0; k < r.samples.size(); ++k) {
+    const size_t i = k + 1;  // samples[k] is sample k + 1 of the record
+    if (!r.samples[k].output.stationary) continue;
+    if (i < first_move) {
+      ++before;                        // the rest before the move
+    } else if (i < last_move + 500) {  // the settle time: 500 held cycles
+      ++moving;
+      ADD_FAILURE() << "stationary at sample " << i << ", last move " << last_move;
+    } else {
+      ++after;
+      EXPECT_LT((run.T_b_p[i].act(scenario.geometry.p_p_tcp) - p_rest).norm(), 0.1e-6) << i;
+    }
+  }
+  EXPECT_GT(before, 400);
+  EXPECT_EQ(moving, 0);
+  EXPECT_GT(after, 900);
 }
 
 TEST(Estimator, Hexapod100mmWithTheNominalModel) {
@@ -318,8 +407,10 @@ TEST(Estimator, InconsistentEncodersFallBackToTheEncoderFkAndRecover) {
   int fallback = 0;
   for (int k = 0; k < 400; ++k) {
     r.t += 1e-3;
-    const fusion::CorrectorStatus s = r.step(r.sample(r.t), off, &out);
-    if (s == fusion::CorrectorStatus::EncoderFallback) {
+    r.step(r.sample(r.t), off, &out);
+    // raised, if not returned: held at rest the filter is certain enough to gate the strut
+    // out as well (StrutSkipped, the more severe status)
+    if ((out.status_flags & (1u << static_cast<unsigned>(fusion::CorrectorStatus::EncoderFallback))) != 0) {
       ++fallback;
       EXPECT_FALSE(out.fused_published);
       // the published pose stays within the bound of the encoder FK
@@ -349,6 +440,7 @@ void expectStepAllocatesNothing(const fusion::CorrectorOptions& o, fusion::Corre
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(test::allocationCount() - before, 0u);
   EXPECT_EQ(status, expected);
+  EXPECT_EQ(out.stationary, o.stationary_updates);  // at rest: the held filter and its pseudo-measurements
 }
 
 TEST(Estimator, StepAllocatesNothingWithEveryStageOn) {
@@ -361,7 +453,11 @@ TEST(Estimator, StepAllocatesNothingWithEveryStageOn) {
   o.backlash_consider = true;
   o.imu_model_correlation_time = 0.1;
   o.publish_when_more_certain = true;
+  o.stationary_updates = false;
   expectStepAllocatesNothing(o, fusion::CorrectorStatus::EncoderFallback);
+  // held at rest, five cycles of averaged encoders make the filter more certain than the FK
+  o.stationary_updates = true;
+  expectStepAllocatesNothing(o, fusion::CorrectorStatus::Ok);
 }
 
 }  // namespace

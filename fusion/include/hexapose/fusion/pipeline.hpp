@@ -158,7 +158,8 @@ class ErrorTableAccumulator {
 };
 
 /// Header-comment lines for an estimate record: the integrity monitor's statuses (how many
-/// cycles published the fused pose, how many fell back to the encoder FK) and the final
+/// cycles published the fused pose, how many fell back to the encoder FK, how many were held
+/// at rest: CorrectorOutput::stationary_cycles) and the final
 /// backlash offsets [um] and compliance scales (1 + c_k) the filter identified.
 std::vector<std::string> estimateSummaryLines(const PipelineResult& result, const std::string& machine_source);
 /// The same lines from the counts a PipelineStepper keeps and the last sample's output.

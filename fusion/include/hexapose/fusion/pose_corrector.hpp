@@ -2,7 +2,9 @@
 /// The controller-facing API: once per control cycle (e.g. 1 kHz) it takes the IMU sample,
 /// the six encoder lengths and the commanded pose, and returns the fused platform and TCP
 /// pose, the pose error and the strut-length corrections (paper section 5, figures 11-12):
-///   1. strapdown-propagate the filter (StrutEkf, strut_ekf.hpp) with the IMU sample;
+///   1. strapdown-propagate the filter (StrutEkf, strut_ekf.hpp) with the IMU sample; at rest
+///      (the command held, the IMU's window still: stationary_* options below) hold the pose
+///      instead, and add zero-velocity and zero-rate pseudo-measurements after step 3;
 ///   2. predict each encoder reading from the machine model (machine_model.hpp): the strut
 ///      length of the predicted pose, plus the strut flex the bias-corrected IMU implies
 ///      (lever arm to the CoM, torque term with a band-limited gyro derivative, damping),
@@ -15,10 +17,12 @@
 ///   5. pose error xi with T_fused = T_commanded * Exp(xi) (right perturbation, pose.hpp);
 ///   6. strut corrections dl = IK(T_commanded * Exp(-xi)) - IK(T_commanded), clamped.
 /// step() allocates nothing, throws nothing and logs nothing.
+#include <cstdint>
 #include <string>
 
 #include "hexapose/fusion/ekf.hpp"
 #include "hexapose/fusion/machine_model.hpp"
+#include "hexapose/fusion/stationary_detector.hpp"
 #include "hexapose/fusion/strut_ekf.hpp"
 #include "hexapose/imu/imu_types.hpp"
 #include "hexapose/kinematics/forward.hpp"
@@ -118,6 +122,35 @@ struct CorrectorOptions {
   double strut_length_sigma = 20e-6;
   /// Corrections larger than this [m] on any strut are scaled down to it (status says so).
   double max_strut_correction = 2e-3;
+  /// Stationarity (issue 8, a static dwell): at rest the encoder reading is constant, but a
+  /// filter that integrates the IMU noise into velocity and attitude between updates jitters
+  /// around it (hexapod-dwell, nominal MEMS: +-0.7 um, 3.99 um max against the encoders'
+  /// constant 3.22). A cycle is stationary when the commanded pose has not moved by more than
+  /// stationary_command_tolerance [m, rad] per cycle for stationary_settle_time [s] (the
+  /// structure's ringing after a move is real motion the IMU sees and the encoders miss: on
+  /// the machine-tool plant the 40 Hz mode's envelope falls e-fold in about 0.11 s, to 0.04 um
+  /// at 0.5 s) AND the IMU's variance test over the last stationary_window samples passes
+  /// (StationaryDetector, stationary_detector.hpp: chi-square at the standard normal deviate
+  /// stationary_threshold_z to enter, stationary_exit_z to leave, against the ekf's white-noise
+  /// densities at the sample rate), with no IMU fault, saturation or gap in the cycle. reset()
+  /// is at rest (its precondition): the settle time counts as passed there, and the first
+  /// window tests that stillness instead of waiting to be full. While stationary the filter holds its pose
+  /// and velocity (StrutEkf::propagateStationary: residual motion as random walks of
+  /// stationary_position_walk [m/sqrt(s)] and stationary_rotation_walk [rad/sqrt(s)]) and
+  /// adds the pseudo-measurements of a body at rest (StrutEkf::updateStationary): zero
+  /// velocity with stationary_velocity_sigma [m/s] (about the 40 Hz ringing's velocity left
+  /// after the settle time), the gyro sample as its bias (ZARU) and the accelerometer sample as
+  /// the attitude and its bias, each with its white-noise sigma. The encoders' quantisation is
+  /// then averaged, not followed. stationary_updates = false: the strapdown throughout.
+  bool stationary_updates = true;
+  double stationary_settle_time = 0.5;
+  double stationary_command_tolerance = 1e-9;
+  int stationary_window = 100;
+  double stationary_threshold_z = 3.0;
+  double stationary_exit_z = 5.0;
+  double stationary_velocity_sigma = 1e-5;
+  double stationary_position_walk = 1e-7;
+  double stationary_rotation_walk = 1e-7;
   /// Keep the filter's prior of every update (StrutEkf::priorState / priorCovariance) for an
   /// offline smoother; off in the controller (a 27x27 copy per cycle).
   bool keep_filter_prior = false;
@@ -203,6 +236,10 @@ struct CorrectorOutput {
   /// most severe cause; this keeps the others (e.g. a NaN command during an encoder fallback).
   unsigned status_flags = 0;
   int filter_reseeds = 0;  ///< times the filter was re-seeded from the encoder FK since reset
+  /// This cycle was stationary (CorrectorOptions::stationary_updates): pose held, zero-velocity
+  /// and zero-rate pseudo-measurements applied.
+  bool stationary = false;
+  int64_t stationary_cycles = 0;  ///< stationary cycles since reset
 };
 
 class PoseCorrector {
@@ -278,6 +315,11 @@ class PoseCorrector {
   int rejected_streak_ = 0;                           ///< cycles in a row with every strut outside its gate
   int fallback_cycles_ = 0;                           ///< cycles in a row in the encoder fallback
   int filter_reseeds_ = 0;
+  StationaryDetector detector_;
+  Pose last_T_cmd_;             ///< last finite commanded pose (stationarity)
+  bool have_last_cmd_ = false;  ///< last_T_cmd_ is set
+  double command_still_ = 0.0;  ///< time the commanded pose has been held [s]
+  int64_t stationary_cycles_ = 0;
   bool have_commanded_ = false;
   bool initialised_ = false;
 };

@@ -115,6 +115,25 @@ class StrutEkf {
   EkfStatus propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale = 1.0,
                       double model_accel_density2 = 0.0) noexcept;
 
+  /// The strapdown's place while the platform is known to be at rest (a stationarity
+  /// detector fired, pose_corrector.hpp): the pose and velocity are held, not integrated from
+  /// the IMU sample, so its noise no longer drives them (Phi = I); the pose takes the residual
+  /// motion the detector cannot exclude as random walks of density `position_walk`
+  /// [m/sqrt(s)] and `rotation_walk` [rad/sqrt(s)]; biases and parameters walk as in
+  /// propagate(). The sample is kept as the next propagate()'s start. Ok, or BadTimeStep when
+  /// the sample is not after the last one (state unchanged).
+  EkfStatus propagateStationary(const imu::ImuSample& sample, double position_walk, double rotation_walk) noexcept;
+
+  /// Pseudo-measurements at rest, each a scalar update (after updateStruts, so that the prior
+  /// a smoother keeps is the propagation's): zero velocity (ZUPT, 1-sigma `velocity_sigma`
+  /// [m/s] per axis); the gyro sample as a measurement of its bias, w = b_g + n (ZARU, n of
+  /// 1-sigma `gyro_sigma` [rad/s]); the accelerometer sample as one of the attitude and its
+  /// bias, f = R_b_i^T (-g_b) + b_a + n (`accel_sigma` [m/s^2]; only b_a moves, the rest are
+  /// consider states of this update: the encoders measure the tilt far better). A sigma <= 0 leaves that
+  /// block out. Returns the number of scalar updates applied (a non-finite one is skipped).
+  int updateStationary(const imu::ImuSample& sample, const Vec3& g_b, double velocity_sigma, double gyro_sigma,
+                       double accel_sigma) noexcept;
+
   /// Sequential scalar updates of the struts with finite z and variance > 0; each strut's
   /// normalised innovation squared (NIS, r^2 / S) goes to nis[k] (NaN when skipped), and a
   /// strut whose NIS exceeds the gate is not used. Returns the number of struts used.
@@ -153,6 +172,11 @@ class StrutEkf {
   double lastMahalanobis2() const noexcept { return last_d2_; }
 
  private:
+  using ConsiderMask = Eigen::Matrix<bool, strut_ekf::kStates, 1>;
+  /// One scalar update with row h and innovation r, applied at once (Schmidt: the states in
+  /// `consider` are not moved); false when its innovation variance is not positive and finite.
+  bool scalarUpdate(const RowS& h, double r, double variance, const ConsiderMask& consider) noexcept;
+
   StrutEkfOptions options_;
   StrutFilterState x_;
   imu::ImuSample last_sample_;
@@ -161,7 +185,7 @@ class StrutEkf {
   StrutFilterState x_prior_;
   MatS P_prior_ = MatS::Identity();
   double last_d2_ = 0.0;
-  Eigen::Matrix<bool, strut_ekf::kStates, 1> consider_;  ///< states an update never moves (Schmidt)
+  ConsiderMask consider_;  ///< states an update never moves (Schmidt)
   bool any_consider_ = false;
 };
 
