@@ -157,5 +157,45 @@ TEST(StrutEkf, ModelAccelerationNoiseAndReseedVelocity) {
   EXPECT_EQ(plain.state().v_b_i, Vec3::Zero());
 }
 
+// At rest the pose and velocity are held (the IMU sample drives nothing), only the random walks
+// grow the covariance; the pseudo-measurements take the velocity to zero, the gyro bias to the
+// gyro's reading and the accelerometer bias to f - R^T (-g), without moving the attitude.
+TEST(StrutEkf, StationaryHoldAndPseudoMeasurements) {
+  using namespace fusion::strut_ekf;
+  fusion::StrutFilterState x;
+  x.nav.v_b_i = Vec3(1e-4, -2e-4, 0.5e-4);  // what the strapdown left before the rest
+  x.nav.p_b_i = Vec3(0.01, 0.02, 0.8);
+  const Vec3 g_b(0.0, 0.0, -9.81);
+  imu::ImuSample sample;
+  sample.f_i = Vec3(0.03, -0.02, 9.83);  // gravity plus a bias of (0.03, -0.02, 0.02)
+  sample.w_i = Vec3(1e-3, -5e-4, 2e-4);  // the gyro's bias alone
+  fusion::StrutEkf e{fusion::StrutEkfOptions{}};
+  e.reset(x, sample, Vec3::Constant(0.05), Vec3::Constant(2e-3), StrutLengths::Constant(1e-6), StrutLengths::Zero());
+  const fusion::MatS P0 = e.covariance();
+  imu::ImuSample next = sample;
+  next.t = 1e-3;
+  ASSERT_EQ(e.propagateStationary(next, 1e-7, 2e-7), fusion::EkfStatus::Ok);
+  EXPECT_EQ(e.state().p_b_i, x.nav.p_b_i);
+  EXPECT_EQ(e.state().v_b_i, x.nav.v_b_i);
+  EXPECT_TRUE(e.state().R_b_i.isApprox(x.nav.R_b_i, 0.0));
+  EXPECT_DOUBLE_EQ(e.covariance()(kPos, kPos), P0(kPos, kPos) + 1e-14 * 1e-3);
+  EXPECT_DOUBLE_EQ(e.covariance()(kTheta, kTheta), P0(kTheta, kTheta) + 4e-14 * 1e-3);
+  EXPECT_EQ(e.covariance()(kVel, kVel), P0(kVel, kVel));  // the velocity is held, not integrated
+  EXPECT_EQ(e.lastTransition(), fusion::MatNav::Identity());
+  EXPECT_EQ(e.propagateStationary(next, 1e-7, 2e-7), fusion::EkfStatus::BadTimeStep);  // not after the last
+  const double sigma_w = 1e-3, sigma_f = 1e-2;
+  for (int k = 0; k < 2000; ++k) {
+    next.t += 1e-3;
+    ASSERT_EQ(e.propagateStationary(next, 1e-7, 2e-7), fusion::EkfStatus::Ok);
+    EXPECT_EQ(e.updateStationary(next, g_b, 1e-5, sigma_w, sigma_f), 9);
+  }
+  EXPECT_LT(e.state().v_b_i.norm(), 1e-8);
+  EXPECT_LT((e.bias().b_g - sample.w_i).norm(), 1e-6);
+  EXPECT_LT((e.bias().b_a - Vec3(0.03, -0.02, 0.02)).norm(), 1e-4);
+  EXPECT_TRUE(e.state().R_b_i.isApprox(x.nav.R_b_i, 0.0));  // the attitude is not pulled
+  // a sigma of 0 leaves its block out
+  EXPECT_EQ(e.updateStationary(next, g_b, 0.0, 0.0, sigma_f), 3);
+}
+
 }  // namespace
 }  // namespace hexapose
