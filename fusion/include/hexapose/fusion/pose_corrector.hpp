@@ -140,17 +140,21 @@ struct CorrectorOptions {
   /// adds the pseudo-measurements of a body at rest (StrutEkf::updateStationary): zero
   /// velocity with stationary_velocity_sigma [m/s] (about the 40 Hz ringing's velocity left
   /// after the settle time), the gyro sample as its bias (ZARU) and the accelerometer sample as
-  /// the attitude and its bias, each with its white-noise sigma. The encoders' quantisation is
-  /// then averaged, not followed. stationary_updates = false: the strapdown throughout.
+  /// its bias (the attitude left to the encoders), each with its white-noise sigma; the static
+  /// flex is predicted from gravity at the filter's attitude, not from the noisy sample. The
+  /// encoders' quantisation is then averaged, not followed (measured: the dwell's fused pose
+  /// the encoders' FK through the model, 3.2185 / 3.2185 um; hexapod-100mm nominal MEMS
+  /// 3.68 / 9.92 -> 3.18 / 9.23 um, the rests before and after its move held).
+  /// stationary_updates = false: the strapdown throughout (the behaviour before).
   bool stationary_updates = true;
-  double stationary_settle_time = 0.5;
-  double stationary_command_tolerance = 1e-9;
-  int stationary_window = 100;
-  double stationary_threshold_z = 3.0;
-  double stationary_exit_z = 5.0;
-  double stationary_velocity_sigma = 1e-5;
-  double stationary_position_walk = 1e-7;
-  double stationary_rotation_walk = 1e-7;
+  double stationary_settle_time = 0.5;         ///< [s]
+  double stationary_command_tolerance = 1e-9;  ///< per cycle [m] on p, [rad] on R
+  int stationary_window = 100;                 ///< [samples], 2..512
+  double stationary_threshold_z = 3.0;         ///< enter [-]
+  double stationary_exit_z = 5.0;              ///< leave [-], >= stationary_threshold_z
+  double stationary_velocity_sigma = 1e-5;     ///< [m/s]
+  double stationary_position_walk = 1e-7;      ///< [m/sqrt(s)]
+  double stationary_rotation_walk = 1e-7;      ///< [rad/sqrt(s)]
   /// Keep the filter's prior of every update (StrutEkf::priorState / priorCovariance) for an
   /// offline smoother; off in the controller (a 27x27 copy per cycle).
   bool keep_filter_prior = false;
