@@ -206,7 +206,10 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   if (model_.flex.enabled() || model_.sag.enabled()) {
     Mat66 J;
     inverseKinematics(geometry_, T_b_p, nullptr, &J);
-    const Vec3 f_p = geometry_.T_p_i.R * (cal.f_i - b.b_a);
+    // reset is at rest (its precondition): with the stationary updates on, the load is gravity
+    // at the FK's attitude, as the held filter predicts it, not the one noisy, biased sample
+    const Vec3 f_p =
+        options_.stationary_updates ? Vec3(T_b_p.R.transpose() * (-g_b_)) : Vec3(geometry_.T_p_i.R * (cal.f_i - b.b_a));
     const PlatformLoad load =
         platformLoadFromImu(f_p, Vec3::Zero(), Vec3::Zero(), geometry_.T_p_i.p, model_.flex.p_p_cg);
     StrutLengths flex, sag;
@@ -603,7 +606,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       ++deadband;
     }
   }
-  out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis);
+  out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis, stationary);
   ekf_.clampBacklash(half_play_ + 3.0 * half_play_sigma_);
   for (int k = 0; k < 6; ++k) {
     if (side_[k] == 0) continue;  // taken up: the offset is the half play, learned here

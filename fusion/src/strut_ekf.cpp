@@ -230,7 +230,10 @@ int StrutEkf::updateStationary(const imu::ImuSample& sample, const Vec3& g_b, do
 }
 
 int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
-                           const StrutLoadInput& load, StrutLengths* nis) noexcept {
+                           const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash) noexcept {
+  ConsiderMask consider = consider_;
+  if (hold_backlash) consider.segment<6>(kBacklash).setConstant(true);
+  const bool any_consider = any_consider_ || hold_backlash;
   if (options_.keep_prior) {
     x_prior_ = x_;
     P_prior_ = P_;
@@ -263,17 +266,17 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     last_d2_ = std::max(last_d2_, d2);
     if (!(d2 <= options_.strut_gate_chi2)) continue;
     VecS K = PHt / S;
-    if (any_consider_) {
+    if (any_consider) {
       // Schmidt update: K = [K_x; 0], P - K (P h^T)^T - (P h^T) K^T + K S K^T. Column j
       // outside the consider set (K_j = PHt_j / S) loses PHt K_j, column j inside it
       // (K_j = 0) loses K PHt_j: P_cc stays, each cross covariance is corrected once, at the
       // cost of the ordinary rank-one update.
       for (int j = 0; j < kStates; ++j) {
-        if (consider_[j]) K[j] = 0.0;
+        if (consider[j]) K[j] = 0.0;
       }
       dx += K * r;
       for (int j = 0; j < kStates; ++j) {
-        if (consider_[j]) {
+        if (consider[j]) {
           P_.col(j) -= K * PHt[j];
         } else {
           P_.col(j) -= PHt * K[j];

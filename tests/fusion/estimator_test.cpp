@@ -238,6 +238,9 @@ TEST(Estimator, ExactDataGiveTheExactPoseWithAllStatesOn) {
   options.strut_length_sigma = 0.3e-6;
   options.ekf.accel_noise_density = 1e-4;
   options.ekf.gyro_noise_density = 1e-5;
+  // the start is the trajectory's turning point (velocity zero, 2 m/s^2), not a rest: a reset
+  // with the stationary updates takes the load at reset for gravity alone
+  options.stationary_updates = false;
   fusion::PoseCorrector corrector(g, options);
   // the drives' play as the model has it (5 um: the reading follows the motor l + flex only
   // with the play taken up on one side), centred at the start

@@ -137,8 +137,10 @@ class StrutEkf {
   /// Sequential scalar updates of the struts with finite z and variance > 0; each strut's
   /// normalised innovation squared (NIS, r^2 / S) goes to nis[k] (NaN when skipped), and a
   /// strut whose NIS exceeds the gate is not used. Returns the number of struts used.
+  /// `hold_backlash`: the backlash offsets are consider states of this update (at rest an
+  /// offset is indistinguishable from a pose offset: it is left to the pose, as the encoders do).
   int updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
-                   const StrutLoadInput& load, StrutLengths* nis) noexcept;
+                   const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash = false) noexcept;
 
   /// A new backlash offset for strut k (after a reversal): value, 1-sigma, correlations cut.
   void reseedBacklash(int k, double value, double sigma) noexcept;
