@@ -141,9 +141,10 @@ struct CorrectorOptions {
   /// velocity with stationary_velocity_sigma [m/s] (about the 40 Hz ringing's velocity left
   /// after the settle time), the gyro sample as its bias (ZARU) and the accelerometer sample as
   /// its bias (the attitude left to the encoders), each with its white-noise sigma; the static
-  /// flex is predicted from gravity at the filter's attitude, not from the noisy sample. The
+  /// flex is predicted from gravity at the filter's attitude, not from the noisy sample, and the
+  /// backlash offsets are consider states of the strut updates (a pose offset there). The
   /// encoders' quantisation is then averaged, not followed (measured: the dwell's fused pose
-  /// the encoders' FK through the model, 3.2185 / 3.2185 um; hexapod-100mm nominal MEMS
+  /// the encoders' FK through the model, 3.2199 / 3.2199 um; hexapod-100mm nominal MEMS
   /// 3.68 / 9.92 -> 3.18 / 9.23 um, the rests before and after its move held).
   /// stationary_updates = false: the strapdown throughout (the behaviour before).
   bool stationary_updates = true;
