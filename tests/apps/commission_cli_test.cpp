@@ -12,8 +12,8 @@ namespace hexapose {
 namespace {
 
 const std::string kExe = HEXAPOSE_EXE;
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
-const std::string kShort = std::string(HEXAPOSE_SOURCE_DIR) + "/tests/commission/data/commission-short.yaml";
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
+const std::string kShort = HEXAPOSE_SOURCE_DIR "/tests/commission/data/commission-short.yaml";
 
 TEST(CommissionCli, SensorReplacesTheScenariosImuAndPrior) {
   const std::string dir = test::scratchDir("commission-sensor");

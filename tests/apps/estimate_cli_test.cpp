@@ -8,7 +8,7 @@ namespace hexapose {
 namespace {
 
 const std::string kExe = HEXAPOSE_EXE;
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
 
 TEST(EstimateCli, PrintsTheErrorTableAndWritesTheEstimate) {
   const std::string dir = test::scratchDir("estimate");

@@ -9,7 +9,7 @@ namespace hexapose {
 namespace {
 
 const std::string kExe = HEXAPOSE_EXE;
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
 const std::string kGeometry = kConfig + "/hexapods/machine-tool.yaml";
 
 class KinematicsCli : public ::testing::Test {

@@ -12,7 +12,7 @@ namespace hexapose {
 namespace {
 
 const std::string kExe = HEXAPOSE_EXE;
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
 
 std::string replaceAll(std::string s, const std::string& from, const std::string& to) {
   for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p + to.size())) s.replace(p, from.size(), to);

@@ -492,7 +492,7 @@ int staticSplit(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  const std::string dir = std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/";
+  const std::string dir = HEXAPOSE_SOURCE_DIR "/config/scenarios/";
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](const char* flag) -> const char* {

@@ -100,7 +100,7 @@ RunFigures runOne(const sim::HexapodScenario& scenario, uint64_t seed, bool draw
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario_path = std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml";
+  std::string scenario_path = HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml";
   std::string sensor;
   int seeds = 50;
   bool as_built = false;

@@ -262,7 +262,7 @@ int run(const std::string& scenario_path, const std::string& sensor_path, long l
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario = std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml";
+  std::string scenario = HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml";
   std::string sensor;
   long long seed = 2003;
   bool ringing = false;

@@ -15,8 +15,7 @@ namespace {
 
 /// hexapod-100mm with shorter rests (the move itself is unchanged): about 1.1 s at 1 kHz.
 experiments::SimulatedEstimate shortMove() {
-  const io::ScenarioConfig config =
-      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml");
+  const io::ScenarioConfig config = io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml");
   sim::HexapodScenario s = *config.hexapod;
   s.rest_before = 0.2;
   s.moves.at(0).dwell = 0.3;

@@ -14,7 +14,7 @@ using namespace hexapose;
 namespace {
 
 sim::StrutBedScenario strut100() {
-  return *io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/strut-100mm.yaml").strut_bed;
+  return *io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/strut-100mm.yaml").strut_bed;
 }
 
 TEST(PaperAblation, EveryListedTermIsKnownAndAnUnknownOneChangesNothing) {

@@ -85,8 +85,7 @@ experiments::EstimateSource sourceOf(io::RecordedExperimentReader& files) {
 }
 
 TEST(StreamedEstimate, AMalformedRowDeepInTheRecordStopsAfterTheRowsBeforeIt) {
-  const io::ScenarioConfig config =
-      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml");
+  const io::ScenarioConfig config = io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml");
   sim::HexapodScenario scenario = *config.hexapod;
   scenario.rest_before = 0.2;
   scenario.moves.at(0).dwell = 0.3;
@@ -134,8 +133,7 @@ TEST(StreamedEstimate, AMalformedRowDeepInTheRecordStopsAfterTheRowsBeforeIt) {
 // smoothed before the error stops the run, so smoothed.csv too holds every row before it
 // (issue 15: nothing lost), then the same trailer.
 TEST(StreamedEstimate, WithTheSmootherEveryRowBeforeAMalformedOneIsSmoothedAndWritten) {
-  const io::ScenarioConfig config =
-      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/hexapod-100mm.yaml");
+  const io::ScenarioConfig config = io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml");
   const experiments::SimulatedEstimate e = experiments::simulateForEstimate(*config.hexapod, config.seed);
   ASSERT_TRUE(e.ok) << e.message;
   const long bad_line = 2002;  // data row 2000, inside a smoother window (windows close at rests after 2 s)

@@ -19,7 +19,7 @@
 namespace hexapose {
 namespace {
 
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
 
 struct Outcome {
   std::vector<fusion::ErrorRow> rows;

@@ -18,7 +18,7 @@ namespace hexapose {
 namespace {
 using namespace fusion::strut_ekf;
 
-const std::string kConfig = std::string(HEXAPOSE_SOURCE_DIR) + "/config";
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
 
 // --- linear-Gaussian case: one axis, constant velocity, position measured -----------------
 // x_k = (p, v), x_{k+1} = F x_k + w (Q full rank), z_k = p_k + n. The Kalman filter's prior,

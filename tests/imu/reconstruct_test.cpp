@@ -174,8 +174,7 @@ namespace hexapose::imu {
 namespace {
 
 TEST(RestDetect, FindsTheMoveOnSimulatedStrutRuns) {
-  const io::ScenarioConfig c =
-      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/strut-100mm.yaml");
+  const io::ScenarioConfig c = io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/strut-100mm.yaml");
   ASSERT_TRUE(c.strut_bed);
   const sim::StrutBedScenario& s = *c.strut_bed;
   const double t_start = s.rest_before, t_end = s.rest_before + sim::Profile(s.distance, s.profile).duration();

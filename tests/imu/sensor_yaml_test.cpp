@@ -12,7 +12,7 @@
 using namespace hexapose;
 
 namespace {
-const std::string kSensors = std::string(HEXAPOSE_SOURCE_DIR) + "/config/sensors/";
+const std::string kSensors = HEXAPOSE_SOURCE_DIR "/config/sensors/";
 constexpr double kG = 9.80665;
 constexpr double kDeg = std::numbers::pi / 180.0;
 

@@ -103,7 +103,7 @@ TEST(AssemblyModes, PlanarMachineToolHasTheMirrorOfHome) {
 }
 
 TEST(AssemblyModes, ShippedGeneralGeometryFindsHomeDeterministically) {
-  const Geometry g = io::loadGeometry(std::string(HEXAPOSE_SOURCE_DIR) + "/config/hexapods/general.yaml");
+  const Geometry g = io::loadGeometry(HEXAPOSE_SOURCE_DIR "/config/hexapods/general.yaml");
   const StrutLengths l = inverseKinematics(g, g.T_b_p_home);
   const AssemblyModes a = allAssemblyModes(g, l);
   const AssemblyModes b = allAssemblyModes(g, l);

@@ -15,7 +15,7 @@
 namespace hexapose::fk_peers {
 namespace {
 
-Geometry general() { return io::loadGeometry(std::string(HEXAPOSE_SOURCE_DIR) + "/config/hexapods/general.yaml"); }
+Geometry general() { return io::loadGeometry(HEXAPOSE_SOURCE_DIR "/config/hexapods/general.yaml"); }
 
 ScenarioOptions fewPoses(int poses) {
   ScenarioOptions o;

@@ -45,7 +45,7 @@ TEST(ForwardKinematics, RecoversTenThousandPosesFromHome) {
 }
 
 TEST(ForwardKinematics, RecoversPosesOfTheGeneralNonCoplanarGeometry) {
-  const Geometry g = io::loadGeometry(std::string(HEXAPOSE_SOURCE_DIR) + "/config/hexapods/general.yaml");
+  const Geometry g = io::loadGeometry(HEXAPOSE_SOURCE_DIR "/config/hexapods/general.yaml");
   ASSERT_NE(g.B_b.row(2).maxCoeff(), g.B_b.row(2).minCoeff()) << "base joints must not be coplanar";
   const RoundTripStats s = roundTrip(g, 10000, 0.1, 15.0 * std::numbers::pi / 180.0, 2);
   EXPECT_EQ(s.converged, 10000);

@@ -84,8 +84,7 @@ TEST(Excitation, PointToPointWithoutReversalsIsCounted) {
 }
 
 TEST(Excitation, ShippedCommissioningScenarioIsTheDesign) {
-  const io::ScenarioConfig c =
-      io::loadScenario(std::string(HEXAPOSE_SOURCE_DIR) + "/config/scenarios/commissioning.yaml");
+  const io::ScenarioConfig c = io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/commissioning.yaml");
   ASSERT_TRUE(c.hexapod);
   EXPECT_NEAR(c.hexapod->duration(), 60.0, 1e-6);
   EXPECT_FALSE(c.plant_path.empty());

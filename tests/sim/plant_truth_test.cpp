@@ -94,8 +94,9 @@ TEST(PlantTruth, OffCentreCoMRestsWhereStaticsSays) {
 
 TEST(PlantTruth, PerStrutBacklashShowsAsHalfPlayAfterAMove) {
   HexapodScenario s = atRest();
-  s.as_built.backlash = Vec6();
-  *s.as_built.backlash << 3.2e-6, 6.5e-6, 2.4e-6, 7.6e-6, 4.8e-6, 5.5e-6;
+  Vec6 play;
+  play << 3.2e-6, 6.5e-6, 2.4e-6, 7.6e-6, 4.8e-6, 5.5e-6;
+  s.as_built.backlash = play;
   TcpMove m;
   m.position = s.geometry.T_b_p_home.act(s.geometry.p_p_tcp) + Vec3(0.04, 0.02, 0.0);
   m.profile = {ProfileShape::JerkLimited, 1.0, 0.25, 3.0, 60.0};
