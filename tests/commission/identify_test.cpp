@@ -11,18 +11,17 @@
 #include "commission_helpers.hpp"
 #include "hexapose/commission/chunks.hpp"
 #include "hexapose/commission/simulated.hpp"
+#include "sanitized.hpp"
 
 using namespace hexapose;
 using namespace hexapose::testing;
 
 namespace {
 
-// Under AddressSanitizer (the CI's Debug -O1 build) the same checks run on shorter records.
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kSanitized = true;
-#else
-constexpr bool kSanitized = false;
-#endif
+// Under AddressSanitizer (the CI's clang -O1 tree) the same checks run on shorter records.
+// (Until this used sanitized.hpp it tested GCC's __SANITIZE_ADDRESS__ only, so the clang tree
+// ran the full records.)
+using test::kSanitized;
 
 struct Case {
   sim::HexapodScenario scenario;

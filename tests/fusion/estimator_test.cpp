@@ -15,6 +15,7 @@
 #include "hexapose/kinematics/inverse.hpp"
 #include "hexapose/sim/hexapod.hpp"
 #include "nominal_options.hpp"
+#include "sanitized.hpp"
 
 namespace hexapose {
 namespace {
@@ -51,9 +52,10 @@ TEST(Estimator, NeverWorseThanTheEncodersOnEveryShippedHexapodScenario) {
     if (entry.path().extension() != ".yaml") continue;
     const io::ScenarioConfig config = io::loadScenario(entry.path().string());
     if (!config.hexapod) continue;
-    // the two long records (60 s each) run in NeverWorseOnContourAndCommissioningSlow below
+    // the three long records (60 s each) run in NeverWorseOnTheLongRecordsSlow below (the dwell
+    // also in AStaticDwellIsHeld..., shortened under the sanitizers)
     const std::string file = entry.path().filename().string();
-    if (file == "hexapod-contour.yaml" || file == "commissioning.yaml") continue;
+    if (file == "hexapod-contour.yaml" || file == "commissioning.yaml" || file == "hexapod-dwell.yaml") continue;
     ++scenarios;
     for (const uint64_t seed : {config.seed, uint64_t{7}, uint64_t{11}}) {
       const Outcome o = estimate(*config.hexapod, seed);
@@ -70,13 +72,13 @@ TEST(Estimator, NeverWorseThanTheEncodersOnEveryShippedHexapodScenario) {
   EXPECT_GE(scenarios, 1);
 }
 
-// The two 60 s records (Release about 11 s; "Slow": the sanitizer pass skips it). Before the
+// The three 60 s records (Release about 15 s; "Slow": the sanitizer pass skips it). Before the
 // play-operator backlash model this failed: contour maxima 23.2 um / 34.7 urad against the
 // encoders' 21.3 / 31.1; measured after it (seed of the file): contour 5.85 / 11.69 um,
 // 15.6 / 25.0 urad; commissioning 5.51 / 26.9 um, 14.1 / 58.4 urad (encoders 14.8 / 97.3 um,
 // 21.0 / 89.7 urad).
-TEST(Estimator, NeverWorseOnContourAndCommissioningSlow) {
-  for (const char* name : {"hexapod-contour.yaml", "commissioning.yaml"}) {
+TEST(Estimator, NeverWorseOnTheLongRecordsSlow) {
+  for (const char* name : {"hexapod-contour.yaml", "commissioning.yaml", "hexapod-dwell.yaml"}) {
     const io::ScenarioConfig config = io::loadScenario(kConfig + "/scenarios/" + name);
     ASSERT_TRUE(config.hexapod);
     for (const uint64_t seed : {config.seed, uint64_t{7}, uint64_t{11}}) {
@@ -135,11 +137,15 @@ TEST(Estimator, NeverWorseThanTheEncodersWithTheNavigationGradeImu) {
 // updates the filter jittered around it (nominal MEMS: 3.23 / 3.99 um against the encoders'
 // constant 3.22, 12.80 / 16.27 urad against 12.74). Held at rest it converges: measured
 // 3.2199 / 3.2199 um, 12.7379 / 12.7379 urad with either IMU (encoders 3.2202, 12.7379).
+// Under the sanitizers (81 s for the minute) the same checks on 10 s of it.
 TEST(Estimator, AStaticDwellIsHeldAndNeverWorseThanTheEncodersWithEitherImu) {
   const io::ScenarioConfig config = io::loadScenario(kConfig + "/scenarios/hexapod-dwell.yaml");
   ASSERT_TRUE(config.hexapod);
+  sim::HexapodScenario dwell = *config.hexapod;
+  ASSERT_EQ(dwell.moves.size(), 1u);
+  if (test::kSanitized) dwell.moves.back().dwell = 10.0;
   for (const char* sensor : {"mems-industrial", "navigation-grade"}) {
-    sim::HexapodScenario scenario = *config.hexapod;
+    sim::HexapodScenario scenario = dwell;
     scenario.imu = io::loadSensor(kConfig + "/sensors/" + sensor + ".yaml").imu;
     const Outcome o = estimate(scenario, config.seed);
     const fusion::ErrorRow& enc = o.row("encoder_fk");
@@ -153,13 +159,12 @@ TEST(Estimator, AStaticDwellIsHeldAndNeverWorseThanTheEncodersWithEitherImu) {
     EXPECT_LT(fused.position_max - fused.position_rms, 1e-9) << sensor;
   }
   // without the stationary updates the MEMS filter follows its own noise (the issue)
-  const sim::HexapodRunResult run = sim::runHexapod(*config.hexapod, config.seed, 0);
-  fusion::CorrectorOptions off = test::nominalOptions(*config.hexapod);
+  const sim::HexapodRunResult run = sim::runHexapod(dwell, config.seed, 0);
+  fusion::CorrectorOptions off = test::nominalOptions(dwell);
   off.stationary_updates = false;
   Outcome o;
-  o.result = fusion::runPipeline(config.hexapod->geometry, off, {run.imu, run.encoders, run.T_b_p_commanded});
-  o.rows = fusion::errorTable(config.hexapod->geometry, o.result, run.T_b_p, run.T_b_p_commanded,
-                              config.hexapod->sample_rate_hz);
+  o.result = fusion::runPipeline(dwell.geometry, off, {run.imu, run.encoders, run.T_b_p_commanded});
+  o.rows = fusion::errorTable(dwell.geometry, o.result, run.T_b_p, run.T_b_p_commanded, dwell.sample_rate_hz);
   EXPECT_GT(o.row("fused").position_max, o.row("encoder_fk").position_max + 0.3e-6);
   EXPECT_EQ(o.result.samples.back().output.stationary_cycles, 0);
 }
