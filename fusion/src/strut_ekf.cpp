@@ -122,11 +122,23 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   const EkfOptions& o = options_.nav;
   const double qa = (q_scale * o.accel_noise_density * o.accel_noise_density + model_accel_density2) * dt;
   const double qg = q_scale * o.gyro_noise_density * o.gyro_noise_density * dt;
-  const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
-  const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
   for (int k = 0; k < 3; ++k) {
     P_(kTheta + k, kTheta + k) += qg;
     P_(kVel + k, kVel + k) += qa;
+  }
+  addParameterWalks(dt);
+  x_.nav = next;
+  last_sample_ = sample;
+  return EkfStatus::Ok;
+}
+
+// The random walks of the states that are parameters (IMU biases, backlash, compliance, time
+// offset), the same whether the filter propagates or holds at rest.
+void StrutEkf::addParameterWalks(double dt) noexcept {
+  const EkfOptions& o = options_.nav;
+  const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
+  const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
+  for (int k = 0; k < 3; ++k) {
     P_(kAccelBias + k, kAccelBias + k) += qba;
     P_(kGyroBias + k, kGyroBias + k) += qbg;
   }
@@ -137,9 +149,6 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
     P_(kCompliance + k, kCompliance + k) += qc;
   }
   P_(kTimeOffset, kTimeOffset) += options_.time_offset_random_walk * options_.time_offset_random_walk * dt;
-  x_.nav = next;
-  last_sample_ = sample;
-  return EkfStatus::Ok;
 }
 
 EkfStatus StrutEkf::propagateStationary(const imu::ImuSample& sample, double position_walk,
@@ -147,24 +156,13 @@ EkfStatus StrutEkf::propagateStationary(const imu::ImuSample& sample, double pos
   const double dt = sample.t - last_sample_.t;
   if (!(dt > 0.0) || !std::isfinite(dt)) return EkfStatus::BadTimeStep;
   Phi_.setIdentity();
-  const EkfOptions& o = options_.nav;
   const double qp = position_walk * position_walk * dt;
   const double qr = rotation_walk * rotation_walk * dt;
-  const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
-  const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
   for (int k = 0; k < 3; ++k) {
     P_(kTheta + k, kTheta + k) += qr;
     P_(kPos + k, kPos + k) += qp;
-    P_(kAccelBias + k, kAccelBias + k) += qba;
-    P_(kGyroBias + k, kGyroBias + k) += qbg;
   }
-  const double qb = options_.backlash_random_walk * options_.backlash_random_walk * dt;
-  const double qc = options_.compliance_random_walk * options_.compliance_random_walk * dt;
-  for (int k = 0; k < 6; ++k) {
-    P_(kBacklash + k, kBacklash + k) += qb;
-    P_(kCompliance + k, kCompliance + k) += qc;
-  }
-  P_(kTimeOffset, kTimeOffset) += options_.time_offset_random_walk * options_.time_offset_random_walk * dt;
+  addParameterWalks(dt);
   x_.nav.t = sample.t;
   last_sample_ = sample;
   return EkfStatus::Ok;

@@ -178,6 +178,8 @@ class StrutEkf {
   /// One scalar update with row h and innovation r, applied at once (Schmidt: the states in
   /// `consider` are not moved); false when its innovation variance is not positive and finite.
   bool scalarUpdate(const RowS& h, double r, double variance, const ConsiderMask& consider) noexcept;
+  /// Adds the parameter states' random walks over dt to P (propagate and propagateStationary).
+  void addParameterWalks(double dt) noexcept;
 
   StrutEkfOptions options_;
   StrutFilterState x_;
