@@ -92,6 +92,22 @@ TEST(CommissionCosts, EncoderJacobianMatchesAutodiff) {
   }
 }
 
+// The IMU costs' parameter blocks at random: `control_points` spline control points, then
+// b_a, S_a, b_g, S_g, the mount rotation, the lever arm and the time offset.
+std::vector<std::vector<double>> imuParameters(int control_points) {
+  std::vector<std::vector<double>> params;
+  for (int q = 0; q < control_points; ++q) {
+    const Vec6 c = rand<6>(1e-4);
+    params.emplace_back(c.data(), c.data() + 6);
+  }
+  for (auto [n, scale] : {std::pair{3, 1e-2}, {9, 1e-3}, {3, 1e-3}, {9, 1e-3}, {3, 3e-3}, {3, 0.1}, {1, 3e-4}}) {
+    std::vector<double> v(static_cast<size_t>(n));
+    for (double& x : v) x = uni(scale);
+    params.push_back(v);
+  }
+  return params;
+}
+
 TEST(CommissionCosts, ImuJacobianMatchesAutodiff) {
   std::vector<Sample> cmd;
   for (int i = 0; i < 50; ++i) cmd.push_back(randomSample(0.001 * i));
@@ -113,16 +129,7 @@ TEST(CommissionCosts, ImuJacobianMatchesAutodiff) {
     ImuCost analytic(r);
     ceres::AutoDiffCostFunction<ImuResidual, 6, 6, 6, 6, 6, 6, 3, 9, 3, 9, 3, 3, 1> autodiff(
         new ImuResidual(r));  // owned: deleted with it
-    std::vector<std::vector<double>> params;
-    for (int q = 0; q < 5; ++q) {
-      const Vec6 c = rand<6>(1e-4);
-      params.emplace_back(c.data(), c.data() + 6);
-    }
-    for (auto [n, scale] : {std::pair{3, 1e-2}, {9, 1e-3}, {3, 1e-3}, {9, 1e-3}, {3, 3e-3}, {3, 0.1}, {1, 3e-4}}) {
-      std::vector<double> v(static_cast<size_t>(n));
-      for (double& x : v) x = uni(scale);
-      params.push_back(v);
-    }
+    std::vector<std::vector<double>> params = imuParameters(5);
     EXPECT_LT(worstGap(analytic, autodiff, params), 1e-9) << "trial " << trial;
   }
 }
@@ -152,16 +159,7 @@ TEST(CommissionCosts, FilteredImuJacobianMatchesAutodiff) {
     for (int q = 0; q < r.K; ++q) autodiff.AddParameterBlock(6);
     for (int size : {3, 9, 3, 9, 3, 3, 1}) autodiff.AddParameterBlock(size);
     autodiff.SetNumResiduals(6);
-    std::vector<std::vector<double>> params;
-    for (int q = 0; q < r.K; ++q) {
-      const Vec6 c = rand<6>(1e-4);
-      params.emplace_back(c.data(), c.data() + 6);
-    }
-    for (auto [n, scale] : {std::pair{3, 1e-2}, {9, 1e-3}, {3, 1e-3}, {9, 1e-3}, {3, 3e-3}, {3, 0.1}, {1, 3e-4}}) {
-      std::vector<double> v(static_cast<size_t>(n));
-      for (double& x : v) x = uni(scale);
-      params.push_back(v);
-    }
+    std::vector<std::vector<double>> params = imuParameters(r.K);
     EXPECT_LT(worstGap(analytic, autodiff, params), 1e-9) << "trial " << trial;
   }
 }
