@@ -15,21 +15,26 @@ SimulatedEstimate simulateForEstimate(const sim::HexapodScenario& scenario, uint
     return e;
   }
   e.ok = true;
-  e.setup.geometry = scenario.geometry;
-  e.setup.imu_model = scenario.imu;
-  e.setup.rate_hz = scenario.sample_rate_hz;
+  e.setup = simulatedSetup(scenario);
   e.imu = std::move(run.imu);
   e.encoders = std::move(run.encoders);
   e.T_b_p_commanded = std::move(run.T_b_p_commanded);
   e.T_b_p_truth = std::move(run.T_b_p);
+  return e;
+}
+
+EstimateSetup simulatedSetup(const sim::HexapodScenario& scenario) {
+  EstimateSetup setup;
+  setup.geometry = scenario.geometry;
+  setup.imu_model = scenario.imu;
+  setup.rate_hz = scenario.sample_rate_hz;
   // The drawing's values (HexapodScenario::nominal()), never the simulated as-built truth.
   const sim::HexapodNominal drawing = scenario.nominal();
-  e.setup.nominal =
-      fusion::nominalMachineModel(drawing.platform_mass, drawing.platform_inertia, drawing.strut_stiffness,
-                                  drawing.strut_damping, drawing.encoder_backlash, drawing.T_p_i.p);
-  e.setup.nominal.sag = {drawing.sag_mass, drawing.sag_stiffness};
-  e.setup.encoder_resolution = drawing.encoder_resolution;
-  return e;
+  setup.nominal = fusion::nominalMachineModel(drawing.platform_mass, drawing.platform_inertia, drawing.strut_stiffness,
+                                              drawing.strut_damping, drawing.encoder_backlash, drawing.T_p_i.p);
+  setup.nominal.sag = {drawing.sag_mass, drawing.sag_stiffness};
+  setup.encoder_resolution = drawing.encoder_resolution;
+  return setup;
 }
 
 EstimateSetup recordedSetup(const Geometry& geometry, const imu::ImuModel& imu_model, double rate_hz,

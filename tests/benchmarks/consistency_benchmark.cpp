@@ -1,109 +1,67 @@
-// Monte-Carlo consistency of the per-strut estimator (issue 8): over N seeds of a scenario,
-// the average NEES of the 6-D platform pose error (position of p in b, attitude in p) against
-// the filter's own covariance, and the average NIS of each strut's scalar update, each with
-// its two-sided 95 % chi-square band for the mean of N independent runs. A consistent filter
-// has mean NEES 6 and mean NIS 1 inside those bands.
+// Monte-Carlo consistency of the per-strut estimator (issue 8), experiments/consistency.hpp:
+// over N seeds of a scenario, the average NEES of the 6-D platform pose error against the
+// filter's own covariance and the average NIS of each strut's scalar update, each with its
+// two-sided 95 % chi-square band for the mean of N runs, split into the rest-hold cycles and
+// the others.
 //
-//   consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--as-built]
+//   consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N]
+//                         [--plant priors|drawing|as-built] [--as-built] [--zero-prior LIST] [--profile]
 //
-// By default the plant is built exactly to the drawing (the scenario's as_built deviations
-// dropped) and the machine model is the drawing's, with the priors of what such a plant does
-// not have (IMU mount, lever arm, time offset) set to zero: the check is of the filter's noise
-// model, not of the drawing. --as-built keeps the plant file's deviations and the honest
-// priors (the shipped situation). Prints the figures; asserts nothing (a tool, not a test).
-#include <cmath>
+// --plant priors (the default): each seed's plant drawn from the priors the filter states, the
+// honest check. drawing: the plant built to the drawing (the check before; uncertainty the
+// filter carries is never realised). as-built (or --as-built): the plant file's one machine.
+// --zero-prior takes comma-separated names (compliance, inertia, cg, damping, backlash, mount,
+// lever, time) whose sigma is set to zero in the filter's machine model and hence in the draw:
+// each cause measured apart. --profile prints the mean NEES per 0.1 s. Prints the figures;
+// asserts nothing (a tool; tests/fusion/consistency_test.cpp asserts).
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 #include <string>
-#include <vector>
 
-#include "hexapose/fusion/pipeline.hpp"
-#include "hexapose/fusion/pose_corrector.hpp"
+#include "hexapose/experiments/consistency.hpp"
 #include "hexapose/io/scenario_yaml.hpp"
 #include "hexapose/io/sensor_yaml.hpp"
-#include "hexapose/sim/hexapod.hpp"
 
 using namespace hexapose;
 
 namespace {
 
-/// Wilson-Hilferty approximation of the chi-square quantile with k degrees of freedom.
-double chiSquareQuantile(double k, double z) {
-  const double a = 2.0 / (9.0 * k);
-  const double c = 1.0 - a + z * std::sqrt(a);
-  return k * c * c * c;
+bool zeroPrior(const std::string& name, fusion::MachineModel* m) {
+  fusion::MachineModelSigma& s = m->sigma;
+  if (name == "compliance") {
+    s.mass_over_stiffness.setZero();
+  } else if (name == "inertia") {
+    s.inertia_over_mass.setZero();
+  } else if (name == "cg") {
+    s.p_p_cg.setZero();
+  } else if (name == "damping") {
+    s.damping_time.setZero();
+  } else if (name == "backlash") {
+    s.backlash.setZero();
+  } else if (name == "mount") {
+    s.mount_rotation.setZero();
+  } else if (name == "lever") {
+    s.lever_arm.setZero();
+  } else if (name == "time") {
+    s.time_offset = 0.0;
+  } else {
+    return false;
+  }
+  return true;
 }
 
-struct RunFigures {
-  double nees_mean = 0.0;                        ///< over the cycles of one run
-  StrutLengths nis_mean = StrutLengths::Zero();  ///< per strut, over its updates
-  Eigen::Matrix<int, 6, 1> nis_count = Eigen::Matrix<int, 6, 1>::Zero();
-  int cycles = 0;
-};
-
-RunFigures runOne(const sim::HexapodScenario& scenario, uint64_t seed, bool drawing_priors) {
-  RunFigures f;
-  const sim::HexapodRunResult run = sim::runHexapod(scenario, seed, 0);
-  if (!run.summary.ok()) {
-    std::fprintf(stderr, "consistency_benchmark: simulation failed: %s\n", run.summary.message.c_str());
-    std::exit(1);
-  }
-  const sim::HexapodNominal d = scenario.nominal();
-  fusion::CorrectorOptions options;
-  options.ekf = fusion::ekfOptionsFromImuModel(scenario.imu, scenario.sample_rate_hz);
-  options.imu_delay = fusion::imuGroupDelay(scenario.imu, scenario.sample_rate_hz);
-  options.accel_range = scenario.imu.accelerometer.range;
-  options.gyro_range = scenario.imu.gyroscope.range;
-  options.machine = fusion::nominalMachineModel(d.platform_mass, d.platform_inertia, d.strut_stiffness, d.strut_damping,
-                                                d.encoder_backlash, d.T_p_i.p);
-  options.machine.sag = {d.sag_mass, d.sag_stiffness};
-  if (drawing_priors) {
-    options.machine.sigma.mount_rotation.setZero();
-    options.machine.sigma.lever_arm.setZero();
-    options.machine.sigma.time_offset = 0.0;
-  }
-  options.strut_length_sigma = d.encoder_resolution / std::sqrt(12.0);
-  fusion::PoseCorrector corrector(scenario.geometry, options);
-  if (corrector.reset(run.imu[0], run.encoders[0], run.T_b_p_commanded[0]) != fusion::CorrectorStatus::Ok) {
-    std::fprintf(stderr, "consistency_benchmark: reset failed (seed %llu)\n", static_cast<unsigned long long>(seed));
-    std::exit(1);
-  }
-  const Pose T_i_p = scenario.geometry.T_p_i.inverse();
-  double nees_sum = 0.0;
-  for (size_t k = 1; k < run.imu.size(); ++k) {
-    fusion::CorrectorOutput out;
-    corrector.step(run.imu[k], run.encoders[k], run.T_b_p_commanded[k], &out);
-    const Pose& T = run.T_b_p[k];
-    Vec6 e;
-    e << out.T_b_p_filter.p - T.p, logSO3(T.R.transpose() * out.T_b_p_filter.R);
-    // the pose of p from the IMU state: dp_p = dp_i - R_b_i [p_i_p]x dtheta, dphi_p = R_p_i dtheta
-    const auto& P = corrector.ekf().covariance();
-    Eigen::Matrix<double, 6, fusion::strut_ekf::kStates> G =
-        Eigen::Matrix<double, 6, fusion::strut_ekf::kStates>::Zero();
-    G.block<3, 3>(0, fusion::strut_ekf::kPos) = Mat3::Identity();
-    G.block<3, 3>(0, fusion::strut_ekf::kTheta) = -corrector.ekf().state().R_b_i * hat(T_i_p.p);
-    G.block<3, 3>(3, fusion::strut_ekf::kTheta) = scenario.geometry.T_p_i.R;
-    const Eigen::Matrix<double, 6, 6> S = G * P * G.transpose();
-    nees_sum += e.dot(S.ldlt().solve(e));
-    ++f.cycles;
-    for (int i = 0; i < 6; ++i) {
-      if (!std::isfinite(out.nis[i])) continue;
-      f.nis_mean[i] += out.nis[i];
-      ++f.nis_count[i];
-    }
-  }
-  f.nees_mean = nees_sum / f.cycles;
-  for (int i = 0; i < 6; ++i) f.nis_mean[i] /= std::max(1, f.nis_count[i]);
-  return f;
-}
+const char* kUsage =
+    "usage: consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--plant priors|drawing|as-built] "
+    "[--as-built] [--zero-prior compliance,inertia,cg,damping,backlash,mount,lever,time] [--profile]\n";
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string scenario_path = HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml";
-  std::string sensor;
-  int seeds = 50;
-  bool as_built = false;
+  std::string sensor, zero;
+  experiments::ConsistencyOptions options;
+  bool profile = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--scenario" && i + 1 < argc) {
@@ -111,20 +69,34 @@ int main(int argc, char** argv) {
     } else if (a == "--sensor" && i + 1 < argc) {
       sensor = argv[++i];
     } else if (a == "--seeds" && i + 1 < argc) {
-      seeds = std::atoi(argv[++i]);
+      options.seeds = std::atoi(argv[++i]);
+    } else if (a == "--plant" && i + 1 < argc) {
+      const std::string p = argv[++i];
+      if (p == "priors") {
+        options.plant = experiments::ConsistencyPlant::Priors;
+      } else if (p == "drawing") {
+        options.plant = experiments::ConsistencyPlant::Drawing;
+      } else if (p == "as-built") {
+        options.plant = experiments::ConsistencyPlant::AsBuilt;
+      } else {
+        std::fprintf(stderr, "consistency_benchmark: --plant: expected priors, drawing or as-built, got '%s'\n",
+                     p.c_str());
+        return 2;
+      }
     } else if (a == "--as-built") {
-      as_built = true;
+      options.plant = experiments::ConsistencyPlant::AsBuilt;
+    } else if (a == "--zero-prior" && i + 1 < argc) {
+      zero = argv[++i];
+    } else if (a == "--profile") {
+      profile = true;
     } else if (a.rfind("--benchmark_min_time", 0) == 0) {
-      seeds = 2;  // the brief CI run: two seeds, the same code path
+      options.seeds = 2;  // the brief CI run: two seeds, the same code path
     } else {
-      std::fprintf(stderr,
-                   "consistency_benchmark: unknown argument '%s'\nusage: consistency_benchmark [--scenario FILE] "
-                   "[--sensor FILE] [--seeds N] [--as-built]\n",
-                   a.c_str());
+      std::fprintf(stderr, "consistency_benchmark: unknown argument '%s'\n%s", a.c_str(), kUsage);
       return 2;
     }
   }
-  if (seeds < 1) {
+  if (options.seeds < 1) {
     std::fprintf(stderr, "consistency_benchmark: --seeds must be >= 1\n");
     return 2;
   }
@@ -135,29 +107,44 @@ int main(int argc, char** argv) {
       return 2;
     }
     if (!sensor.empty()) io::replaceSensor(&config, sensor);
-    sim::HexapodScenario scenario = *config.hexapod;
-    if (!as_built) scenario.as_built = sim::HexapodAsBuilt{};
-    double nees = 0.0;
-    StrutLengths nis = StrutLengths::Zero();
-    for (int s = 0; s < seeds; ++s) {
-      const RunFigures f = runOne(scenario, static_cast<uint64_t>(s + 1), !as_built);
-      nees += f.nees_mean / seeds;
-      nis += f.nis_mean / seeds;
+    const sim::HexapodScenario& scenario = *config.hexapod;
+    fusion::CorrectorOptions corrector = experiments::consistencyCorrectorOptions(scenario, options.plant);
+    std::stringstream names(zero);
+    for (std::string name; std::getline(names, name, ',');) {
+      if (!zeroPrior(name, &corrector.machine)) {
+        std::fprintf(stderr, "consistency_benchmark: --zero-prior: unknown prior '%s'\n%s", name.c_str(), kUsage);
+        return 2;
+      }
     }
-    // band of the mean of `seeds` runs: chi2(m n, q) / n (each run's time average taken as
-    // one draw of its dimension m: a stated approximation, the cycles of a run are correlated)
-    const double z = 1.959964;
-    const double nees_lo = chiSquareQuantile(6.0 * seeds, -z) / seeds,
-                 nees_hi = chiSquareQuantile(6.0 * seeds, z) / seeds;
-    const double nis_lo = chiSquareQuantile(seeds, -z) / seeds, nis_hi = chiSquareQuantile(seeds, z) / seeds;
-    std::printf("consistency of the estimator: %s, IMU %s, %d seeds, plant %s\n", config.name.c_str(),
-                config.sensor_path.c_str(), seeds,
-                as_built ? "as built (plant file), honest priors" : "built to the drawing, drawing-exact priors");
-    std::printf("mean NEES (6-D pose)  %8.3f   95 %% band [%.3f, %.3f]  %s\n", nees, nees_lo, nees_hi,
-                nees >= nees_lo && nees <= nees_hi ? "inside" : "OUTSIDE");
+    experiments::ConsistencyFigures f;
+    std::string why;
+    if (!experiments::checkConsistency(scenario, corrector, options, &f, &why)) {
+      std::fprintf(stderr, "consistency_benchmark: %s\n", why.c_str());
+      return 1;
+    }
+    const char* plant = options.plant == experiments::ConsistencyPlant::Priors
+                            ? "drawn per seed from the filter's priors"
+                        : options.plant == experiments::ConsistencyPlant::Drawing
+                            ? "built to the drawing, mount / lever arm / time offset priors zeroed"
+                            : "as built (plant file), honest priors";
+    std::printf("consistency of the estimator: %s, IMU %s, %d seeds, plant %s%s%s\n", config.name.c_str(),
+                config.sensor_path.c_str(), options.seeds, plant,
+                zero.empty() ? "" : ", priors zeroed: ", zero.c_str());
+    std::printf("rest-hold cycles %.1f %%\n", 100.0 * f.rest_fraction);
+    std::printf("mean NEES (6-D pose)  %8.3f   95 %% band [%.3f, %.3f]  %-7s  rest %8.3f  moving %8.3f\n", f.nees,
+                f.nees_lo, f.nees_hi, f.neesInside() ? "inside" : "OUTSIDE", f.nees_rest, f.nees_moving);
     for (int i = 0; i < 6; ++i) {
-      std::printf("mean NIS strut %d      %8.3f   95 %% band [%.3f, %.3f]  %s\n", i + 1, nis[i], nis_lo, nis_hi,
-                  nis[i] >= nis_lo && nis[i] <= nis_hi ? "inside" : "OUTSIDE");
+      std::printf("mean NIS strut %d      %8.3f   95 %% band [%.3f, %.3f]  %-7s  rest %8.3f  moving %8.3f\n", i + 1,
+                  f.nis[i], f.nis_lo, f.nis_hi, f.nisInside(i) ? "inside" : "OUTSIDE", f.nis_rest[i], f.nis_moving[i]);
+    }
+    if (profile) {
+      const size_t bin = static_cast<size_t>(0.1 * scenario.sample_rate_hz);
+      for (size_t k = 0; k < f.nees_by_cycle.size(); k += bin) {
+        double s = 0.0;
+        size_t n = 0;
+        for (size_t j = k; j < std::min(k + bin, f.nees_by_cycle.size()); ++j, ++n) s += f.nees_by_cycle[j];
+        std::printf("t %5.2f s  mean NEES %8.3f\n", (k + 1) / scenario.sample_rate_hz, s / n);
+      }
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "consistency_benchmark: %s\n", e.what());

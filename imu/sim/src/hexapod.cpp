@@ -361,6 +361,7 @@ bool HexapodAsBuilt::isValid(std::string* why) const {
     return fail("the IMU lever arm error must be finite and below 0.1 m");
   }
   if (!(imu_time_offset >= 0.0) || !std::isfinite(imu_time_offset)) return fail("the IMU time offset must be >= 0 s");
+  if (!backlash_offset.allFinite()) return fail("the initial backlash offsets must be finite");
   return true;
 }
 
@@ -478,7 +479,7 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
   for (int k = 0; k < 6; ++k) {
     EncoderModel e = s.encoder;
     if (s.as_built.backlash) e.backlash = (*s.as_built.backlash)[k];
-    encoders[k] = Encoder(e);
+    encoders[k] = Encoder(e, s.as_built.backlash_offset[k]);
   }
   const imu::ImuMount mount = trueImuMount(s);
   const double imu_lag = s.as_built.imu_time_offset;

@@ -27,7 +27,7 @@ bool EncoderModel::isValid(std::string* why) const {
 double Encoder::read(double motor) {
   const double half = 0.5 * model_.backlash;
   if (!started_) {
-    play_ = motor;
+    play_ = motor + std::clamp(initial_offset_, -half, half);
     started_ = true;
   } else {
     play_ = std::clamp(play_, motor - half, motor + half);

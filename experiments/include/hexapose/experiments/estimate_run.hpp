@@ -55,6 +55,10 @@ struct SimulatedEstimate {
   std::vector<Pose> T_b_p_commanded, T_b_p_truth;
 };
 
+/// The setup of a simulated experiment: the scenario's drawing (HexapodScenario::nominal()),
+/// never its as-built truth.
+EstimateSetup simulatedSetup(const sim::HexapodScenario& scenario);
+
 /// Runs the plant of `scenario` with `seed` and keeps what an estimator may see.
 SimulatedEstimate simulateForEstimate(const sim::HexapodScenario& scenario, uint64_t seed);
 

@@ -103,6 +103,9 @@ struct HexapodAsBuilt {
   Vec3 imu_mount_rotation = Vec3::Zero();   ///< true IMU axes R_p_i Exp(this) [rad, rotation vector]
   Vec3 imu_lever_arm_error = Vec3::Zero();  ///< true p_p_i - nominal p_p_i [m]
   double imu_time_offset = 0.0;             ///< IMU clock lag (band limit after it) [s], in [0, 1/rate]
+  /// Where each drive's play stands at t = 0: encoder reading - motor side [m], clamped to
+  /// +-backlash_k / 2 (0: centred, as after a reversal of half the play).
+  Vec6 backlash_offset = Vec6::Zero();
   bool isValid(std::string* why) const;
 };
 

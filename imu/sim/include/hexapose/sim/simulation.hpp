@@ -57,12 +57,18 @@ struct EncoderModel {
 /// Running encoder state (hysteresis of the backlash).
 class Encoder {
  public:
-  explicit Encoder(const EncoderModel& model = {}) : model_(model) { HEXAPOSE_ENSURE_VALID(model); }
+  /// `initial_offset` [m]: where the play stands at the first reading (reading - motor side,
+  /// clamped to +-backlash / 2); 0: centred.
+  explicit Encoder(const EncoderModel& model = {}, double initial_offset = 0.0)
+      : model_(model), initial_offset_(initial_offset) {
+    HEXAPOSE_ENSURE_VALID(model);
+  }
   /// The reading for motor-side length `motor` [m].
   double read(double motor);
 
  private:
   EncoderModel model_;
+  double initial_offset_ = 0.0;
   double play_ = 0.0;
   bool started_ = false;
 };
