@@ -4,7 +4,7 @@
 // two-sided 95 % chi-square band for the mean of N runs, split into the rest-hold cycles and
 // the others.
 //
-//   consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N]
+//   consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--first-seed S]
 //                         [--plant priors|drawing|as-built] [--as-built] [--zero-prior LIST] [--profile]
 //
 // --plant priors (the default): each seed's plant drawn from the priors the filter states, the
@@ -52,7 +52,8 @@ bool zeroPrior(const std::string& name, fusion::MachineModel* m) {
 }
 
 const char* kUsage =
-    "usage: consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--plant priors|drawing|as-built] "
+    "usage: consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--first-seed S] "
+    "[--plant priors|drawing|as-built] "
     "[--as-built] [--zero-prior compliance,inertia,cg,damping,backlash,mount,lever,time] [--profile]\n";
 
 }  // namespace
@@ -70,6 +71,8 @@ int main(int argc, char** argv) {
       sensor = argv[++i];
     } else if (a == "--seeds" && i + 1 < argc) {
       options.seeds = std::atoi(argv[++i]);
+    } else if (a == "--first-seed" && i + 1 < argc) {
+      options.first_seed = std::strtoull(argv[++i], nullptr, 10);
     } else if (a == "--plant" && i + 1 < argc) {
       const std::string p = argv[++i];
       if (p == "priors") {

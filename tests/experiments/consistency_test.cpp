@@ -1,0 +1,77 @@
+// Monte-Carlo consistency of the real-time estimator (issue 8): 50 seeds of hexapod-100mm
+// (2.5 s: rest, a 100 mm move, rest), each seed's plant drawn from the priors the filter
+// states (experiments/consistency.hpp, sim::drawPlant), mean NEES of the 6-D pose and mean NIS
+// of each strut against their 95 % chi-square bands of the mean of 50 runs.
+//
+// What is consistent today, and only that, is asserted (consistency_benchmark measures the
+// rest; the figures and causes are in the issue-8 report): with the flex priors (compliance,
+// CoM, inertia, damping) zeroed in the machine model and hence in the draw, i.e. a filter
+// given an exact flex model,
+//   - the MEMS IMU's mean pose NEES is inside its band (its NIS is not: at rest a constant
+//     encoder reading enters as white noise, its innovations vanish, rest NIS 0.000);
+//   - the navigation-grade IMU's mean NIS of every strut is inside its band (its NEES is not:
+//     4.3, below the band, the filter's pose covariance larger than its errors).
+// With the flex priors stated (the shipped nominal model) neither holds: the compliance prior
+// enters as white noise of the dynamic flex while the true compliance error persists, and it
+// scales only the flex beyond the sag feed-forward, so the static c * sag pose offset is in no
+// covariance; the CoM prior is in none either.
+#include <gtest/gtest.h>
+
+#include "hexapose/experiments/consistency.hpp"
+#include "hexapose/io/scenario_yaml.hpp"
+#include "hexapose/io/sensor_yaml.hpp"
+
+namespace hexapose {
+namespace {
+
+const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
+
+sim::HexapodScenario scenarioWith(const std::string& sensor) {
+  io::ScenarioConfig config = io::loadScenario(kConfig + "/scenarios/hexapod-100mm.yaml");
+  io::replaceSensor(&config, kConfig + "/sensors/" + sensor);
+  return *config.hexapod;
+}
+
+/// The options `estimate` uses, the time offset's prior one the plant can realise, and the flex
+/// model stated exact (its priors zero: the draw then takes the nominal flex).
+fusion::CorrectorOptions exactFlexOptions(const sim::HexapodScenario& scenario) {
+  fusion::CorrectorOptions o =
+      experiments::consistencyCorrectorOptions(scenario, experiments::ConsistencyPlant::Priors);
+  o.machine.sigma.mass_over_stiffness.setZero();
+  o.machine.sigma.p_p_cg.setZero();
+  o.machine.sigma.inertia_over_mass.setZero();
+  o.machine.sigma.damping_time.setZero();
+  return o;
+}
+
+experiments::ConsistencyFigures monteCarlo(const sim::HexapodScenario& scenario,
+                                           const fusion::CorrectorOptions& options) {
+  experiments::ConsistencyOptions mc;
+  mc.plant = experiments::ConsistencyPlant::Priors;
+  mc.seeds = 50;
+  experiments::ConsistencyFigures f;
+  std::string why;
+  EXPECT_TRUE(experiments::checkConsistency(scenario, options, mc, &f, &why)) << why;
+  return f;
+}
+
+TEST(ConsistencySlow, MemsPoseNeesInsideItsBandWithAnExactFlexModel) {
+  const sim::HexapodScenario scenario = scenarioWith("mems-industrial.yaml");
+  const experiments::ConsistencyFigures f = monteCarlo(scenario, exactFlexOptions(scenario));
+  EXPECT_GE(f.nees, f.nees_lo) << "the filter's pose covariance is larger than its errors";
+  EXPECT_LE(f.nees, f.nees_hi) << "the filter's pose covariance is smaller than its errors";
+}
+
+TEST(ConsistencySlow, NavigationGradeStrutNisInsideTheirBandsWithAnExactFlexModel) {
+  const sim::HexapodScenario scenario = scenarioWith("navigation-grade.yaml");
+  const fusion::CorrectorOptions options = exactFlexOptions(scenario);
+  ASSERT_TRUE(options.compliance_consider);  // the holding gyro's configuration (adaptToHoldingGyro)
+  const experiments::ConsistencyFigures f = monteCarlo(scenario, options);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_GE(f.nis[k], f.nis_lo) << "strut " << k + 1;
+    EXPECT_LE(f.nis[k], f.nis_hi) << "strut " << k + 1;
+  }
+}
+
+}  // namespace
+}  // namespace hexapose
