@@ -146,7 +146,9 @@ bool checkConsistency(const sim::HexapodScenario& scenario, const fusion::Correc
   HEXAPOSE_ENSURE_VALID(options);
   ConsistencyFigures f;
   f.seeds = options.seeds;
-  const sim::PlantPriors priors = statedPlantPriors(corrector, scenario);
+  sim::PlantPriors priors = statedPlantPriors(corrector, scenario);
+  priors.draw_imu = options.draw_imu;
+  if (!options.draw_backlash_offset) priors.backlash_offset.setZero();
   for (int s = 0; s < options.seeds; ++s) {
     const uint64_t seed = options.first_seed + static_cast<uint64_t>(s);
     sim::HexapodScenario plant = scenario;

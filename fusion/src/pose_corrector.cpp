@@ -436,7 +436,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   // the first-order low-pass of every derivative below (kinematic acceleration, angular
   // acceleration, flex rate)
   const double alpha = dt / (dt + 1.0 / (2.0 * std::numbers::pi * options_.derivative_cutoff_hz));
-  double model_accel_density2 = 0.0;
+  double model_accel_density2 = 0.0, model_gyro_density2 = 0.0;
   if (options_.imu_model_correlation_time > 0.0 && !reseed) {
     // What the machine model applies to the IMU but does not estimate, in the strapdown: the
     // mount rotation's prior tilts the kinematic acceleration a_i (sigma_mount |a_i|), the
@@ -449,6 +449,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     const double e =
         model_.sigma.mount_rotation.maxCoeff() * a_i.norm() + model_.sigma.time_offset * accel_rate_.norm();
     if (std::isfinite(e)) model_accel_density2 = e * e * options_.imu_model_correlation_time;
+    // the same mount rotation turns the rate about the wrong axes: sigma_mount |w_i|
+    const double e_g = model_.sigma.mount_rotation.maxCoeff() * (sample.w_i - ekf_.bias().b_g).norm();
+    if (std::isfinite(e_g)) model_gyro_density2 = e_g * e_g * options_.imu_model_correlation_time;
   }
   // --- stationarity: the commanded pose held for the settle time and the IMU's window still
   const bool command_ok = T_b_p_commanded.allFinite();
@@ -484,7 +487,8 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
                     10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
   } else if ((stationary ? ekf_.propagateStationary(sample, options_.stationary_position_walk,
                                                     options_.stationary_rotation_walk)
-                         : ekf_.propagate(sample, g_b_, q_scale, model_accel_density2)) != EkfStatus::Ok) {
+                         : ekf_.propagate(sample, g_b_, q_scale, model_accel_density2, model_gyro_density2)) !=
+             EkfStatus::Ok) {
     fillHeld(out);
     out->T_b_p_fused = last_T_fk_;
     out->p_b_tcp = last_T_fk_.act(geometry_.p_p_tcp);

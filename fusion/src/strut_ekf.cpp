@@ -82,7 +82,7 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
 }
 
 EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale,
-                              double model_accel_density2) noexcept {
+                              double model_accel_density2, double model_gyro_density2) noexcept {
   imu::NavState next;
   const imu::StrapdownStatus s = imu::strapdownStep(x_.nav, last_sample_, sample, g_b, &next, x_.bias);
   if (s == imu::StrapdownStatus::NonFinite) return EkfStatus::NonFinite;
@@ -121,7 +121,7 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   }
   const EkfOptions& o = options_.nav;
   const double qa = (q_scale * o.accel_noise_density * o.accel_noise_density + model_accel_density2) * dt;
-  const double qg = q_scale * o.gyro_noise_density * o.gyro_noise_density * dt;
+  const double qg = (q_scale * o.gyro_noise_density * o.gyro_noise_density + model_gyro_density2) * dt;
   for (int k = 0; k < 3; ++k) {
     P_(kTheta + k, kTheta + k) += qg;
     P_(kVel + k, kVel + k) += qa;

@@ -5,15 +5,17 @@
 // the others.
 //
 //   consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--first-seed S]
-//                         [--plant priors|drawing|as-built] [--as-built] [--zero-prior LIST] [--profile]
+//                         [--plant priors|drawing|as-built] [--as-built] [--zero-prior LIST] [--keep-imu]
+//                         [--centred-play] [--profile]
 //
 // --plant priors (the default): each seed's plant drawn from the priors the filter states, the
 // honest check. drawing: the plant built to the drawing (the check before; uncertainty the
 // filter carries is never realised). as-built (or --as-built): the plant file's one machine.
 // --zero-prior takes comma-separated names (compliance, inertia, cg, damping, backlash, mount,
 // lever, time) whose sigma is set to zero in the filter's machine model and hence in the draw:
-// each cause measured apart. --profile prints the mean NEES per 0.1 s. Prints the figures;
-// asserts nothing (a tool; tests/fusion/consistency_test.cpp asserts).
+// each cause measured apart; --keep-imu keeps the sensor file's constant IMU errors (no draw), --centred-play starts
+// every drive's play centred. --profile prints the mean NEES per 0.1 s. Prints the figures; asserts nothing (a tool;
+// tests/fusion/consistency_test.cpp asserts).
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
@@ -54,7 +56,8 @@ bool zeroPrior(const std::string& name, fusion::MachineModel* m) {
 const char* kUsage =
     "usage: consistency_benchmark [--scenario FILE] [--sensor FILE] [--seeds N] [--first-seed S] "
     "[--plant priors|drawing|as-built] "
-    "[--as-built] [--zero-prior compliance,inertia,cg,damping,backlash,mount,lever,time] [--profile]\n";
+    "[--as-built] [--zero-prior compliance,inertia,cg,damping,backlash,mount,lever,time] [--keep-imu] [--centred-play] "
+    "[--profile]\n";
 
 }  // namespace
 
@@ -90,6 +93,10 @@ int main(int argc, char** argv) {
       options.plant = experiments::ConsistencyPlant::AsBuilt;
     } else if (a == "--zero-prior" && i + 1 < argc) {
       zero = argv[++i];
+    } else if (a == "--centred-play") {
+      options.draw_backlash_offset = false;
+    } else if (a == "--keep-imu") {
+      options.draw_imu = false;
     } else if (a == "--profile") {
       profile = true;
     } else if (a.rfind("--benchmark_min_time", 0) == 0) {

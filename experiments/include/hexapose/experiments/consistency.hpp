@@ -49,6 +49,11 @@ struct ConsistencyOptions {
   int seeds = 50;
   uint64_t first_seed = 1;
   double z = 1.959964;  ///< standard normal deviate of the band (two-sided 95 %)
+  /// Priors only: draw the IMU's constant biases and scale / misalignment from the filter's
+  /// priors (true), or keep the sensor file's fixed values (false: a cause measured apart).
+  bool draw_imu = true;
+  /// Priors only: draw where each drive's play stands at t = 0 (true) or start it centred.
+  bool draw_backlash_offset = true;
   bool isValid(std::string* why) const;
 };
 

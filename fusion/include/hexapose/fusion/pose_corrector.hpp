@@ -64,7 +64,10 @@ struct CorrectorOptions {
   /// Correlation time [s] of the IMU model's own errors in the strapdown: the mount
   /// rotation's and the time offset's priors (machine.sigma) times the kinematic acceleration
   /// and its rate, added to the accelerometer noise as a density e sqrt(tau) (pose_corrector.cpp
-  /// derives it). 0 = off (the default): the accelerometer's own noise only.
+  /// derives it), and the mount rotation's prior times the rate, added to the gyro's likewise
+  /// (a misaligned gyro turns the platform's rotation about the wrong axes: on hexapod-contour's
+  /// tilt the navigation-grade gyro otherwise held a 5 mrad misalignment's attitude error against
+  /// the encoders, NIS in the thousands). 0 = off (the default): the IMU's own noise only.
   double imu_model_correlation_time = 0.0;
   /// Estimate the residual IMU-to-encoder time offset (beyond imu_delay + the machine
   /// model's time_offset) as a state, with the model's time_offset sigma as its prior, and

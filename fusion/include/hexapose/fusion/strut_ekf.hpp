@@ -111,9 +111,10 @@ class StrutEkf {
   /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
   /// IMU noise (held samples, gaps, saturation); `model_accel_density2` [m^2/s^3] is added to
   /// the accelerometer's white-noise density squared (the IMU model's own errors, e.g. the
-  /// mount rotation's prior times the acceleration). State unchanged unless Ok.
+  /// mount rotation's prior times the acceleration), `model_gyro_density2` [rad^2/s] likewise
+  /// to the gyro's (the mount rotation's prior times the rate). State unchanged unless Ok.
   EkfStatus propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale = 1.0,
-                      double model_accel_density2 = 0.0) noexcept;
+                      double model_accel_density2 = 0.0, double model_gyro_density2 = 0.0) noexcept;
 
   /// The strapdown's place while the platform is known to be at rest (a stationarity
   /// detector fired, pose_corrector.hpp): the pose and velocity are held, not integrated from
