@@ -14,6 +14,7 @@ namespace {
 
 using Mat66 = Eigen::Matrix<double, 6, 6>;
 using BorderRows = Eigen::Matrix<double, 6, Eigen::Dynamic>;
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
 bool fail(std::string* why, const std::string& message) {
   if (why != nullptr) *why = message;
@@ -66,16 +67,28 @@ bool bandedCovariance(ceres::Problem& problem, const std::vector<double*>& chain
   const int nc = 6 * n;
   const size_t slice = static_cast<size_t>(std::max(options.residuals_per_slice, 1));
   ceres::CRSMatrix J;
+  Eigen::MatrixXd gram;
   for (size_t first = 0; first < residuals.size(); first += slice) {
     eo.residual_blocks.assign(residuals.begin() + static_cast<long>(first),
                               residuals.begin() + static_cast<long>(std::min(residuals.size(), first + slice)));
     if (!problem.Evaluate(eo, nullptr, nullptr, nullptr, &J)) return fail(why, "the Jacobian evaluation failed");
-    for (int r = 0; r < J.num_rows; ++r) {
-      for (int a = J.rows[r]; a < J.rows[r + 1]; ++a) {
-        for (int b = a; b < J.rows[r + 1]; ++b) {
-          int c1 = J.cols[a], c2 = J.cols[b];
+    // The rows of one residual block are consecutive and share their columns: their Gram
+    // matrix at once (a small dense product), then scattered into the band, B and C.
+    for (int r0 = 0; r0 < J.num_rows;) {
+      const int width = J.rows[r0 + 1] - J.rows[r0];
+      const int* cols = J.cols.data() + J.rows[r0];
+      int r1 = r0 + 1;
+      while (r1 < J.num_rows && J.rows[r1 + 1] - J.rows[r1] == width &&
+             std::equal(cols, cols + width, J.cols.data() + J.rows[r1]))
+        ++r1;
+      const Eigen::Map<const RowMajorMatrix> rows(J.values.data() + J.rows[r0], r1 - r0, width);
+      gram.setZero(width, width);
+      gram.selfadjointView<Eigen::Upper>().rankUpdate(rows.transpose());
+      for (int a = 0; a < width; ++a) {
+        for (int b = a; b < width; ++b) {
+          int c1 = cols[a], c2 = cols[b];
           if (c1 > c2) std::swap(c1, c2);
-          const double v = J.values[a] * J.values[b];
+          const double v = gram(a, b);
           if (c2 < nc) {
             const int j1 = c1 / 6, d = c2 / 6 - j1;
             if (d > bw) return fail(why, "a residual reaches further along the chain than the bandwidth");
@@ -90,6 +103,7 @@ bool bandedCovariance(ceres::Problem& problem, const std::vector<double*>& chain
           }
         }
       }
+      r0 = r1;
     }
   }
   J = ceres::CRSMatrix();

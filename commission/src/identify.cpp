@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <unordered_set>
 
 #include "banded_covariance.hpp"
 #include "hexapose/commission/chunks.hpp"
@@ -693,6 +694,28 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
   // Nearly linear (small deviations): start with Gauss-Newton-sized steps.
   sopt.initial_trust_region_radius = 1e12;
   sopt.max_trust_region_radius = 1e16;
+  // The elimination order: the control points in time, then every other block. The deviation
+  // spline makes the information a block band (a residual reaches bandwidth + 1 consecutive
+  // control points) with a dense border (the machine parameters), whose Cholesky factor in this
+  // order fills the band and the border only. Ceres' own choice (AMD over the blocks) factored
+  // more slowly (seed 4001, one run each at load ~6, so noisy: the second pass's linear solver
+  // 25.8 s against 16.6 s; the estimates equal to 5e-12 relative, the sigmas to 3e-10). One
+  // group per control point fixes their order (CAMD keeps the groups' order).
+  {
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    int group = 0;
+    std::unordered_set<const double*> in_chain;
+    for (auto& c : P.control)
+      if (problem.HasParameterBlock(c.data())) {
+        ordering->AddElementToGroup(c.data(), group++);
+        in_chain.insert(c.data());
+      }
+    std::vector<double*> all;
+    problem.GetParameterBlocks(&all);
+    for (double* x : all)
+      if (in_chain.count(x) == 0) ordering->AddElementToGroup(x, group);
+    sopt.linear_solver_ordering = ordering;
+  }
   Blocks start_blocks = P.blocks;
   ceres::Solver::Summary summary;
   for (int pass = 0; pass < options.backlash_passes; ++pass) {
