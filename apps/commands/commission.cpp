@@ -2,12 +2,19 @@
 // (--scenario, --sensor for another IMU; also DIR/truth.yaml) or recorded (--imu --encoders
 // --commanded --geometry --sensor --prior); write DIR/machine.yaml and DIR/prior.yaml, print nominal /
 // identified +- sigma / truth, optionally JSON. --chunk-seconds: chunk by chunk (commission/chunks.hpp).
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <optional>
+
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "cli_lists.hpp"
 #include "common.hpp"
@@ -89,9 +96,25 @@ commission::ChunkSource streamedChunks(const CommissionOptions& o, const commiss
   };
 }
 
+/// One problem over the whole record allocates and frees Ceres' Jacobian and normal-equation
+/// buffers (hundreds of MB) at every solve and covariance slice; glibc serves each from a fresh
+/// mmap, so every use first page-faults and zeroes it. Keeping freed memory in the heap (no
+/// mmap, no trim) made the 60 s commissioning take 53 s of CPU instead of 75 s (seed 4001,
+/// load ~7; the same estimates to the bit; peak RSS 1.31 GB against 1.20 GB). Not for the
+/// chunked runs, whose memory bound is their point.
+void keepFreedMemory() {
+#if defined(__GLIBC__)
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
+#endif
+}
+
 int runCommission(const CommissionOptions& o) {
   if (o.out.empty()) throw io::InputError("--out: the output folder is required");
+  if (!(o.chunk_seconds > 0.0)) keepFreedMemory();
+  const auto record_start = std::chrono::steady_clock::now();
   commission::CommissioningSetup u = o.scenario.empty() ? recorded(o) : simulated(o);
+  const double record_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - record_start).count();
   u.options.band_limit = o.band_limit_model ? commission::BandLimitModel::Filtered
                                             : parseFlag<commission::BandLimitModel>("--band-limit", o.band_limit);
   if (o.knot_spacing > 0.0) u.options.knot_spacing = o.knot_spacing;
@@ -105,18 +128,22 @@ int runCommission(const CommissionOptions& o) {
   if (!u.prior.isValid(&why)) throw io::InputError(o.prior + ": " + why);
   const std::filesystem::path dir = makeOutputDir(o.out);
 
+  const std::clock_t cpu_start = std::clock();
   const commission::IdentifyResult r =
       !chunked ? commission::identifyMachine(u.record, u.prior, u.options)
                : commission::identifyInChunks(
                      o.scenario.empty() ? streamedChunks(o, u) : commission::chunksOf(u.record, o.chunk_seconds),
                      u.prior, u.options, o.max_encoder_gap, o.chunk_every);
+  const double cpu_seconds = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
   if (o.verbose) std::printf("%s\n", r.solver_report.c_str());
   std::printf(
       "hexapose commission: %s; %zu samples (%.1f s) in %d chunk(s), knots every %.1f ms, IMU every %d "
-      "samples\nstatus %s, %d iterations, cost %.4g -> %.4g; %.2f s wall (%.2f s solve, %.2f s covariance)\n",
+      "samples\nstatus %s, %d iterations, cost %.4g -> %.4g; %.2f s wall (%.2f s solve, %.2f s covariance)\n"
+      "identification %.2f s wall, %.2f s CPU (all threads); the record took %.2f s to %s (not counted)\n",
       u.description.c_str(), r.samples, static_cast<double>(r.samples) / u.rate_hz, r.chunks,
       u.options.knot_spacing * 1e3, u.options.imu_decimation, commission::toString(r.status), r.iterations,
-      r.initial_cost, r.final_cost, r.solve_seconds + r.covariance_seconds, r.solve_seconds, r.covariance_seconds);
+      r.initial_cost, r.final_cost, r.solve_seconds + r.covariance_seconds, r.solve_seconds, r.covariance_seconds,
+      r.solve_seconds + r.covariance_seconds, cpu_seconds, record_seconds, o.scenario.empty() ? "read" : "simulate");
   if (r.chunks_skipped > 0) std::printf("%s\n", commission::describeDecimation(r, u.rate_hz, o.chunk_every).c_str());
   if (!r.usable()) {
     std::fprintf(stderr, "hexapose commission: the identification failed: %s\n", r.message.c_str());
