@@ -138,12 +138,12 @@ int runCommission(const CommissionOptions& o) {
   if (o.verbose) std::printf("%s\n", r.solver_report.c_str());
   std::printf(
       "hexapose commission: %s; %zu samples (%.1f s) in %d chunk(s), knots every %.1f ms, IMU every %d "
-      "samples\nstatus %s, %d iterations, cost %.4g -> %.4g; %.2f s wall (%.2f s solve, %.2f s covariance)\n"
-      "identification %.2f s wall, %.2f s CPU (all threads); the record took %.2f s to %s (not counted)\n",
+      "samples\nstatus %s, %d iterations, cost %.4g -> %.4g; identification %.2f s wall (%.2f s solve, %.2f s "
+      "covariance), %.2f s CPU (all threads); the record took %.2f s to %s (not counted)\n",
       u.description.c_str(), r.samples, static_cast<double>(r.samples) / u.rate_hz, r.chunks,
       u.options.knot_spacing * 1e3, u.options.imu_decimation, commission::toString(r.status), r.iterations,
       r.initial_cost, r.final_cost, r.solve_seconds + r.covariance_seconds, r.solve_seconds, r.covariance_seconds,
-      r.solve_seconds + r.covariance_seconds, cpu_seconds, record_seconds, o.scenario.empty() ? "read" : "simulate");
+      cpu_seconds, record_seconds, o.scenario.empty() ? "read" : "simulate");
   if (r.chunks_skipped > 0) std::printf("%s\n", commission::describeDecimation(r, u.rate_hz, o.chunk_every).c_str());
   if (!r.usable()) {
     std::fprintf(stderr, "hexapose commission: the identification failed: %s\n", r.message.c_str());
