@@ -21,6 +21,11 @@ target_include_directories(hexapose_commands PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(hexapose_commands PUBLIC hexapose::io hexapose::imu_fit CLI11::CLI11 nlohmann_json::nlohmann_json Ceres::ceres
   SUNDIALS::kinsol SUNDIALS::nvecserial SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense)
 target_compile_definitions(hexapose_commands PUBLIC HEXAPOSE_VERSION="${PROJECT_VERSION}")  # apps/hexapose.cpp: --version
+# CI time: the ~20 command TUs share one precompiled header of the heavy third-party headers
+# they include (CLI11, Eigen, yaml-cpp, nlohmann-json: 2.8, 1.8, 1.4 and 2.6 s of GCC 12's
+# front end each on their own; estimate.cpp spends 6.8 of its 14.8 s there).
+target_precompile_headers(hexapose_commands PRIVATE <CLI/CLI.hpp> <Eigen/Dense> <yaml-cpp/yaml.h>
+  <nlohmann/json.hpp> <string> <vector>)
 # estimate --closed-loop (issue 10): the plant with the controller in its servo cycle.
 target_link_libraries(hexapose_commands PUBLIC hexapose::experiments)
 # hexapose commission (issue 9, H8): the identification library.

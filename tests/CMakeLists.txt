@@ -48,6 +48,15 @@ if(HEXAPOSE_BUILD_TESTS)
       list(APPEND _all_libs ${_lib})
     endif()
   endforeach()
+  # One precompiled GoogleTest + Eigen header for every suite, built once (it had been built
+  # once per suite: ten headers of 10-30 s CPU each per tree). Its owner compiles with the flags
+  # every suite shares (the global definitions, the Release -O1 below); a suite's further
+  # definitions (its libraries', HEXAPOSE_EXE) do not touch these headers, which GCC and clang
+  # both accept (clang refuses only a macro defined differently in header and command line).
+  add_library(hexapose_test_pch OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/common/pch_owner.cpp)
+  target_link_libraries(hexapose_test_pch PRIVATE GTest::gtest Eigen3::Eigen)
+  target_precompile_headers(hexapose_test_pch PRIVATE <gtest/gtest.h> <Eigen/Dense> <string> <vector>)
+  target_compile_options(hexapose_test_pch PRIVATE $<$<CONFIG:Release>:-O1>)
   foreach(module ${_test_dirs})
     if(NOT IS_DIRECTORY "${CMAKE_CURRENT_SOURCE_DIR}/${module}" OR module STREQUAL "common")
       continue()
@@ -67,7 +76,7 @@ if(HEXAPOSE_BUILD_TESTS)
     # precompiled GoogleTest + Eigen header, and a Release tree compiles the test code itself at
     # -O1 (the libraries under test stay -O2 -DNDEBUG). Measured on three fusion test TUs (GCC 12,
     # user time, load 8): -O2 14.1-19.8 s, -O1 with the header 8.4-13.7 s.
-    target_precompile_headers(hexapose_${module}_tests PRIVATE <gtest/gtest.h> <Eigen/Dense> <string> <vector>)
+    target_precompile_headers(hexapose_${module}_tests REUSE_FROM hexapose_test_pch)
     target_compile_options(hexapose_${module}_tests PRIVATE $<$<CONFIG:Release>:-O1>)
     if(module STREQUAL "apps")
       add_dependencies(hexapose_apps_tests hexapose)
