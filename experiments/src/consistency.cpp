@@ -93,9 +93,7 @@ bool runOne(const sim::HexapodScenario& plant, const Geometry& geometry, const f
     if (why != nullptr) *why = "corrector reset failed (seed " + std::to_string(seed) + ")";
     return false;
   }
-  // the filter's IMU mount: the geometry's, with the machine model's lever arm (PoseCorrector)
-  Pose T_p_i = geometry.T_p_i;
-  if (!options.machine.imu.lever_arm.isZero(0.0)) T_p_i.p = options.machine.imu.lever_arm;
+  const Pose& T_p_i = corrector.geometry().T_p_i;  // the filter's IMU mount
   const Vec3 p_i_p = T_p_i.inverse().p;
   using namespace fusion::strut_ekf;
   double sum[2] = {0.0, 0.0};

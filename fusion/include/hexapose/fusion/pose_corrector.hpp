@@ -269,6 +269,8 @@ class PoseCorrector {
                        CorrectorOutput* out) noexcept;
 
   const StrutEkf& ekf() const noexcept { return ekf_; }
+  /// The geometry the filter runs on: the given one with the machine model's IMU lever arm.
+  const Geometry& geometry() const noexcept { return geometry_; }
   const Vec3& gravity() const noexcept { return g_b_; }
   /// The machine model in use (the options' one, with the legacy compliance folded in).
   const MachineModel& machine() const noexcept { return model_; }
