@@ -7,8 +7,8 @@
 /// and with the block-banded Cholesky A = U^T U, V = U^-T B: C - B^T A^-1 B = C - V^T V.
 /// U and V are formed row block by row block in chain order (O(n bandwidth^2 + n border^2),
 /// never a dense or QR factor of the whole problem, which ceres::Covariance's SPARSE_QR
-/// builds). The Jacobian is Ceres' own (Problem::Evaluate, the loss function's correction
-/// applied, in each block's tangent space), taken a slice of residual blocks at a time.
+/// builds). H comes from banded_normal.hpp (each residual block's Jacobian with the loss
+/// function's correction applied, in each block's tangent space), as the banded solver's.
 #include <ceres/problem.h>
 
 #include <Eigen/Core>
@@ -18,9 +18,8 @@
 namespace hexapose::commission::detail {
 
 struct BandedCovarianceOptions {
-  int bandwidth = 4;  ///< a residual reaches chain blocks j..j+bandwidth at most
-  int threads = 1;    ///< for Ceres' Jacobian evaluation
-  int residuals_per_slice = 8192;
+  int bandwidth = 4;                        ///< a residual reaches chain blocks j..j+bandwidth at most
+  int threads = 1;                          ///< for the Jacobian evaluation
   double min_reciprocal_condition = 1e-14;  ///< of the (diagonally scaled) Schur complement
 };
 

@@ -103,7 +103,7 @@ TEST(BandedCovariance, EqualsCeresCovariance) {
   const std::vector<double*> wanted = {p.a.data(), p.b.data(), p.c.data()};
   BandedCovarianceOptions o;
   o.bandwidth = 3;
-  o.residuals_per_slice = 7;  // several slices
+  o.threads = 2;  // two threads' chain ranges and the residuals between them
   BandedCovariance cov;
   std::string why;
   ASSERT_TRUE(bandedCovariance(*p.problem, chain, wanted, o, &cov, &why)) << why;
