@@ -41,6 +41,7 @@ struct CommissionOptions : RecordedFiles {
   int imu_decimation = 0, max_iterations = 0, chunk_every = 1;
   bool verbose = false, exact_imu = false, band_limit_model = false;
   std::string band_limit = "filtered";
+  std::string solver = "banded";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -121,6 +122,7 @@ int runCommission(const CommissionOptions& o) {
   if (o.imu_decimation > 0) u.options.imu_decimation = o.imu_decimation;
   if (o.max_iterations > 0) u.options.max_iterations = o.max_iterations;
   u.options.progress = o.verbose;
+  u.options.solver = parseFlag<commission::IdentifySolver>("--solver", o.solver);
   std::string why;
   if (!u.options.isValid(&why)) throw io::InputError("options: " + why);
   const bool chunked = o.chunk_seconds > 0.0;
@@ -214,11 +216,15 @@ Runner setup(CLI::App& sub) {
       ->needs(chunk);
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
                  "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
-  sub.add_flag("--verbose", o->verbose, "print Ceres' full report");
+  sub.add_flag("--verbose", o->verbose, "print the solver's iterations and report");
   sub.add_option("--band-limit", o->band_limit,
                  "how the fit takes the sensor file's band limit: filtered (default: the predicted IMU samples "
                  "through its impulse response) or group_delay (the motion at its DC group delay: faster, but the "
                  "delay grows with frequency and biased the time offset by +30 us on the MEMS commissioning)")
+      ->capture_default_str();
+  sub.add_option("--solver", o->solver,
+                 "the least-squares solver: banded (default: the spline's block band and the machine parameters' "
+                 "Schur complement) or ceres (Ceres' sparse Cholesky, for comparisons)")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
   sub.add_flag("--exact-imu", o->exact_imu,

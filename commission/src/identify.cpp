@@ -13,6 +13,7 @@
 #include <unordered_set>
 
 #include "banded_covariance.hpp"
+#include "banded_solver.hpp"
 #include "hexapose/commission/chunks.hpp"
 #include "hexapose/core/ensure.hpp"
 #include "hexapose/imu/gravity.hpp"
@@ -716,27 +717,83 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
       if (in_chain.count(x) == 0) ordering->AddElementToGroup(x, group);
     sopt.linear_solver_ordering = ordering;
   }
+  std::vector<double*> chain;
+  for (auto& c : P.control)
+    if (problem.HasParameterBlock(c.data())) chain.push_back(c.data());
+  // The banded solver with Ceres' settings above: the same trust region, tolerances and
+  // iteration limit. Its rank check is the covariance's (which follows when asked for).
+  detail::BandedSolverOptions bopt;
+  bopt.bandwidth = P.bandwidth;
+  bopt.threads = options.threads;
+  bopt.max_iterations = sopt.max_num_iterations;
+  bopt.function_tolerance = sopt.function_tolerance;
+  bopt.gradient_tolerance = sopt.gradient_tolerance;
+  bopt.parameter_tolerance = sopt.parameter_tolerance;
+  bopt.initial_trust_region_radius = sopt.initial_trust_region_radius;
+  bopt.max_trust_region_radius = sopt.max_trust_region_radius;
+  bopt.min_trust_region_radius = sopt.min_trust_region_radius;
+  bopt.min_lm_diagonal = sopt.min_lm_diagonal;
+  bopt.max_lm_diagonal = sopt.max_lm_diagonal;
+  bopt.min_relative_decrease = sopt.min_relative_decrease;
+  bopt.max_consecutive_invalid_steps = sopt.max_num_consecutive_invalid_steps;
+  bopt.progress = options.progress;
+  const bool banded = options.solver == IdentifySolver::Banded;
+
   Blocks start_blocks = P.blocks;
-  ceres::Solver::Summary summary;
+  const double setup_seconds = secondsSince(start);
+  bool failed = false, converged = true, rank_deficient = false;
+  std::string pass_message;
+  std::string report;
   for (int pass = 0; pass < options.backlash_passes; ++pass) {
     if (pass > 0) {
       Vec6 bl = Eigen::Map<const Vec6>(b.backlash.data());
       playSides(&P.samples, bl);
     }
+    if (banded) {
+      bopt.check_rank = !options.covariance && pass + 1 == options.backlash_passes;
+      const detail::BandedSolverSummary bs = detail::solveBanded(problem, chain, bopt);
+      result.iterations += bs.iterations;
+      if (pass == 0) result.initial_cost = bs.initial_cost;
+      result.final_cost = bs.final_cost;
+      report += "pass " + std::to_string(pass + 1) + ": " + bs.report();
+      if (bs.status == detail::BandedSolverStatus::Failed) {
+        failed = true;
+        result.message = "pass " + std::to_string(pass + 1) + ": " + bs.message;
+        break;
+      }
+      rank_deficient = bs.status == detail::BandedSolverStatus::RankDeficient;
+      converged = bs.status != detail::BandedSolverStatus::NoConvergence;
+      pass_message = "pass " + std::to_string(pass + 1) + ": " + bs.message;
+      continue;
+    }
+    ceres::Solver::Summary summary;
     ceres::Solve(sopt, &problem, &summary);
     result.iterations += static_cast<int>(summary.iterations.size()) - 1;
     if (pass == 0) result.initial_cost = summary.initial_cost;
+    result.final_cost = summary.final_cost;
+    report = summary.FullReport();
+    if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable()) {
+      failed = true;
+      result.message = summary.message;
+      break;
+    }
+    converged = summary.termination_type == ceres::CONVERGENCE;
+    pass_message = "pass " + std::to_string(pass + 1) + ": " + summary.message;
   }
-  result.final_cost = summary.final_cost;
-  result.solver_report = summary.FullReport();
+  char timing[160];
+  std::snprintf(timing, sizeof timing, "identification setup (samples, problem) %.3f s, solve %.3f s\n", setup_seconds,
+                secondsSince(start) - setup_seconds);
+  result.solver_report = report + timing;
   result.solve_seconds = secondsSince(start);
-  if (summary.termination_type == ceres::FAILURE || !summary.IsSolutionUsable()) {
+  if (failed) {
     result.status = IdentifyStatus::SolverFailed;
-    result.message = summary.message;
     return result;
   }
-  result.status =
-      summary.termination_type == ceres::CONVERGENCE ? IdentifyStatus::Converged : IdentifyStatus::NoConvergence;
+  // Rank deficient (checked without a covariance): converged, but the information is singular.
+  result.status = rank_deficient ? IdentifyStatus::CovarianceFailed
+                  : converged    ? IdentifyStatus::Converged
+                                 : IdentifyStatus::NoConvergence;
+  if (result.status != IdentifyStatus::Converged) result.message = pass_message;
 
   // Residual statistics (unweighted).
   {
@@ -776,9 +833,7 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     detail::BandedCovarianceOptions copt;
     copt.bandwidth = P.bandwidth;
     copt.threads = options.threads;
-    std::vector<double*> chain, wanted;
-    for (auto& c : P.control)
-      if (problem.HasParameterBlock(c.data())) chain.push_back(c.data());
+    std::vector<double*> wanted;
     for (const double* x : covariance_blocks) wanted.push_back(const_cast<double*>(x));
     detail::BandedCovariance cov;
     std::string why;

@@ -107,6 +107,22 @@ inline constexpr EnumName<BandLimitModel> kBandLimitModelNames[] = {
 };
 HEXAPOSE_ENUM_TABLE(BandLimitModel, kBandLimitModelNames, Filtered);
 
+/// Which solver minimises the identification's least-squares problem (both Levenberg-Marquardt
+/// with the same tolerances and trust region, the same estimates to well within their sigmas).
+enum class IdentifySolver {
+  /// The block-banded normal equations of the deviation spline's chain with the machine
+  /// parameters as a dense border, factored by a banded Cholesky and the border's Schur
+  /// complement (commission/src/banded_solver.hpp).
+  Banded,
+  /// Ceres' trust region with SPARSE_NORMAL_CHOLESKY (SuiteSparse), for A/B comparisons.
+  Ceres,
+};
+inline constexpr EnumName<IdentifySolver> kIdentifySolverNames[] = {
+    {IdentifySolver::Banded, "banded"},
+    {IdentifySolver::Ceres, "ceres"},
+};
+HEXAPOSE_ENUM_TABLE(IdentifySolver, kIdentifySolverNames, Ceres);
+
 struct IdentifyOptions {
   double knot_spacing = 0.002;                       ///< [s] of the deviation spline
   int imu_decimation = 2;                            ///< use every n-th IMU sample (its noise is band-limited)
@@ -126,6 +142,7 @@ struct IdentifyOptions {
   double function_tolerance = 1e-6;
   int backlash_passes = 2;  ///< recompute the play's sides with the new backlash
   int threads = 2;
+  IdentifySolver solver = IdentifySolver::Banded;
   double unobservable_ratio = 0.5;  ///< posterior / prior sigma above which a parameter is unobservable
   bool covariance = true;
   bool progress = false;  ///< print the solver's iterations to stdout
@@ -136,7 +153,7 @@ enum class IdentifyStatus {
   Converged,         ///< the solver converged and the covariance is available
   NoConvergence,     ///< the iteration limit was reached (the result is the last iterate)
   CovarianceFailed,  ///< converged, but the information matrix is rank deficient
-  SolverFailed,      ///< Ceres failed (the message says why)
+  SolverFailed,      ///< the solver failed (the message says why)
 };
 /// The names before issue 13 were kebab-case (`no-convergence`): still parsed, never written.
 inline constexpr EnumName<IdentifyStatus> kIdentifyStatusNames[] = {
@@ -179,7 +196,7 @@ struct IdentifyResult {
   size_t samples_skipped = 0;
   std::vector<double> chunk_starts;
   std::string message;
-  std::string solver_report;  ///< Ceres' full report of the last pass
+  std::string solver_report;  ///< the solver's report of the last pass
   bool usable() const { return status == IdentifyStatus::Converged || status == IdentifyStatus::CovarianceFailed; }
 };
 
