@@ -28,6 +28,8 @@ using MapRows = Eigen::Map<const RowMajorMatrix>;
 /// place (its residuals reach only its rows); C, the border's gradient and the cost are its own.
 struct Sink {
   NormalEquations* h = nullptr;
+  const Eigen::VectorXd* step = nullptr;  ///< set: accumulate the model decrease along it instead of H
+  double model = 0.0;
   Eigen::MatrixXd C;
   Eigen::VectorXd g_border;
   double cost = 0.0;
@@ -170,7 +172,7 @@ bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const
   const int m = res.cost->num_residuals();
   const std::vector<int32_t>& sizes = res.cost->parameter_block_sizes();
   const size_t np = res.parameters.size();
-  const bool want_jacobian = sink.h != nullptr;
+  const bool want_jacobian = sink.h != nullptr || sink.step != nullptr;
   s.r.resize(static_cast<size_t>(m));
   if (s.ambient.size() < np) {
     s.ambient.resize(np);
@@ -233,6 +235,19 @@ bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const
   }
   if (res.loss != nullptr) r *= residual_scaling;
 
+  if (sink.step != nullptr) {
+    // -(J dx).(r + J dx / 2) of this residual (Ceres' model cost change).
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(m);
+    for (size_t k = 0; k < np; ++k) {
+      const int slot = res.slot[k];
+      if (slot == BandedLayout::kConstant) continue;
+      const long first = slot >= 0 ? 6L * slot : 6L * L.n() + L.border_offset[static_cast<size_t>(-slot - 1)];
+      const int cols = slot >= 0 ? 6 : L.border_tangent[static_cast<size_t>(-slot - 1)];
+      u.noalias() += MapRows(s.tangent_of[k], m, cols) * sink.step->segment(first, cols);
+    }
+    sink.model -= u.dot(r + 0.5 * u);
+    return true;
+  }
   NormalEquations& h = *sink.h;
   if (m == 6) {
     addSix(L, res, s.tangent_of.data(), r.data(), h, sink);
@@ -355,32 +370,17 @@ Eigen::VectorXd NormalEquations::diagonal() const {
   return d;
 }
 
-bool evaluateBanded(const BandedLayout& L, int threads, NormalEquations* out, double* cost, std::string* why) {
-  std::vector<RowMajorMatrix> plus(L.border.size());
-  if (out != nullptr) {
-    out->resize(L.n(), L.bandwidth, L.P);
-    out->setZero();
-    for (size_t b = 0; b < L.border.size(); ++b) {
-      const ceres::Manifold* manifold = L.border_manifold[b];
-      if (manifold == nullptr) continue;
-      plus[b].resize(L.border_ambient[b], L.border_tangent[b]);
-      if (!manifold->PlusJacobian(L.border[b], plus[b].data())) return fail(why, "a manifold's PlusJacobian failed");
-    }
-  }
+namespace {
+
+/// Runs every residual block into per-thread sinks (the last group alone, into the first sink).
+bool runResiduals(const BandedLayout& L, int threads, const std::vector<RowMajorMatrix>& plus, std::vector<Sink>& sinks,
+                  std::string* why) {
   const size_t T = L.groups.size() - 1;
-  std::vector<Sink> sinks(T);
   auto run = [&](const std::vector<int>& group, Sink& sink) {
     Scratch scratch;
     for (int i : group)
       if (!addResidual(L, L.residuals[static_cast<size_t>(i)], plus, scratch, sink)) return;
   };
-  for (Sink& sink : sinks) {
-    sink.h = out;
-    if (out != nullptr) {
-      sink.C.setZero(L.P, L.P);
-      sink.g_border.setZero(L.P);
-    }
-  }
   if (threads > 1 && T > 1) {
     std::vector<std::thread> pool;
     for (size_t t = 1; t < T; ++t) pool.emplace_back(run, std::cref(L.groups[t]), std::ref(sinks[t]));
@@ -391,8 +391,51 @@ bool evaluateBanded(const BandedLayout& L, int threads, NormalEquations* out, do
   }
   for (const Sink& sink : sinks)
     if (!sink.error.empty()) return fail(why, sink.error);
-  run(L.groups[T], sinks[0]);  // the residuals reaching two threads' rows, or none
+  run(L.groups[T], sinks[0]);
   if (!sinks[0].error.empty()) return fail(why, sinks[0].error);
+  return true;
+}
+
+bool plusJacobians(const BandedLayout& L, std::vector<RowMajorMatrix>* plus, std::string* why) {
+  plus->assign(L.border.size(), RowMajorMatrix());
+  for (size_t b = 0; b < L.border.size(); ++b) {
+    const ceres::Manifold* manifold = L.border_manifold[b];
+    if (manifold == nullptr) continue;
+    (*plus)[b].resize(L.border_ambient[b], L.border_tangent[b]);
+    if (!manifold->PlusJacobian(L.border[b], (*plus)[b].data())) return fail(why, "a manifold's PlusJacobian failed");
+  }
+  return true;
+}
+
+}  // namespace
+
+bool modelDecrease(const BandedLayout& L, int threads, const Eigen::VectorXd& step, double* model, std::string* why) {
+  std::vector<RowMajorMatrix> plus;
+  if (!plusJacobians(L, &plus, why)) return false;
+  std::vector<Sink> sinks(L.groups.size() - 1);
+  for (Sink& sink : sinks) sink.step = &step;
+  if (!runResiduals(L, threads, plus, sinks, why)) return false;
+  *model = 0.0;
+  for (const Sink& sink : sinks) *model += sink.model;
+  return std::isfinite(*model) || fail(why, "the model decrease is not finite");
+}
+
+bool evaluateBanded(const BandedLayout& L, int threads, NormalEquations* out, double* cost, std::string* why) {
+  std::vector<RowMajorMatrix> plus;
+  if (out != nullptr) {
+    out->resize(L.n(), L.bandwidth, L.P);
+    out->setZero();
+    if (!plusJacobians(L, &plus, why)) return false;
+  }
+  std::vector<Sink> sinks(L.groups.size() - 1);
+  for (Sink& sink : sinks) {
+    sink.h = out;
+    if (out != nullptr) {
+      sink.C.setZero(L.P, L.P);
+      sink.g_border.setZero(L.P);
+    }
+  }
+  if (!runResiduals(L, threads, plus, sinks, why)) return false;
   double total = 0.0;
   for (const Sink& sink : sinks) total += sink.cost;
   if (!std::isfinite(total)) return fail(why, "the cost is not finite");

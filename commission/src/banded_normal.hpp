@@ -88,6 +88,12 @@ struct NormalEquations {
 /// fails or returns a non-finite value.
 bool evaluateBanded(const BandedLayout& layout, int threads, NormalEquations* out, double* cost, std::string* why);
 
+/// Ceres' model cost change along a tangent `step` at the current values, -(J dx).(r + J dx / 2)
+/// summed over the residual blocks (the loss corrected as in H): exact where dx.H.dx of the
+/// normal equations is lost to rounding. One Jacobian evaluation.
+bool modelDecrease(const BandedLayout& layout, int threads, const Eigen::VectorXd& step, double* model,
+                   std::string* why);
+
 /// Factors H in place (band -> U, B -> V, C -> S = C - V^T V). False with `why` when a chain
 /// pivot block is not positive definite, with `min_pivot_ratio` (if given) the smallest
 /// squared pivot of the chain over its diagonal entry (a scaled measure of how nearly singular

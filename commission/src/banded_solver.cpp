@@ -84,7 +84,12 @@ bool plusProjected(const Blocks& b, const Eigen::VectorXd& x, const Eigen::Vecto
     if (!b.bounded) continue;
     bool clamped = false;
     for (int i = 0; i < b.size[k]; ++i) {
-      const double v = std::clamp(yk[i], b.lower[b.ambient[k] + i], b.upper[b.ambient[k] + i]);
+      const double lo = b.lower[b.ambient[k] + i], hi = b.upper[b.ambient[k] + i];
+      double v = std::clamp(yk[i], lo, hi);
+      // A step that stops at a bound (stepToBounds) lands on it, not a rounding error away.
+      const double snap = 1e-14 * std::max(1.0, std::abs(xk[i]));
+      if (std::abs(v - lo) <= snap) v = lo;
+      if (std::abs(v - hi) <= snap) v = hi;
       clamped = clamped || v != yk[i];
       yk[i] = v;
     }
@@ -97,6 +102,32 @@ bool plusProjected(const Blocks& b, const Eigen::VectorXd& x, const Eigen::Vecto
     }
   }
   return x_new->allFinite();
+}
+
+/// The largest alpha <= 1 with Plus(x, alpha dx) inside the bounds for every coordinate not
+/// already at its bound (the manifolds here are linear: the ambient step scales with alpha).
+double stepToBounds(const Blocks& b, const Eigen::VectorXd& x, const Eigen::VectorXd& dx) {
+  double alpha = 1.0;
+  if (!b.bounded) return alpha;
+  std::vector<double> y;
+  for (size_t k = 0; k < b.x.size(); ++k) {
+    const double* xk = x.data() + b.ambient[k];
+    y.resize(static_cast<size_t>(b.size[k]));
+    const double* dk = dx.data() + b.tangent[k];
+    if (b.manifold[k] == nullptr) {
+      for (int i = 0; i < b.size[k]; ++i) y[static_cast<size_t>(i)] = xk[i] + dk[i];
+    } else if (!b.manifold[k]->Plus(xk, dk, y.data())) {
+      continue;  // plusProjected reports it
+    }
+    for (int i = 0; i < b.size[k]; ++i) {
+      const double lo = b.lower[b.ambient[k] + i], hi = b.upper[b.ambient[k] + i];
+      const double xi = xk[i], yi = y[static_cast<size_t>(i)];
+      const double tol = 1e-12 * std::max(1.0, std::abs(xi));
+      if (yi < lo && xi > lo + tol) alpha = std::min(alpha, (lo - xi) / (yi - xi));
+      if (yi > hi && xi < hi - tol) alpha = std::min(alpha, (hi - xi) / (yi - xi));
+    }
+  }
+  return std::max(alpha, 0.0);
 }
 
 /// Border tangent coordinates held this step: those that are one ambient coordinate (the
@@ -225,10 +256,12 @@ BandedSolverSummary solveBanded(ceres::Problem& problem, const std::vector<doubl
       const double s2 = jacobi[i] * jacobi[i];
       return mu * std::clamp(diag[i] * s2, o.min_lm_diagonal, o.max_lm_diagonal) / s2;
     };
+    Eigen::VectorXd mu_d(N);
+    for (int i = 0; i < N; ++i) mu_d[i] = damping(i);
     F = H;
     for (int j = 0; j < n; ++j)
-      for (int k = 0; k < 6; ++k) F.a(j, 0)(k, k) += damping(6 * j + k);
-    for (int i = 0; i < P; ++i) F.C(i, i) += damping(6 * n + i);
+      for (int k = 0; k < 6; ++k) F.a(j, 0)(k, k) += mu_d[6 * j + k];
+    for (int i = 0; i < P; ++i) F.C(i, i) += mu_d[6 * n + i];
     Eigen::VectorXd rhs = -H.g;
     for (int i : heldCoordinates(blocks, L, x, H.g)) {
       F.B.col(i).setZero();
@@ -253,16 +286,39 @@ BandedSolverSummary solveBanded(ceres::Problem& problem, const std::vector<doubl
     s.linear_seconds += secondsSince(t_linear);
 
     double cost_new = std::numeric_limits<double>::infinity(), model = 0.0, step_norm = 0.0;
+    double alpha = 1.0;
     if (valid) {
-      valid = plusProjected(blocks, x, dx, &x_new, &taken);
+      // A step that crosses a bound stops there (the coordinate is held from then on): a
+      // projected Gauss-Newton step can be far worse than its model (an invalid step each
+      // time on exact data).
+      alpha = stepToBounds(blocks, x, dx);
+      valid = plusProjected(blocks, x, alpha * dx, &x_new, &taken);
       if (!valid) why = "a manifold's Plus failed or the step is not finite";
     }
     if (valid) {
-      H.multiply(taken, &Hdx);
-      model = -(H.g.dot(taken) + 0.5 * taken.dot(Hdx));
+      // The model decrease -(g.s + s.H.s / 2), s = alpha dx. (H + mu D) dx = -g makes
+      // dx.H.dx = -g.dx - dx.mu D.dx (Madsen and Nielsen's form), no product with H: dx.H.dx of
+      // the normal equations loses the small |J dx| of an ill-conditioned problem (exact data)
+      // to rounding. A step the projection changed further takes the product.
+      const double g_dx = H.g.dot(dx), dx_h_dx = -g_dx - dx.dot(mu_d.cwiseProduct(dx));
+      if ((taken - alpha * dx).norm() <= 1e-12 * alpha * dx.norm()) {
+        model = -alpha * g_dx - 0.5 * alpha * alpha * dx_h_dx;
+      } else {
+        H.multiply(taken, &Hdx);
+        model = -(H.g.dot(taken) + 0.5 * taken.dot(Hdx));
+      }
       step_norm = (x_new - x).norm();
-      valid = model > 0.0;  // Ceres: a step the model does not decrease is invalid (rounding)
-      if (!valid) why = "the model decrease is not positive";
+      if (!(model > 0.0)) {
+        // Rounding (an ill-conditioned H, e.g. exact data): Ceres' model from J itself.
+        const auto t_model = Clock::now();
+        valid = modelDecrease(L, o.threads, taken, &model, &why);
+        s.jacobian_seconds += secondsSince(t_model);
+        ++s.jacobian_evaluations;
+      }
+      if (valid && !(model > 0.0)) {  // Ceres: a step the model does not decrease is invalid
+        valid = false;
+        why = "the model decrease is not positive";
+      }
     }
     if (valid) {
       blocks.set(x_new);
