@@ -20,7 +20,8 @@ bool fail(std::string* why, const std::string& message) {
 }  // namespace
 
 bool bandedCovariance(ceres::Problem& problem, const std::vector<double*>& chain, const std::vector<double*>& wanted,
-                      const BandedCovarianceOptions& options, BandedCovariance* out, std::string* why) {
+                      const BandedCovarianceOptions& options, BandedCovariance* out, std::string* why,
+                      NormalEquations* information) {
   BandedLayout layout;
   if (!makeBandedLayout(problem, chain, options.bandwidth, options.threads, &layout, why)) return false;
   std::unordered_map<const double*, int> offset;
@@ -32,8 +33,14 @@ bool bandedCovariance(ceres::Problem& problem, const std::vector<double*>& chain
   const int P = layout.P;
   if (P == 0) return true;
 
-  NormalEquations h;
-  if (!evaluateBanded(layout, options.threads, &h, nullptr, why)) return false;
+  NormalEquations own;
+  NormalEquations& h = information != nullptr ? *information : own;
+  if (information != nullptr) {
+    if (h.n != layout.n() || h.bandwidth != layout.bandwidth || h.P != P)
+      return fail(why, "the given information does not have the problem's layout");
+  } else if (!evaluateBanded(layout, options.threads, &h, nullptr, why)) {
+    return false;
+  }
   if (!factorChain(&h, options.threads, why)) return false;
   const Eigen::MatrixXd& C = h.C;  // the Schur complement of the border
 

@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include "banded_normal.hpp"
+
 namespace hexapose::commission::detail {
 
 struct BandedCovarianceOptions {
@@ -32,7 +34,11 @@ struct BandedCovariance {
 /// manifold, in chain order) and every other non-constant parameter block of `problem`.
 /// False with `why` when a block is missing, the information is not positive definite (an
 /// unobservable direction), or a residual reaches further along the chain than the bandwidth.
+/// `information`, when given, is H at the problem's current values in the layout of `chain`
+/// and options.bandwidth (the banded solver's last one, solveBanded's `information`): used
+/// (and consumed) instead of evaluating the problem again.
 bool bandedCovariance(ceres::Problem& problem, const std::vector<double*>& chain, const std::vector<double*>& wanted,
-                      const BandedCovarianceOptions& options, BandedCovariance* out, std::string* why);
+                      const BandedCovarianceOptions& options, BandedCovariance* out, std::string* why,
+                      NormalEquations* information = nullptr);
 
 }  // namespace hexapose::commission::detail

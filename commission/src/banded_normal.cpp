@@ -446,7 +446,7 @@ bool evaluateBanded(const BandedLayout& L, int threads, NormalEquations* out, do
     out->C += sink.C;
     out->g.tail(L.P) += sink.g_border;
   }
-  out->C.triangularView<Eigen::StrictlyLower>() = out->C.transpose();
+  out->C.triangularView<Eigen::StrictlyLower>() = out->C.transpose().eval();  // no aliasing (debug check)
   if (!out->g.allFinite() || !out->diagonal().allFinite()) return fail(why, "a Jacobian entry is not finite");
   return true;
 }

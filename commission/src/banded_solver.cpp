@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 #include "banded_normal.hpp"
 
@@ -196,7 +197,7 @@ std::string BandedSolverSummary::report() const {
 }
 
 BandedSolverSummary solveBanded(ceres::Problem& problem, const std::vector<double*>& chain,
-                                const BandedSolverOptions& o) {
+                                const BandedSolverOptions& o, NormalEquations* information) {
   const auto start = Clock::now();
   BandedSolverSummary s;
   auto finish = [&](BandedSolverStatus status, const std::string& message) {
@@ -423,6 +424,7 @@ BandedSolverSummary solveBanded(ceres::Problem& problem, const std::vector<doubl
       message += "; but J^T J is singular at the solution (" + rank_why + ")";
     }
   }
+  if (information != nullptr && status != BandedSolverStatus::Failed) *information = std::move(H);
   return finish(status, message);
 }
 

@@ -21,6 +21,7 @@
 #include <string>
 #include <vector>
 
+#include "banded_normal.hpp"
 #include "hexapose/core/enum_table.hpp"
 
 namespace hexapose::commission::detail {
@@ -80,7 +81,10 @@ struct BandedSolverSummary {
 /// Minimises 0.5 sum rho(|r|^2) of `problem` over its non-constant blocks, `chain` being the
 /// chain blocks in order (size 6, no manifold), every other variable block the border. The
 /// parameter blocks hold the result (the last accepted iterate; the start when nothing was).
+/// With `information`, H = J^T J and g at the returned parameters (the last linearisation:
+/// the candidate that meets a tolerance is not taken) when the status is usable or
+/// RankDeficient, for a covariance that follows.
 BandedSolverSummary solveBanded(ceres::Problem& problem, const std::vector<double*>& chain,
-                                const BandedSolverOptions& options);
+                                const BandedSolverOptions& options, NormalEquations* information = nullptr);
 
 }  // namespace hexapose::commission::detail

@@ -741,6 +741,8 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
 
   Blocks start_blocks = P.blocks;
   const double setup_seconds = secondsSince(start);
+  // The banded solver's last H, at the solution: the covariance's (one evaluation less).
+  detail::NormalEquations information;
   bool failed = false, converged = true, rank_deficient = false;
   std::string pass_message;
   std::string report;
@@ -751,7 +753,9 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     }
     if (banded) {
       bopt.check_rank = !options.covariance && pass + 1 == options.backlash_passes;
-      const detail::BandedSolverSummary bs = detail::solveBanded(problem, chain, bopt);
+      const bool last = pass + 1 == options.backlash_passes;
+      const detail::BandedSolverSummary bs =
+          detail::solveBanded(problem, chain, bopt, last && options.covariance ? &information : nullptr);
       result.iterations += bs.iterations;
       if (pass == 0) result.initial_cost = bs.initial_cost;
       result.final_cost = bs.final_cost;
@@ -837,7 +841,8 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     for (const double* x : covariance_blocks) wanted.push_back(const_cast<double*>(x));
     detail::BandedCovariance cov;
     std::string why;
-    if (detail::bandedCovariance(problem, chain, wanted, copt, &cov, &why)) {
+    if (detail::bandedCovariance(problem, chain, wanted, copt, &cov, &why,
+                                 information.n > 0 ? &information : nullptr)) {
       have_cov = true;
       for (size_t r = 0; r < out_refs.size(); ++r) {
         const BlockRef& ref = out_refs[r];
