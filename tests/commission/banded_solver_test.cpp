@@ -101,7 +101,8 @@ struct ChainProblem {
 /// n chain blocks, each residual reaching 4 consecutive ones and the border blocks a (3), b (9,
 /// entries 2 and 7 held by a SubsetManifold), c (1, every third residual; a prior pulls it to
 /// `c_prior`); two 6-row residuals per position, the first of every other one through the
-/// loss (the tolerant loss has rho'' > 0: the Corrector's other branch).
+/// loss (Loss::Tolerant: a tolerant loss whose rho'' > 0 takes the Corrector's other branch,
+/// curved over the residuals' range, and Huber on the rest).
 enum class Loss { None, Huber, Tolerant };
 ChainProblem makeProblem(int n, double c_prior, Loss kind = Loss::Huber) {
   std::mt19937 rng(5);
@@ -125,7 +126,8 @@ ChainProblem makeProblem(int n, double c_prior, Loss kind = Loss::Huber) {
     }
     ceres::LossFunction* loss = nullptr;
     if (j % 2 == 0 && kind == Loss::Huber) loss = new ceres::HuberLoss(0.3);
-    if (j % 2 == 0 && kind == Loss::Tolerant) loss = new ceres::TolerantLoss(0.1, 0.05);
+    if (j % 2 == 0 && kind == Loss::Tolerant) loss = new ceres::TolerantLoss(5.0, 5.0);
+    if (j % 2 == 1 && kind == Loss::Tolerant) loss = new ceres::HuberLoss(0.3);
     p.problem->AddResidualBlock(new QuadraticCost(sizes, 6, 0.05, rng), loss, blocks);
     p.problem->AddResidualBlock(new QuadraticCost(sizes, 6, 0.05, rng), nullptr, blocks);
   }
