@@ -24,7 +24,8 @@
 ///   w_meas - (I + S_g) Exp(theta)^T R_p_i^T w_p - b_g,   r the lever arm.
 /// Each residual is divided by its 1-sigma (encoder resolution / sqrt(12), IMU white noise
 /// over its bandwidth); Huber loss; every parameter has a Gaussian prior (the nominal model's
-/// sigma). The covariance of the parameters comes from ceres::Covariance; a parameter whose
+/// sigma). The covariance of the parameters comes from the banded information (the spline and
+/// the initial play marginalised, commission/src/banded_covariance.hpp); a parameter whose
 /// posterior sigma is not below `unobservable_ratio` times its prior sigma is flagged
 /// unobservable and reported at its prior (value and sigma), not as a fit.
 /// Gauge: each sensor sees only S - [theta]x (to first order), so a common rotation of both
