@@ -108,7 +108,7 @@ bool runOne(const sim::HexapodScenario& plant, const Geometry& geometry, const f
     Vec6 e;
     e << out.T_b_p_filter.p - T.p, logSO3(T.R.transpose() * out.T_b_p_filter.R);
     // the pose of p from the IMU state: dp_p = dp_i - R_b_i [p_i_p]x dtheta, dphi_p = R_p_i dtheta
-    const auto& P = corrector.ekf().covariance();
+    const auto& P = corrector.ekf().analysisCovariance();  // the published one
     Eigen::Matrix<double, 6, kStates> G = Eigen::Matrix<double, 6, kStates>::Zero();
     G.block<3, 3>(0, kPos) = Mat3::Identity();
     G.block<3, 3>(0, kTheta) = -corrector.ekf().state().R_b_i * hat(p_i_p);
@@ -120,8 +120,8 @@ bool runOne(const sim::HexapodScenario& plant, const Geometry& geometry, const f
     ++cycles[phase];
     (*nees_by_cycle)[k - 1] += nees;
     for (int i = 0; i < 6; ++i) {
-      if (!std::isfinite(out.nis[i])) continue;
-      nis_sum[phase][i] += out.nis[i];
+      if (!std::isfinite(out.nis_analysis[i])) continue;
+      nis_sum[phase][i] += out.nis_analysis[i];
       ++nis_count[phase][i];
     }
   }

@@ -137,6 +137,7 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
   f.consider_compliance = o.compliance_consider && !o.compliance_states;
   f.consider_backlash = o.backlash_consider;
   f.backlash_random_walk = o.backlash_random_walk;
+  f.consider_analysis = o.consider_analysis;
   return f;
 }
 
@@ -247,7 +248,7 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   compliance_sigma_ = compliance_sigma;
   ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
              complianceInCovariance(options_) ? compliance_sigma : StrutLengths::Zero(),
-             options_.time_offset_state ? model_.sigma.time_offset : 0.0);
+             options_.time_offset_state ? model_.sigma.time_offset : 0.0, compliance_sigma);
   last_raw_ = sample;
   last_good_ = sample;
   last_T_b_p_ = T_b_p;
@@ -356,6 +357,7 @@ void PoseCorrector::fillHeld(CorrectorOutput* out) const noexcept {
   out->strut_corrections.setZero();
   out->struts_used = 0;
   out->nis.setConstant(NAN);
+  out->nis_analysis.setConstant(NAN);
   out->nis_window = nis_window_;
   out->backlash = ekf_.x().backlash;
   out->compliance_scale = StrutLengths::Ones() + ekf_.x().compliance;
@@ -545,6 +547,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   StrutLoadInput load;
   load.sag = last_sag_;
   StrutLengths variance = StrutLengths::Constant(options_.strut_length_sigma * options_.strut_length_sigma);
+  // the consider analysis's white noise: the filter's, less the compliance prior it adds as
+  // noise (the analysis carries the compliance errors themselves)
+  StrutLengths compliance_noise = StrutLengths::Zero();
   Mat66 J;
   inverseKinematics(geometry_, T_pred, nullptr, &J);
   if (model_.flex.enabled()) {
@@ -578,7 +583,8 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       if (!options_.time_offset_state) variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
       if (!complianceInCovariance(options_)) {
         // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
-        variance += compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
+        compliance_noise = compliance_sigma_.cwiseProduct(load.flex - last_sag_).cwiseAbs2();
+        variance += compliance_noise;
       }
       if (saturated) variance += (model_.flex.mass_over_stiffness * options_.accel_range).cwiseAbs2();
     } else {
@@ -610,7 +616,9 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       ++deadband;
     }
   }
-  out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis, stationary);
+  const StrutLengths analysis_variance = variance - compliance_noise;
+  out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis, stationary, &analysis_variance,
+                                       &out->nis_analysis);
   ekf_.clampBacklash(half_play_ + 3.0 * half_play_sigma_);
   for (int k = 0; k < 6; ++k) {
     if (side_[k] == 0) continue;  // taken up: the offset is the half play, learned here

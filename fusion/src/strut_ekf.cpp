@@ -66,7 +66,8 @@ StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {
 
 void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
                      const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,
-                     const StrutLengths& compliance_sigma, double time_offset_sigma) {
+                     const StrutLengths& compliance_sigma, double time_offset_sigma,
+                     const StrutLengths& analysis_compliance_sigma) {
   x_ = x;
   last_sample_ = sample;
   VecS sigma;
@@ -75,10 +76,47 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
       Vec3::Constant(o.initial_position_sigma), accel_bias_sigma, gyro_bias_sigma, backlash_sigma, compliance_sigma,
       time_offset_sigma;
   P_ = sigma.cwiseProduct(sigma).asDiagonal();
+  if (options_.consider_analysis) {
+    // the compliance errors' prior is in the analysis whether or not the filter carries it
+    P_true_ = P_;
+    for (int k = 0; k < 6; ++k) {
+      const int i = kCompliance + k;
+      P_true_(i, i) = std::max(P_(i, i), analysis_compliance_sigma[k] * analysis_compliance_sigma[k]);
+    }
+  }
   last_d2_ = 0.0;
   Phi_.setIdentity();
   x_prior_ = x_;
   P_prior_ = P_;
+}
+
+void StrutEkf::propagateCovariance(MatS* P_out, double dt, double qa, double qg) const noexcept {
+  MatS& P = *P_out;
+  const MatNav& Phi = Phi_;
+  // P <- Phi P Phi^T with Phi = I + A, A nonzero in five 3x3 blocks only (above; the parameter
+  // blocks are random walks, Phi = I there): first N = P Phi^T = P + P A^T (the theta, v, p
+  // columns change), then Phi N = N + A N (the same rows), each a kStates x 3 by 3x3 product.
+  // The dense 15x15 form went through Eigen's blocked GEMM: 36 k instructions per call
+  // (callgrind).
+  const Mat3 A_tt = Phi.block<3, 3>(kTheta, kTheta) - Mat3::Identity();
+  const Mat3 A_vt = Phi.block<3, 3>(kVel, kTheta);
+  const Mat3 A_va = Phi.block<3, 3>(kVel, kAccelBias);
+  {
+    const Eigen::Matrix<double, kStates, 3> P_t = P.middleCols<3>(kTheta), P_v = P.middleCols<3>(kVel);
+    P.middleCols<3>(kTheta) += P_t * A_tt.transpose() - dt * P.middleCols<3>(kGyroBias);
+    P.middleCols<3>(kVel) += P_t * A_vt.transpose() + P.middleCols<3>(kAccelBias) * A_va.transpose();
+    P.middleCols<3>(kPos) += dt * P_v;
+  }
+  {
+    const Eigen::Matrix<double, 3, kStates> N_t = P.middleRows<3>(kTheta), N_v = P.middleRows<3>(kVel);
+    P.middleRows<3>(kTheta) += A_tt * N_t - dt * P.middleRows<3>(kGyroBias);
+    P.middleRows<3>(kVel) += A_vt * N_t + A_va * P.middleRows<3>(kAccelBias);
+    P.middleRows<3>(kPos) += dt * N_v;
+  }
+  for (int k = 0; k < 3; ++k) {
+    P(kTheta + k, kTheta + k) += qg;
+    P(kVel + k, kVel + k) += qa;
+  }
 }
 
 EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, double q_scale,
@@ -99,33 +137,11 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
   Phi.block<3, 3>(kVel, kTheta) = -R * hat(f) * dt;
   Phi.block<3, 3>(kVel, kAccelBias) = -R * dt;
   Phi.block<3, 3>(kPos, kVel) = Mat3::Identity() * dt;
-  // P <- Phi P Phi^T with Phi = I + A, A nonzero in five 3x3 blocks only (above; the parameter
-  // blocks are random walks, Phi = I there): first N = P Phi^T = P + P A^T (the theta, v, p
-  // columns change), then Phi N = N + A N (the same rows), each a kStates x 3 by 3x3 product.
-  // The dense 15x15 form went through Eigen's blocked GEMM: 36 k instructions per call
-  // (callgrind).
-  const Mat3 A_tt = Phi.block<3, 3>(kTheta, kTheta) - Mat3::Identity();
-  const Mat3 A_vt = Phi.block<3, 3>(kVel, kTheta);
-  const Mat3 A_va = Phi.block<3, 3>(kVel, kAccelBias);
-  {
-    const Eigen::Matrix<double, kStates, 3> P_t = P_.middleCols<3>(kTheta), P_v = P_.middleCols<3>(kVel);
-    P_.middleCols<3>(kTheta) += P_t * A_tt.transpose() - dt * P_.middleCols<3>(kGyroBias);
-    P_.middleCols<3>(kVel) += P_t * A_vt.transpose() + P_.middleCols<3>(kAccelBias) * A_va.transpose();
-    P_.middleCols<3>(kPos) += dt * P_v;
-  }
-  {
-    const Eigen::Matrix<double, 3, kStates> N_t = P_.middleRows<3>(kTheta), N_v = P_.middleRows<3>(kVel);
-    P_.middleRows<3>(kTheta) += A_tt * N_t - dt * P_.middleRows<3>(kGyroBias);
-    P_.middleRows<3>(kVel) += A_vt * N_t + A_va * P_.middleRows<3>(kAccelBias);
-    P_.middleRows<3>(kPos) += dt * N_v;
-  }
   const EkfOptions& o = options_.nav;
   const double qa = (q_scale * o.accel_noise_density * o.accel_noise_density + model_accel_density2) * dt;
   const double qg = (q_scale * o.gyro_noise_density * o.gyro_noise_density + model_gyro_density2) * dt;
-  for (int k = 0; k < 3; ++k) {
-    P_(kTheta + k, kTheta + k) += qg;
-    P_(kVel + k, kVel + k) += qa;
-  }
+  propagateCovariance(&P_, dt, qa, qg);
+  if (options_.consider_analysis) propagateCovariance(&P_true_, dt, qa, qg);
   addParameterWalks(dt);
   x_.nav = next;
   last_sample_ = sample;
@@ -135,20 +151,26 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
 // The random walks of the states that are parameters (IMU biases, backlash, compliance, time
 // offset), the same whether the filter propagates or holds at rest.
 void StrutEkf::addParameterWalks(double dt) noexcept {
+  walkParameters(&P_, dt);
+  if (options_.consider_analysis) walkParameters(&P_true_, dt);
+}
+
+void StrutEkf::walkParameters(MatS* P_out, double dt) const noexcept {
+  MatS& P = *P_out;
   const EkfOptions& o = options_.nav;
   const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
   const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
   for (int k = 0; k < 3; ++k) {
-    P_(kAccelBias + k, kAccelBias + k) += qba;
-    P_(kGyroBias + k, kGyroBias + k) += qbg;
+    P(kAccelBias + k, kAccelBias + k) += qba;
+    P(kGyroBias + k, kGyroBias + k) += qbg;
   }
   const double qb = options_.backlash_random_walk * options_.backlash_random_walk * dt;
   const double qc = options_.compliance_random_walk * options_.compliance_random_walk * dt;
   for (int k = 0; k < 6; ++k) {
-    P_(kBacklash + k, kBacklash + k) += qb;
-    P_(kCompliance + k, kCompliance + k) += qc;
+    P(kBacklash + k, kBacklash + k) += qb;
+    P(kCompliance + k, kCompliance + k) += qc;
   }
-  P_(kTimeOffset, kTimeOffset) += options_.time_offset_random_walk * options_.time_offset_random_walk * dt;
+  P(kTimeOffset, kTimeOffset) += options_.time_offset_random_walk * options_.time_offset_random_walk * dt;
 }
 
 EkfStatus StrutEkf::propagateStationary(const imu::ImuSample& sample, double position_walk,
@@ -161,6 +183,10 @@ EkfStatus StrutEkf::propagateStationary(const imu::ImuSample& sample, double pos
   for (int k = 0; k < 3; ++k) {
     P_(kTheta + k, kTheta + k) += qr;
     P_(kPos + k, kPos + k) += qp;
+    if (options_.consider_analysis) {
+      P_true_(kTheta + k, kTheta + k) += qr;
+      P_true_(kPos + k, kPos + k) += qp;
+    }
   }
   addParameterWalks(dt);
   x_.nav.t = sample.t;
@@ -186,8 +212,28 @@ bool StrutEkf::scalarUpdate(const RowS& h, double r, double variance, const Cons
       P_.col(j) -= PHt * K[j];
     }
   }
+  if (options_.consider_analysis) {
+    VecS PHt_true;
+    const double S_true = analysisInnovationVariance(h, variance, &PHt_true);
+    josephUpdate(K, PHt_true, S_true);
+  }
   x_ = retract(x_, K * r);
   return true;
+}
+
+double StrutEkf::analysisInnovationVariance(const RowS& h, double variance, VecS* PHt) const noexcept {
+  PHt->setZero();
+  for (int j = 0; j < kStates; ++j) {
+    if (h[j] != 0.0) *PHt += P_true_.col(j) * h[j];
+  }
+  return h.dot(*PHt) + variance;
+}
+
+void StrutEkf::josephUpdate(const VecS& K, const VecS& PHt, double S) noexcept {
+  // P <- (I - K h) P (I - K h)^T + K R K^T = P - K (P h^T)^T - (P h^T) K^T + K S K^T with the
+  // filter's gain K, whatever it is (optimal for the filter's model, not for the true one):
+  // the covariance of the error the update leaves, column by column.
+  for (int j = 0; j < kStates; ++j) P_true_.col(j) += K * (S * K[j] - PHt[j]) - PHt * K[j];
 }
 
 int StrutEkf::updateStationary(const imu::ImuSample& sample, const Vec3& g_b, double velocity_sigma, double gyro_sigma,
@@ -224,11 +270,13 @@ int StrutEkf::updateStationary(const imu::ImuSample& sample, const Vec3& g_b, do
     }
   }
   P_ = 0.5 * (P_ + P_.transpose());
+  if (options_.consider_analysis) P_true_ = 0.5 * (P_true_ + P_true_.transpose());
   return used;
 }
 
 int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
-                           const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash) noexcept {
+                           const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash,
+                           const StrutLengths* analysis_variance, StrutLengths* analysis_nis) noexcept {
   ConsiderMask consider = consider_;
   if (hold_backlash) consider.segment<6>(kBacklash).setConstant(true);
   const bool any_consider = any_consider_ || hold_backlash;
@@ -246,6 +294,7 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
   last_d2_ = 0.0;
   for (int k = 0; k < 6; ++k) {
     (*nis)[k] = NAN;
+    if (analysis_nis != nullptr) (*analysis_nis)[k] = NAN;
     if (!std::isfinite(z[k]) || !(variance[k] > 0.0) || !std::isfinite(variance[k]) || !std::isfinite(z_pred[k])) {
       continue;
     }
@@ -262,6 +311,19 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     const double d2 = r * r / S;
     (*nis)[k] = d2;
     last_d2_ = std::max(last_d2_, d2);
+    // the analysis: the reading's true sensitivity to c_k is the whole flex (the controller
+    // compensates the sag at the nominal compliance: a compliance error leaves c_k sag_k in the
+    // reading at rest too), its white noise the caller's analysis_variance
+    RowS h_true = h;
+    double R_true = variance[k];
+    VecS PHt_true;
+    double S_true = S;
+    if (options_.consider_analysis) {
+      h_true[kCompliance + k] = load.flex[k];
+      if (analysis_variance != nullptr) R_true = (*analysis_variance)[k];
+      S_true = analysisInnovationVariance(h_true, R_true, &PHt_true);
+    }
+    if (analysis_nis != nullptr) (*analysis_nis)[k] = r * r / S_true;
     if (!(d2 <= options_.strut_gate_chi2)) continue;
     VecS K = PHt / S;
     if (any_consider) {
@@ -284,9 +346,11 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
       dx += K * r;
       for (int j = 0; j < kStates; ++j) P_.col(j) -= K * PHt[j];  // rank one, column by column
     }
+    if (options_.consider_analysis) josephUpdate(K, PHt_true, S_true);
     ++used;
   }
   P_ = 0.5 * (P_ + P_.transpose());
+  if (options_.consider_analysis) P_true_ = 0.5 * (P_true_ + P_true_.transpose());
   if (used > 0 && dx.allFinite()) x_ = retract(x_, dx);
   return used;
 }
@@ -297,6 +361,11 @@ void StrutEkf::reseedBacklash(int k, double value, double sigma) noexcept {
   P_.row(i).setZero();
   P_.col(i).setZero();
   P_(i, i) = sigma * sigma;
+  if (options_.consider_analysis) {
+    P_true_.row(i).setZero();
+    P_true_.col(i).setZero();
+    P_true_(i, i) = sigma * sigma;
+  }
 }
 
 void StrutEkf::shiftBacklash(int k, double delta) noexcept { x_.backlash[k] += delta; }
@@ -319,6 +388,11 @@ void StrutEkf::reseedPose(const Pose& T_b_i, double t, const imu::ImuSample& sam
       P_.row(i).setZero();
       P_.col(i).setZero();
       P_(i, i) = sigmas[b] * sigmas[b];
+      if (options_.consider_analysis) {
+        P_true_.row(i).setZero();
+        P_true_.col(i).setZero();
+        P_true_(i, i) = sigmas[b] * sigmas[b];
+      }
     }
   }
 }

@@ -57,6 +57,14 @@ struct CorrectorOptions {
   /// Carry the compliance errors c_k as consider (Schmidt) parameters (StrutEkfOptions::
   /// consider_compliance): in the covariance with their prior, never updated.
   bool compliance_consider = false;
+  /// Consider analysis (StrutEkfOptions::consider_analysis): the published covariance
+  /// (StrutEkf::analysisCovariance) is that of the error this filter's gains leave, with the
+  /// compliance errors' prior and their whole sensitivity, the flex (the static c_k sag_k
+  /// included), whichever treatment the filter itself uses; the estimate is unchanged. Off: the
+  /// analysis is the filter's own covariance, which held neither (hexapod-100mm, plants drawn
+  /// from the priors, 50 seeds: mean pose NEES 17.7 with the MEMS IMU, 12.1 navigation grade,
+  /// band 5.1-7.0; see experiments/consistency.hpp).
+  bool consider_analysis = true;
   /// Carry the backlash offsets as consider parameters (StrutEkfOptions::consider_backlash):
   /// they move only by the play operator (re-seeded to +-h at take-up, shifted with the motor
   /// inside the dead band), never by an update, and h is not learned.
@@ -232,10 +240,12 @@ struct CorrectorOutput {
   StrutLengths strut_corrections = StrutLengths::Zero();  ///< add to the commanded lengths [m]
   EkfStatus ekf_update = EkfStatus::Ok;
   // Added with the per-strut estimator (issue 8).
-  Pose T_b_p_filter;                                     ///< the filter's own pose (published when consistent)
-  bool fused_published = true;                           ///< false: T_b_p_fused is the encoder FK + bounded correction
-  int struts_used = 0;                                   ///< scalar updates applied this cycle
-  StrutLengths nis = StrutLengths::Zero();               ///< this cycle's NIS per strut (NaN: skipped)
+  Pose T_b_p_filter;                        ///< the filter's own pose (published when consistent)
+  bool fused_published = true;              ///< false: T_b_p_fused is the encoder FK + bounded correction
+  int struts_used = 0;                      ///< scalar updates applied this cycle
+  StrutLengths nis = StrutLengths::Zero();  ///< this cycle's NIS per strut (NaN: skipped)
+  /// The same against the consider analysis's innovation variance (CorrectorOptions::consider_analysis).
+  StrutLengths nis_analysis = StrutLengths::Zero();
   StrutLengths nis_window = StrutLengths::Zero();        ///< windowed average NIS per strut
   StrutLengths sag = StrutLengths::Zero();               ///< sag feed-forward at the commanded pose [m]
   StrutLengths backlash = StrutLengths::Zero();          ///< estimated backlash offsets [m]

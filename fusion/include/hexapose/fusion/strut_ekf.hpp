@@ -87,6 +87,15 @@ struct StrutEkfOptions {
   /// cruise alike, so an offset that may follow the updates takes up whatever pose error the
   /// other states cannot: with a gyro that holds the attitude, the attitude error.
   bool consider_backlash = false;
+  /// Consider analysis (covariance only): beside the filter's own covariance, which makes the
+  /// gains, carry the covariance of the error those gains actually leave (analysisCovariance):
+  /// propagated alike, updated in Joseph form with the filter's gain and each reading's true
+  /// sensitivity and white noise (updateStruts), the compliance errors in it with their prior
+  /// (reset) whether or not the filter carries them. The estimate is unchanged; the published
+  /// covariance then holds what the filter's treatment leaves out (the compliance prior as
+  /// white noise of the dynamic flex, and the static c_k sag_k no update removes). Costs a
+  /// second propagation and a rank-two update per strut.
+  bool consider_analysis = false;
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
   bool keep_prior = false;
@@ -103,10 +112,12 @@ class StrutEkf {
   explicit StrutEkf(const StrutEkfOptions& options = {});
 
   /// Starts at `x` (x.nav.t must be sample.t) with sigmas of the options' nav block, and the
-  /// given 1-sigma of the backlash offsets and compliance errors.
+  /// given 1-sigma of the backlash offsets and compliance errors; with consider_analysis the
+  /// analysis starts at the same covariance with the compliance errors' prior 1-sigma
+  /// `analysis_compliance_sigma` where that is the larger.
   void reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
              const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma, const StrutLengths& compliance_sigma,
-             double time_offset_sigma = 0.0);
+             double time_offset_sigma = 0.0, const StrutLengths& analysis_compliance_sigma = StrutLengths::Zero());
 
   /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
   /// IMU noise (held samples, gaps, saturation); `model_accel_density2` [m^2/s^3] is added to
@@ -140,8 +151,12 @@ class StrutEkf {
   /// strut whose NIS exceeds the gate is not used. Returns the number of struts used.
   /// `hold_backlash`: the backlash offsets are consider states of this update (at rest an
   /// offset is indistinguishable from a pose offset: it is left to the pose, as the encoders do).
+  /// With consider_analysis: `analysis_variance` the readings' true white noise (nullptr: the
+  /// variance; without what the filter adds for the parameters the analysis carries), and
+  /// `analysis_nis` each strut's NIS against the analysis's innovation variance (NaN: skipped).
   int updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
-                   const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash = false) noexcept;
+                   const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash = false,
+                   const StrutLengths* analysis_variance = nullptr, StrutLengths* analysis_nis = nullptr) noexcept;
 
   /// A new backlash offset for strut k (after a reversal): value, 1-sigma, correlations cut.
   void reseedBacklash(int k, double value, double sigma) noexcept;
@@ -163,7 +178,10 @@ class StrutEkf {
   const StrutFilterState& x() const noexcept { return x_; }
   const imu::NavState& state() const noexcept { return x_.nav; }
   const imu::ImuBias& bias() const noexcept { return x_.bias; }
+  /// The filter's own covariance (the one its gains are made of).
   const MatS& covariance() const noexcept { return P_; }
+  /// The consider analysis's covariance of the error (options.consider_analysis), else covariance().
+  const MatS& analysisCovariance() const noexcept { return options_.consider_analysis ? P_true_ : P_; }
   /// Transition of the error state over the last propagate: the navigation block; the
   /// parameter blocks (backlash, compliance) are random walks (identity).
   const MatNav& lastTransition() const noexcept { return Phi_; }
@@ -179,13 +197,22 @@ class StrutEkf {
   /// One scalar update with row h and innovation r, applied at once (Schmidt: the states in
   /// `consider` are not moved); false when its innovation variance is not positive and finite.
   bool scalarUpdate(const RowS& h, double r, double variance, const ConsiderMask& consider) noexcept;
-  /// Adds the parameter states' random walks over dt to P (propagate and propagateStationary).
+  /// Adds the parameter states' random walks over dt to P and the analysis (propagate and
+  /// propagateStationary); walkParameters to one of them.
   void addParameterWalks(double dt) noexcept;
+  void walkParameters(MatS* P, double dt) const noexcept;
+  /// Phi_ P Phi_^T plus the IMU noise qa, qg [per step] on velocity and attitude.
+  void propagateCovariance(MatS* P, double dt, double qa, double qg) const noexcept;
+  /// h P_true h^T + variance, with P_true h^T to PHt.
+  double analysisInnovationVariance(const RowS& h, double variance, VecS* PHt) const noexcept;
+  /// The analysis's Joseph update with the filter's gain K (PHt = P_true h^T, S its innovation variance).
+  void josephUpdate(const VecS& K, const VecS& PHt, double S) noexcept;
 
   StrutEkfOptions options_;
   StrutFilterState x_;
   imu::ImuSample last_sample_;
   MatS P_ = MatS::Identity();
+  MatS P_true_ = MatS::Identity();  ///< the consider analysis's covariance (options_.consider_analysis)
   MatNav Phi_ = MatNav::Identity();
   StrutFilterState x_prior_;
   MatS P_prior_ = MatS::Identity();
