@@ -11,10 +11,12 @@
 //     encoder reading enters as white noise, its innovations vanish, rest NIS 0.000);
 //   - the navigation-grade IMU's mean NIS of every strut is inside its band (its NEES is not:
 //     4.3, below the band, the filter's pose covariance larger than its errors).
-// With the flex priors stated (the shipped nominal model) neither holds: the compliance prior
-// enters as white noise of the dynamic flex while the true compliance error persists, and it
-// scales only the flex beyond the sag feed-forward, so the static c * sag pose offset is in no
-// covariance; the CoM prior is in none either.
+// With the flex priors stated (the shipped nominal model) neither holds for the filter's own
+// covariance: the compliance prior enters as white noise of the dynamic flex while the true
+// compliance error persists, and it scales only the flex beyond the sag feed-forward, so the
+// static c * sag pose offset is in no covariance; the CoM prior is in none either. The published
+// covariance is the consider analysis's (CorrectorOptions::consider_analysis), which carries
+// the compliance prior with its whole sensitivity: its pose NEES is inside (the last test).
 #include <gtest/gtest.h>
 
 #include "hexapose/experiments/consistency.hpp"
@@ -45,10 +47,10 @@ fusion::CorrectorOptions exactFlexOptions(const sim::HexapodScenario& scenario) 
 }
 
 experiments::ConsistencyFigures monteCarlo(const sim::HexapodScenario& scenario,
-                                           const fusion::CorrectorOptions& options) {
+                                           const fusion::CorrectorOptions& options, int seeds = 50) {
   experiments::ConsistencyOptions mc;
   mc.plant = experiments::ConsistencyPlant::Priors;
-  mc.seeds = 50;
+  mc.seeds = seeds;
   experiments::ConsistencyFigures f;
   std::string why;
   EXPECT_TRUE(experiments::checkConsistency(scenario, options, mc, &f, &why)) << why;
@@ -70,6 +72,25 @@ TEST(ConsistencySlow, NavigationGradeStrutNisInsideTheirBandsWithAnExactFlexMode
   for (int k = 0; k < 6; ++k) {
     EXPECT_GE(f.nis[k], f.nis_lo) << "strut " << k + 1;
     EXPECT_LE(f.nis[k], f.nis_hi) << "strut " << k + 1;
+  }
+}
+
+// With the flex priors stated (the shipped nominal model), the consider analysis
+// (CorrectorOptions::consider_analysis) puts the compliance prior into the published covariance
+// with its whole sensitivity, the static c * sag included: on 20 seeds (1-20) the MEMS IMU's
+// mean pose NEES is 6.6 in its band 4.6-7.6, the navigation grade's 5.8 (measured; 50 seeds:
+// 6.7 and 6.1 in 5.1-7.0). The filter's own covariance (the analysis off) gave 18.0 and 11.8
+// there. 2.3 s for both in Release.
+TEST(ConsistencySlow, PoseNeesInsideItsBandWithTheCompliancePriorInTheAnalysis) {
+  for (const char* sensor : {"mems-industrial.yaml", "navigation-grade.yaml"}) {
+    const sim::HexapodScenario scenario = scenarioWith(sensor);
+    const fusion::CorrectorOptions options =
+        experiments::consistencyCorrectorOptions(scenario, experiments::ConsistencyPlant::Priors);
+    ASSERT_TRUE(options.consider_analysis);                                // the default
+    ASSERT_GT(options.machine.sigma.mass_over_stiffness.minCoeff(), 0.0);  // the compliance prior is stated
+    const experiments::ConsistencyFigures f = monteCarlo(scenario, options, 20);
+    EXPECT_GE(f.nees, f.nees_lo) << sensor << ": the published pose covariance is larger than the errors";
+    EXPECT_LE(f.nees, f.nees_hi) << sensor << ": the published pose covariance is smaller than the errors";
   }
 }
 
