@@ -232,8 +232,20 @@ double StrutEkf::analysisInnovationVariance(const RowS& h, double variance, VecS
 void StrutEkf::josephUpdate(const VecS& K, const VecS& PHt, double S) noexcept {
   // P <- (I - K h) P (I - K h)^T + K R K^T = P - K (P h^T)^T - (P h^T) K^T + K S K^T with the
   // filter's gain K, whatever it is (optimal for the filter's model, not for the true one):
-  // the covariance of the error the update leaves, column by column.
-  for (int j = 0; j < kStates; ++j) P_true_.col(j) += K * (S * K[j] - PHt[j]) - PHt * K[j];
+  // the covariance of the error the update leaves, column by column. Symmetric term by term;
+  // the rounding's asymmetry is mirrored away at the end of the batch (mirrorAnalysis: a
+  // lower-triangle-only update with dynamic segments had cost more than it saved, 110 k against
+  // 107 k instructions per step, callgrind on hexapod-100mm).
+  for (int j = 0; j < kStates; ++j) {
+    if (K[j] == 0.0 && PHt[j] == 0.0) continue;  // a state neither moved nor correlated
+    P_true_.col(j) += K * (S * K[j] - PHt[j]) - PHt * K[j];
+  }
+}
+
+void StrutEkf::mirrorAnalysis() noexcept {
+  for (int j = 1; j < kStates; ++j) {
+    for (int i = 0; i < j; ++i) P_true_(i, j) = P_true_(j, i);
+  }
 }
 
 int StrutEkf::updateStationary(const imu::ImuSample& sample, const Vec3& g_b, double velocity_sigma, double gyro_sigma,
@@ -270,7 +282,7 @@ int StrutEkf::updateStationary(const imu::ImuSample& sample, const Vec3& g_b, do
     }
   }
   P_ = 0.5 * (P_ + P_.transpose());
-  if (options_.consider_analysis) P_true_ = 0.5 * (P_true_ + P_true_.transpose());
+  if (options_.consider_analysis) mirrorAnalysis();
   return used;
 }
 
@@ -350,7 +362,7 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     ++used;
   }
   P_ = 0.5 * (P_ + P_.transpose());
-  if (options_.consider_analysis) P_true_ = 0.5 * (P_true_ + P_true_.transpose());
+  if (options_.consider_analysis) mirrorAnalysis();
   if (used > 0 && dx.allFinite()) x_ = retract(x_, dx);
   return used;
 }

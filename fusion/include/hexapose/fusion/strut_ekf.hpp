@@ -207,6 +207,8 @@ class StrutEkf {
   double analysisInnovationVariance(const RowS& h, double variance, VecS* PHt) const noexcept;
   /// The analysis's Joseph update with the filter's gain K (PHt = P_true h^T, S its innovation variance).
   void josephUpdate(const VecS& K, const VecS& PHt, double S) noexcept;
+  /// The analysis's upper triangle from its lower one: symmetric again after a batch of updates.
+  void mirrorAnalysis() noexcept;
 
   StrutEkfOptions options_;
   StrutFilterState x_;
