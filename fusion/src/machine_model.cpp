@@ -111,6 +111,21 @@ bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const M
   return d_flex_d_f_imu->allFinite();
 }
 
+bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
+                         Eigen::Matrix<double, 6, 3>* d_flex_d_cg) noexcept {
+  const Mat3 A = hat(load.dw_p) + hat(load.w_p) * hat(load.w_p);
+  Eigen::Matrix<double, 6, 3> w;
+  w.topRows<3>() = A;
+  w.bottomRows<3>() = -hat(load.f_p_cg) + hat(model.p_p_cg) * A;
+  const Eigen::PartialPivLU<Mat66> lu(J.transpose());
+  if (!(lu.rcond() > 1e-12)) {
+    d_flex_d_cg->setZero();
+    return false;
+  }
+  *d_flex_d_cg = model.mass_over_stiffness.asDiagonal() * lu.solve(w);
+  return d_flex_d_cg->allFinite();
+}
+
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,
                     StrutLengths* sag_lengths) noexcept {
   if (!sag.enabled()) {

@@ -248,7 +248,7 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
   compliance_sigma_ = compliance_sigma;
   ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
              complianceInCovariance(options_) ? compliance_sigma : StrutLengths::Zero(),
-             options_.time_offset_state ? model_.sigma.time_offset : 0.0, compliance_sigma);
+             options_.time_offset_state ? model_.sigma.time_offset : 0.0, compliance_sigma, model_.sigma.p_p_cg);
   last_raw_ = sample;
   last_good_ = sample;
   last_T_b_p_ = T_b_p;
@@ -561,6 +561,10 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
                                                              geometry_.T_p_i.p, model_.flex.p_p_cg);
     StrutLengths flex_static;
     bool flex_ok = strutFlex(model_.flex, J, pl, &flex_static) && flex_static.allFinite();
+    // the CoM's prior enters the consider analysis through the flex's sensitivity to it
+    if (options_.consider_analysis && !strutFlexCgJacobian(model_.flex, J, pl, &load.d_flex_d_cg)) {
+      load.d_flex_d_cg.setZero();
+    }
     if (stationary) {
       load.d_flex_d_accel_bias.setZero();
     } else {

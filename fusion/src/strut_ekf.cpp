@@ -67,7 +67,7 @@ StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {
 void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
                      const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,
                      const StrutLengths& compliance_sigma, double time_offset_sigma,
-                     const StrutLengths& analysis_compliance_sigma) {
+                     const StrutLengths& analysis_compliance_sigma, const Vec3& analysis_cg_sigma) {
   x_ = x;
   last_sample_ = sample;
   VecS sigma;
@@ -78,11 +78,13 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
   P_ = sigma.cwiseProduct(sigma).asDiagonal();
   if (options_.consider_analysis) {
     // the compliance errors' prior is in the analysis whether or not the filter carries it
-    P_true_ = P_;
+    P_true_.setZero();
+    P_true_.topLeftCorner<kStates, kStates>() = P_;
     for (int k = 0; k < 6; ++k) {
       const int i = kCompliance + k;
       P_true_(i, i) = std::max(P_(i, i), analysis_compliance_sigma[k] * analysis_compliance_sigma[k]);
     }
+    for (int k = 0; k < 3; ++k) P_true_(kAnalysisCg + k, kAnalysisCg + k) = analysis_cg_sigma[k] * analysis_cg_sigma[k];
   }
   last_d2_ = 0.0;
   Phi_.setIdentity();
@@ -90,8 +92,9 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
   P_prior_ = P_;
 }
 
-void StrutEkf::propagateCovariance(MatS* P_out, double dt, double qa, double qg) const noexcept {
-  MatS& P = *P_out;
+template <int N>
+void StrutEkf::propagateCovariance(Eigen::Matrix<double, N, N>* P_out, double dt, double qa, double qg) const noexcept {
+  Eigen::Matrix<double, N, N>& P = *P_out;
   const MatNav& Phi = Phi_;
   // P <- Phi P Phi^T with Phi = I + A, A nonzero in five 3x3 blocks only (above; the parameter
   // blocks are random walks, Phi = I there): first N = P Phi^T = P + P A^T (the theta, v, p
@@ -102,16 +105,16 @@ void StrutEkf::propagateCovariance(MatS* P_out, double dt, double qa, double qg)
   const Mat3 A_vt = Phi.block<3, 3>(kVel, kTheta);
   const Mat3 A_va = Phi.block<3, 3>(kVel, kAccelBias);
   {
-    const Eigen::Matrix<double, kStates, 3> P_t = P.middleCols<3>(kTheta), P_v = P.middleCols<3>(kVel);
-    P.middleCols<3>(kTheta) += P_t * A_tt.transpose() - dt * P.middleCols<3>(kGyroBias);
-    P.middleCols<3>(kVel) += P_t * A_vt.transpose() + P.middleCols<3>(kAccelBias) * A_va.transpose();
-    P.middleCols<3>(kPos) += dt * P_v;
+    const Eigen::Matrix<double, N, 3> P_t = P.template middleCols<3>(kTheta), P_v = P.template middleCols<3>(kVel);
+    P.template middleCols<3>(kTheta) += P_t * A_tt.transpose() - dt * P.template middleCols<3>(kGyroBias);
+    P.template middleCols<3>(kVel) += P_t * A_vt.transpose() + P.template middleCols<3>(kAccelBias) * A_va.transpose();
+    P.template middleCols<3>(kPos) += dt * P_v;
   }
   {
-    const Eigen::Matrix<double, 3, kStates> N_t = P.middleRows<3>(kTheta), N_v = P.middleRows<3>(kVel);
-    P.middleRows<3>(kTheta) += A_tt * N_t - dt * P.middleRows<3>(kGyroBias);
-    P.middleRows<3>(kVel) += A_vt * N_t + A_va * P.middleRows<3>(kAccelBias);
-    P.middleRows<3>(kPos) += dt * N_v;
+    const Eigen::Matrix<double, 3, N> N_t = P.template middleRows<3>(kTheta), N_v = P.template middleRows<3>(kVel);
+    P.template middleRows<3>(kTheta) += A_tt * N_t - dt * P.template middleRows<3>(kGyroBias);
+    P.template middleRows<3>(kVel) += A_vt * N_t + A_va * P.template middleRows<3>(kAccelBias);
+    P.template middleRows<3>(kPos) += dt * N_v;
   }
   for (int k = 0; k < 3; ++k) {
     P(kTheta + k, kTheta + k) += qg;
@@ -155,8 +158,9 @@ void StrutEkf::addParameterWalks(double dt) noexcept {
   if (options_.consider_analysis) walkParameters(&P_true_, dt);
 }
 
-void StrutEkf::walkParameters(MatS* P_out, double dt) const noexcept {
-  MatS& P = *P_out;
+template <int N>
+void StrutEkf::walkParameters(Eigen::Matrix<double, N, N>* P_out, double dt) const noexcept {
+  Eigen::Matrix<double, N, N>& P = *P_out;
   const EkfOptions& o = options_.nav;
   const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
   const double qbg = o.gyro_bias_random_walk * o.gyro_bias_random_walk * dt;
@@ -213,37 +217,43 @@ bool StrutEkf::scalarUpdate(const RowS& h, double r, double variance, const Cons
     }
   }
   if (options_.consider_analysis) {
-    VecS PHt_true;
-    const double S_true = analysisInnovationVariance(h, variance, &PHt_true);
+    VecA PHt_true;
+    RowA h_true;
+    h_true.setZero();
+    h_true.head<kStates>() = h;
+    const double S_true = analysisInnovationVariance(h_true, variance, &PHt_true);
     josephUpdate(K, PHt_true, S_true);
   }
   x_ = retract(x_, K * r);
   return true;
 }
 
-double StrutEkf::analysisInnovationVariance(const RowS& h, double variance, VecS* PHt) const noexcept {
+double StrutEkf::analysisInnovationVariance(const RowA& h, double variance, VecA* PHt) const noexcept {
   PHt->setZero();
-  for (int j = 0; j < kStates; ++j) {
+  for (int j = 0; j < kAnalysisStates; ++j) {
     if (h[j] != 0.0) *PHt += P_true_.col(j) * h[j];
   }
   return h.dot(*PHt) + variance;
 }
 
-void StrutEkf::josephUpdate(const VecS& K, const VecS& PHt, double S) noexcept {
+void StrutEkf::josephUpdate(const VecS& K_states, const VecA& PHt, double S) noexcept {
   // P <- (I - K h) P (I - K h)^T + K R K^T = P - K (P h^T)^T - (P h^T) K^T + K S K^T with the
   // filter's gain K, whatever it is (optimal for the filter's model, not for the true one):
   // the covariance of the error the update leaves, column by column. Symmetric term by term;
   // the rounding's asymmetry is mirrored away at the end of the batch (mirrorAnalysis: a
   // lower-triangle-only update with dynamic segments had cost more than it saved, 110 k against
   // 107 k instructions per step, callgrind on hexapod-100mm).
-  for (int j = 0; j < kStates; ++j) {
+  VecA K;       // the analysis's own parameters are never moved
+  K.setZero();  // the padding too
+  K.head<kStates>() = K_states;
+  for (int j = 0; j < kAnalysisStates; ++j) {
     if (K[j] == 0.0 && PHt[j] == 0.0) continue;  // a state neither moved nor correlated
     P_true_.col(j) += K * (S * K[j] - PHt[j]) - PHt * K[j];
   }
 }
 
 void StrutEkf::mirrorAnalysis() noexcept {
-  for (int j = 1; j < kStates; ++j) {
+  for (int j = 1; j < kAnalysisStates; ++j) {
     for (int i = 0; i < j; ++i) P_true_(i, j) = P_true_(j, i);
   }
 }
@@ -325,12 +335,16 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
     last_d2_ = std::max(last_d2_, d2);
     // the analysis: the reading's true sensitivity to c_k is the whole flex (the controller
     // compensates the sag at the nominal compliance: a compliance error leaves c_k sag_k in the
-    // reading at rest too), its white noise the caller's analysis_variance
-    RowS h_true = h;
+    // reading at rest too), to the CoM the load's d_flex_d_cg; its white noise the caller's
+    // analysis_variance
+    RowA h_true;
     double R_true = variance[k];
-    VecS PHt_true;
+    VecA PHt_true;
     double S_true = S;
     if (options_.consider_analysis) {
+      h_true.setZero();
+      h_true.head<kStates>() = h;
+      h_true.segment<3>(kAnalysisCg) = load.d_flex_d_cg.row(k);
       h_true[kCompliance + k] = load.flex[k];
       if (analysis_variance != nullptr) R_true = (*analysis_variance)[k];
       S_true = analysisInnovationVariance(h_true, R_true, &PHt_true);

@@ -128,6 +128,13 @@ bool strutFlex(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& 
 bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_p_imu,
                             Eigen::Matrix<double, 6, 3>* d_flex_d_f_imu) noexcept;
 
+/// d flex / d p_p_cg [m/m] of the static flex (strutFlex) at `load` with respect to the CoM:
+/// the load's lever arm moves with it (d f_cg / d p_p_cg = [dw_p]x + [w_p]x [w_p]x) and so does
+/// the moment arm of f_cg, J^-T ( A ; -[f_cg]x + [p_p_cg]x A ) times mass_over_stiffness.
+/// Returns false (and zero) when J^T is singular.
+bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
+                         Eigen::Matrix<double, 6, 3>* d_flex_d_cg) noexcept;
+
 /// The controller's sag feed-forward at the commanded pose T_b_p (its Jacobian J) for
 /// gravity g_b [m/s^2]. Zero when sag is disabled; false when J is singular.
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,

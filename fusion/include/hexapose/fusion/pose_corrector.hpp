@@ -60,10 +60,13 @@ struct CorrectorOptions {
   /// Consider analysis (StrutEkfOptions::consider_analysis): the published covariance
   /// (StrutEkf::analysisCovariance) is that of the error this filter's gains leave, with the
   /// compliance errors' prior and their whole sensitivity, the flex (the static c_k sag_k
-  /// included), whichever treatment the filter itself uses; the estimate is unchanged. Off: the
-  /// analysis is the filter's own covariance, which held neither (hexapod-100mm, plants drawn
-  /// from the priors, 50 seeds: mean pose NEES 17.7 with the MEMS IMU, 12.1 navigation grade,
-  /// band 5.1-7.0; see experiments/consistency.hpp).
+  /// included), whichever treatment the filter itself uses, and the CoM's prior through the
+  /// flex's sensitivity to it (machine_model.hpp strutFlexCgJacobian); the estimate is
+  /// unchanged. Off: the analysis is the filter's own covariance, which held neither
+  /// (hexapod-100mm, plants drawn from the priors, 50 seeds: mean pose NEES 17.7 with the MEMS
+  /// IMU, 12.1 navigation grade, band 5.1-7.0; on: 5.8 and 5.3; experiments/consistency.hpp).
+  /// The inertia and damping priors are in neither. Costs about 40 k instructions per step
+  /// (callgrind, hexapod-100mm: 68 k without).
   bool consider_analysis = true;
   /// Carry the backlash offsets as consider parameters (StrutEkfOptions::consider_backlash):
   /// they move only by the play operator (re-seeded to +-h at take-up, shifted with the motor

@@ -25,12 +25,21 @@ constexpr int kCompliance = 21;  ///< six relative compliance errors c_k [-]
 constexpr int kTimeOffset = 27;  ///< residual IMU lag behind the encoders [s]
 constexpr int kStates = 28;
 constexpr int kParameters = kStates - 15;  ///< the random-walk parameter states after the navigation block
+/// The consider analysis (StrutEkfOptions::consider_analysis) carries the states and, after
+/// them, parameters no filter state holds: the platform's CoM error in p [m].
+constexpr int kAnalysisCg = kStates;
+/// One unused (zero) entry pads the analysis to 32: fixed-size columns of 31 doubles did not
+/// vectorise (callgrind, hexapod-100mm: 127 k instructions per step at 31, 32 at the padding).
+constexpr int kAnalysisStates = kStates + 4;
 }  // namespace strut_ekf
 
 using MatS = Eigen::Matrix<double, strut_ekf::kStates, strut_ekf::kStates>;
 using VecS = Eigen::Matrix<double, strut_ekf::kStates, 1>;
 using RowS = Eigen::Matrix<double, 1, strut_ekf::kStates>;
 using StrutJacobian = Eigen::Matrix<double, 6, strut_ekf::kStates>;  ///< d z / d dx, one row per strut
+using MatA = Eigen::Matrix<double, strut_ekf::kAnalysisStates, strut_ekf::kAnalysisStates>;
+using VecA = Eigen::Matrix<double, strut_ekf::kAnalysisStates, 1>;
+using RowA = Eigen::Matrix<double, 1, strut_ekf::kAnalysisStates>;
 
 /// The filter's nominal state.
 struct StrutFilterState {
@@ -54,6 +63,8 @@ struct StrutLoadInput {
   /// d z / d time_offset: how fast the readings move now (J times the platform twist in p,
   /// plus the flex rate) [m/s].
   StrutLengths reading_rate = StrutLengths::Zero();
+  /// d flex / d p_p_cg: the flex's sensitivity to the CoM (the consider analysis's) [m/m].
+  Eigen::Matrix<double, 6, 3> d_flex_d_cg = Eigen::Matrix<double, 6, 3>::Zero();
 };
 
 /// The platform pose's tangent against the IMU's attitude and position errors of the state:
@@ -91,10 +102,11 @@ struct StrutEkfOptions {
   /// gains, carry the covariance of the error those gains actually leave (analysisCovariance):
   /// propagated alike, updated in Joseph form with the filter's gain and each reading's true
   /// sensitivity and white noise (updateStruts), the compliance errors in it with their prior
-  /// (reset) whether or not the filter carries them. The estimate is unchanged; the published
+  /// (reset) whether or not the filter carries them, and the CoM error after the states
+  /// (kAnalysisCg, StrutLoadInput::d_flex_d_cg). The estimate is unchanged; the published
   /// covariance then holds what the filter's treatment leaves out (the compliance prior as
-  /// white noise of the dynamic flex, and the static c_k sag_k no update removes). Costs a
-  /// second propagation and a rank-two update per strut.
+  /// white noise of the dynamic flex, the static c_k sag_k no update removes, the CoM's moment).
+  /// Costs a second propagation and a rank-two update per scalar update.
   bool consider_analysis = false;
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
@@ -114,10 +126,11 @@ class StrutEkf {
   /// Starts at `x` (x.nav.t must be sample.t) with sigmas of the options' nav block, and the
   /// given 1-sigma of the backlash offsets and compliance errors; with consider_analysis the
   /// analysis starts at the same covariance with the compliance errors' prior 1-sigma
-  /// `analysis_compliance_sigma` where that is the larger.
+  /// `analysis_compliance_sigma` where that is the larger, and the CoM's `analysis_cg_sigma` [m].
   void reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
              const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma, const StrutLengths& compliance_sigma,
-             double time_offset_sigma = 0.0, const StrutLengths& analysis_compliance_sigma = StrutLengths::Zero());
+             double time_offset_sigma = 0.0, const StrutLengths& analysis_compliance_sigma = StrutLengths::Zero(),
+             const Vec3& analysis_cg_sigma = Vec3::Zero());
 
   /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
   /// IMU noise (held samples, gaps, saturation); `model_accel_density2` [m^2/s^3] is added to
@@ -180,8 +193,13 @@ class StrutEkf {
   const imu::ImuBias& bias() const noexcept { return x_.bias; }
   /// The filter's own covariance (the one its gains are made of).
   const MatS& covariance() const noexcept { return P_; }
-  /// The consider analysis's covariance of the error (options.consider_analysis), else covariance().
-  const MatS& analysisCovariance() const noexcept { return options_.consider_analysis ? P_true_ : P_; }
+  /// The consider analysis's covariance of the error of the states (options.consider_analysis),
+  /// else covariance(); a copy (off the control path).
+  MatS analysisCovariance() const noexcept {
+    return options_.consider_analysis ? MatS(P_true_.topLeftCorner<strut_ekf::kStates, strut_ekf::kStates>()) : P_;
+  }
+  /// The analysis with its own parameters after the states (strut_ekf::kAnalysisCg).
+  const MatA& analysisCovarianceWithParameters() const noexcept { return P_true_; }
   /// Transition of the error state over the last propagate: the navigation block; the
   /// parameter blocks (backlash, compliance) are random walks (identity).
   const MatNav& lastTransition() const noexcept { return Phi_; }
@@ -200,13 +218,15 @@ class StrutEkf {
   /// Adds the parameter states' random walks over dt to P and the analysis (propagate and
   /// propagateStationary); walkParameters to one of them.
   void addParameterWalks(double dt) noexcept;
-  void walkParameters(MatS* P, double dt) const noexcept;
+  template <int N>
+  void walkParameters(Eigen::Matrix<double, N, N>* P, double dt) const noexcept;
   /// Phi_ P Phi_^T plus the IMU noise qa, qg [per step] on velocity and attitude.
-  void propagateCovariance(MatS* P, double dt, double qa, double qg) const noexcept;
+  template <int N>
+  void propagateCovariance(Eigen::Matrix<double, N, N>* P, double dt, double qa, double qg) const noexcept;
   /// h P_true h^T + variance, with P_true h^T to PHt.
-  double analysisInnovationVariance(const RowS& h, double variance, VecS* PHt) const noexcept;
+  double analysisInnovationVariance(const RowA& h, double variance, VecA* PHt) const noexcept;
   /// The analysis's Joseph update with the filter's gain K (PHt = P_true h^T, S its innovation variance).
-  void josephUpdate(const VecS& K, const VecS& PHt, double S) noexcept;
+  void josephUpdate(const VecS& K, const VecA& PHt, double S) noexcept;
   /// The analysis's upper triangle from its lower one: symmetric again after a batch of updates.
   void mirrorAnalysis() noexcept;
 
@@ -214,7 +234,7 @@ class StrutEkf {
   StrutFilterState x_;
   imu::ImuSample last_sample_;
   MatS P_ = MatS::Identity();
-  MatS P_true_ = MatS::Identity();  ///< the consider analysis's covariance (options_.consider_analysis)
+  MatA P_true_ = MatA::Identity();  ///< the consider analysis's covariance (options_.consider_analysis)
   MatNav Phi_ = MatNav::Identity();
   StrutFilterState x_prior_;
   MatS P_prior_ = MatS::Identity();

@@ -1,0 +1,44 @@
+// The machine model's flex sensitivities (machine_model.hpp) against central differences.
+#include <gtest/gtest.h>
+
+#include "hexapose/fusion/machine_model.hpp"
+
+namespace hexapose {
+namespace {
+
+// d flex / d p_p_cg (the consider analysis's CoM column, pose_corrector.cpp): the CoM moves the
+// load's lever arm from the IMU and the moment arm of the force, both in strutFlexCgJacobian.
+TEST(MachineModel, StrutFlexCgJacobianMatchesCentralDifferences) {
+  fusion::StrutFlexModel model;
+  model.mass_over_stiffness << 1e-7, 1.2e-7, 0.9e-7, 1.1e-7, 1e-7, 1.3e-7;
+  model.inertia_over_mass << 0.01, 0.012, 0.02;
+  model.p_p_cg << 0.01, -0.02, 0.05;
+  Mat66 J = Mat66::Identity();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) J(i, j) += 0.1 * std::sin(1.0 + 3 * i + j);
+  }
+  const Vec3 f_p(0.3, -0.2, 9.9), w_p(0.2, -0.1, 0.4), dw_p(1.5, 2.0, -0.7), p_p_imu(0.05, 0.02, -0.03);
+  const auto flexAt = [&](const Vec3& p_p_cg) {
+    fusion::StrutFlexModel m = model;
+    m.p_p_cg = p_p_cg;
+    StrutLengths flex;
+    EXPECT_TRUE(fusion::strutFlex(m, J, fusion::platformLoadFromImu(f_p, w_p, dw_p, p_p_imu, p_p_cg), &flex));
+    return flex;
+  };
+  Eigen::Matrix<double, 6, 3> d_flex_d_cg;
+  ASSERT_TRUE(fusion::strutFlexCgJacobian(model, J, fusion::platformLoadFromImu(f_p, w_p, dw_p, p_p_imu, model.p_p_cg),
+                                          &d_flex_d_cg));
+  const double h = 1e-4;
+  for (int j = 0; j < 3; ++j) {
+    const Vec3 e = Vec3::Unit(j) * h;
+    const StrutLengths numeric = (flexAt(model.p_p_cg + e) - flexAt(model.p_p_cg - e)) / (2.0 * h);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(d_flex_d_cg(k, j), numeric[k], 1e-6 * numeric.cwiseAbs().maxCoeff())
+          << "strut " << k << " axis " << j;
+    }
+    EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace hexapose
