@@ -81,7 +81,7 @@ TEST(ConsistencySlow, NavigationGradeStrutNisInsideTheirBandsWithAnExactFlexMode
 // sensitivity to it: on 20 seeds (1-20) the MEMS IMU's mean pose NEES is 5.6 in its band
 // 4.6-7.6, the navigation grade's 5.1 (measured; 50 seeds: 5.8 and 5.3 in 5.1-7.0; with the
 // compliance alone 6.6 and 5.8). The filter's own covariance (the analysis off) gave 18.0 and
-// 11.8 there. 2.3 s for both in Release.
+// 11.8 there. 2-3 s for both in Release.
 TEST(ConsistencySlow, PoseNeesInsideItsBandWithTheCompliancePriorInTheAnalysis) {
   for (const char* sensor : {"mems-industrial.yaml", "navigation-grade.yaml"}) {
     const sim::HexapodScenario scenario = scenarioWith(sensor);

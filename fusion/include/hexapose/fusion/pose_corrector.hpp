@@ -65,8 +65,8 @@ struct CorrectorOptions {
   /// unchanged. Off: the analysis is the filter's own covariance, which held neither
   /// (hexapod-100mm, plants drawn from the priors, 50 seeds: mean pose NEES 17.7 with the MEMS
   /// IMU, 12.1 navigation grade, band 5.1-7.0; on: 5.8 and 5.3; experiments/consistency.hpp).
-  /// The inertia and damping priors are in neither. Costs about 40 k instructions per step
-  /// (callgrind, hexapod-100mm: 68 k without).
+  /// The inertia and damping priors are in neither. Costs about 51 k instructions per step
+  /// (callgrind, hexapod-100mm, median step: MEMS 68 k -> 119 k, navigation grade 83 k -> 135 k).
   bool consider_analysis = true;
   /// Carry the backlash offsets as consider parameters (StrutEkfOptions::consider_backlash):
   /// they move only by the play operator (re-seeded to +-h at take-up, shifted with the motor
