@@ -72,7 +72,9 @@ for m in "${minutes[@]}"; do
   cpu=$(awk -F': ' '/User time|System time/ {s += $2} END {printf "%.1f", s}' "$rec/time.txt")
   rss=$(awk -F': ' '/Maximum resident set size/ {printf "%.1f", $2 / 1024}' "$rec/time.txt")
   size=$(du -m "$rec/out/estimate.csv" | cut -f1)
-  printf '| %s min | estimate%s | %d | %.1f | %s | %.0f | %s | %s |\n' "$m" "${smooth[@]+ --smooth}" "$samples" "$wall" "$cpu" \
+  label=""
+  [ ${#smooth[@]} -eq 0 ] || label=" --smooth"  # (an empty array's ${a[@]+...} expands to no word at all)
+  printf '| %s min | estimate%s | %d | %.1f | %s | %.0f | %s | %s |\n' "$m" "$label" "$samples" "$wall" "$cpu" \
     "$(echo "$samples / $wall" | bc -l)" "$rss" "$size"
   [ ${#smooth[@]} -eq 0 ] || grep -E '^\| hexapose fused' "$rec/stdout.txt" || true
   [ "${KEEP:-0}" = 1 ] || rm -rf "$rec"

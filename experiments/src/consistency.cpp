@@ -67,7 +67,9 @@ fusion::CorrectorOptions consistencyCorrectorOptions(const sim::HexapodScenario&
     m.imu.time_offset = 0.5 * period;
     m.sigma.time_offset = 0.25 * period;
   }
-  return estimateCorrectorOptions(setup, EstimateChoices{});
+  fusion::CorrectorOptions options = estimateCorrectorOptions(setup, EstimateChoices{});
+  options.consider_analysis = true;  // the covariance the check judges: the analysis's (estimate unchanged)
+  return options;
 }
 
 namespace {

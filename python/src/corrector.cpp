@@ -109,9 +109,11 @@ void bindCorrector(py::module_& m) {
       .def_readwrite("strut_length_sigma", &fusion::CorrectorOptions::strut_length_sigma, "[m]")
       .def_readwrite("imu_delay", &fusion::CorrectorOptions::imu_delay, "[s]")
       .def_readwrite("max_strut_correction", &fusion::CorrectorOptions::max_strut_correction, "[m]")
-      .def_readwrite("consider_analysis", &fusion::CorrectorOptions::consider_analysis,
-                     "Carry the consider analysis's covariance beside the filter's (the compliance and CoM priors "
-                     "with their whole sensitivity); the estimate is the same either way, off saves ~40 % of a step.")
+      .def_readwrite(
+          "consider_analysis", &fusion::CorrectorOptions::consider_analysis,
+          "Carry the consider analysis's covariance beside the filter's (the compliance and CoM priors "
+          "with their whole sensitivity; off by default); the estimate is the same either way, on costs ~50 % "
+          "more per step.")
       .def_property(
           "platform_mass", [](const fusion::CorrectorOptions& o) { return o.compliance.platform_mass; },
           [](fusion::CorrectorOptions& o, double v) { o.compliance.platform_mass = v; },

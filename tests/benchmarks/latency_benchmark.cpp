@@ -5,10 +5,11 @@
 //
 //   build/<dir>/tests/latency_benchmark [--cycles N] [--json FILE] [--trace FILE.csv]
 //       [--cpu N] [--no-rt] [--ftz] [--warmup N] [--record N] [--period-us P]
-//       [--jitter-seconds S] [--callgrind] [--no-consider-analysis]
+//       [--jitter-seconds S] [--callgrind] [--consider-analysis]
 //
-// --no-consider-analysis turns CorrectorOptions::consider_analysis off (the published covariance
-// is then the filter's own, the estimate the same): the analysis's share of the step.
+// --consider-analysis turns CorrectorOptions::consider_analysis on (off by default: the
+// covariance of the error the gains leave, beside the filter's; the estimate the same): the
+// analysis's share of the step.
 // Real-time settings (all on by default; --no-rt turns them off, a refused one is reported
 // and the run goes on without it): mlockall(MCL_CURRENT | MCL_FUTURE), malloc told never to
 // trim or mmap, 512 KiB of stack prefaulted, the thread pinned to one CPU (the last allowed
@@ -253,7 +254,7 @@ struct Settings {
   bool rt = true;
   bool ftz = false;
   bool callgrind = false;
-  bool consider_analysis = true;  ///< --no-consider-analysis: CorrectorOptions::consider_analysis off
+  bool consider_analysis = false;  ///< --consider-analysis: CorrectorOptions::consider_analysis on
   long period_ns = 0;
   double jitter_seconds = 0.5;
   std::string json, trace;
@@ -395,7 +396,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "latency_benchmark: %s\nusage: latency_benchmark [--cycles N >= 1000] [--json FILE] [--trace FILE] "
                "[--cpu N] [--no-rt] [--ftz] [--warmup N] [--record N >= 100] [--period-us P] [--jitter-seconds S] "
-               "[--callgrind] [--no-consider-analysis] [--scenario FILE [--sensor FILE]]\n",
+               "[--callgrind] [--consider-analysis] [--scenario FILE [--sensor FILE]]\n",
                why);
   return 2;
 }
@@ -450,8 +451,8 @@ int main(int argc, char** argv) {
       set.ftz = true;
     } else if (a == "--callgrind") {
       set.callgrind = true;
-    } else if (a == "--no-consider-analysis") {
-      set.consider_analysis = false;
+    } else if (a == "--consider-analysis") {
+      set.consider_analysis = true;
     } else if (a.rfind("--benchmark_min_time", 0) == 0) {
       set.cycles = 20000;  // the brief CI run of every benchmark
       set.jitter_seconds = 0.1;
@@ -481,7 +482,7 @@ int main(int argc, char** argv) {
     }
   }
   const Geometry& g = setup.geometry;
-  if (!set.consider_analysis) setup.options.consider_analysis = false;
+  if (set.consider_analysis) setup.options.consider_analysis = true;
   const fusion::CorrectorOptions& options = setup.options;
   const Record& rec = setup.record;
   const int n = static_cast<int>(rec.imu.size());
@@ -683,7 +684,7 @@ int main(int argc, char** argv) {
                         : "back to back, 10 ms sleep between replays",
       clock.ns_per_tick, set.callgrind ? "; callgrind dumps per step" : "");
   std::printf("configuration: %s%s\n", setup.description.c_str(),
-              options.consider_analysis ? "" : ", consider analysis off");
+              options.consider_analysis ? ", consider analysis on" : "");
   std::printf("load average (1, 5, 15 min): %s before, %s after\n\n", load_before.c_str(), load_after.c_str());
   std::printf("| %-30s | %8s | %8s | %8s | %8s | %8s | %13s |\n", "per call [us]", "median", "p99", "p99.9", "max",
               "mean", "p99.9/median");

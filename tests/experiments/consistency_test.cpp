@@ -87,7 +87,7 @@ TEST(ConsistencySlow, PoseNeesInsideItsBandWithTheCompliancePriorInTheAnalysis) 
     const sim::HexapodScenario scenario = scenarioWith(sensor);
     const fusion::CorrectorOptions options =
         experiments::consistencyCorrectorOptions(scenario, experiments::ConsistencyPlant::Priors);
-    ASSERT_TRUE(options.consider_analysis);                                // the default
+    ASSERT_TRUE(options.consider_analysis);                                // the check turns it on
     ASSERT_GT(options.machine.sigma.mass_over_stiffness.minCoeff(), 0.0);  // the compliance prior is stated
     const experiments::ConsistencyFigures f = monteCarlo(scenario, options, 20);
     EXPECT_GE(f.nees, f.nees_lo) << sensor << ": the published pose covariance is larger than the errors";

@@ -151,12 +151,12 @@ def test_pose_corrector_steps_as_the_pipeline(scenario, run):
         np.testing.assert_array_equal(out["strut_corrections"], result.strut_corrections[i - 1])
     assert out["p_b_tcp"].shape == (3,) and out["xi_error"].shape == (6,)
     # The consider analysis changes the published covariance only, never the estimate.
-    assert options.consider_analysis
-    options.consider_analysis = False
-    plain = hexapose.run_pipeline(geometry, options, t, imu, enc, cmd)
-    np.testing.assert_array_equal(plain.fused, result.fused)
-    np.testing.assert_array_equal(plain.strut_corrections, result.strut_corrections)
+    assert not options.consider_analysis  # off by default: nothing in the step's output reads it
     options.consider_analysis = True
+    analysed = hexapose.run_pipeline(geometry, options, t, imu, enc, cmd)
+    np.testing.assert_array_equal(analysed.fused, result.fused)
+    np.testing.assert_array_equal(analysed.strut_corrections, result.strut_corrections)
+    options.consider_analysis = False
     # A corrector that was never reset says so; bad options are refused.
     fresh = hexapose.PoseCorrector(geometry, options)
     assert fresh.step(t[1], imu[1], enc[1], cmd[1])["status"] == "not_initialised"

@@ -66,8 +66,13 @@ struct CorrectorOptions {
   /// (hexapod-100mm, plants drawn from the priors, 50 seeds: mean pose NEES 17.7 with the MEMS
   /// IMU, 12.1 navigation grade, band 5.1-7.0; on: 5.8 and 5.3; experiments/consistency.hpp).
   /// The inertia and damping priors are in neither. Costs about 51 k instructions per step
-  /// (callgrind, hexapod-100mm, median step: MEMS 68 k -> 119 k, navigation grade 83 k -> 135 k).
-  bool consider_analysis = true;
+  /// (callgrind, hexapod-100mm, median step: MEMS 68 k -> 119 k, navigation grade 83 k -> 135 k;
+  /// median 7.1 -> 10.7 us, p99 17-20 -> 29 us on this machine), so it is off by default: no
+  /// output of the corrector, estimate.csv, the C API or the HAL component reads a covariance,
+  /// and `estimate`'s 8-h throughput target (50,000 samples/s) fell to 47,500 with it on. Turn
+  /// it on to read an honest covariance (ekf().analysisCovariance(), CorrectorOutput::
+  /// nis_analysis); experiments::consistencyCorrectorOptions does.
+  bool consider_analysis = false;
   /// Carry the backlash offsets as consider parameters (StrutEkfOptions::consider_backlash):
   /// they move only by the play operator (re-seeded to +-h at take-up, shifted with the motor
   /// inside the dead band), never by an update, and h is not learned.
