@@ -28,6 +28,19 @@ bool solveTransposed(const Mat66& J, const Vec6& w, Vec6* x) noexcept {
   return x->allFinite();
 }
 
+/// The flex per unit of three load directions: m/k J^-T w for the wrench columns w per unit
+/// (the accelerometer's and the CoM's Jacobians alike); zero and false when J^T is singular.
+bool flexJacobian(const StrutFlexModel& model, const Mat66& J, const Eigen::Matrix<double, 6, 3>& w,
+                  Eigen::Matrix<double, 6, 3>* d_flex) noexcept {
+  const Eigen::PartialPivLU<Mat66> lu(J.transpose());
+  if (!(lu.rcond() > 1e-12)) {
+    d_flex->setZero();
+    return false;
+  }
+  *d_flex = model.mass_over_stiffness.asDiagonal() * lu.solve(w);
+  return d_flex->allFinite();
+}
+
 }  // namespace
 
 bool MachineModel::isValid(std::string* why) const {
@@ -102,13 +115,7 @@ bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const M
   Eigen::Matrix<double, 6, 3> w;
   w.topRows<3>() = R_p_imu;
   w.bottomRows<3>() = hat(model.p_p_cg) * R_p_imu;
-  const Eigen::PartialPivLU<Mat66> lu(J.transpose());
-  if (!(lu.rcond() > 1e-12)) {
-    d_flex_d_f_imu->setZero();
-    return false;
-  }
-  *d_flex_d_f_imu = model.mass_over_stiffness.asDiagonal() * lu.solve(w);
-  return d_flex_d_f_imu->allFinite();
+  return flexJacobian(model, J, w, d_flex_d_f_imu);
 }
 
 bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
@@ -117,13 +124,7 @@ bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const Plat
   Eigen::Matrix<double, 6, 3> w;
   w.topRows<3>() = A;
   w.bottomRows<3>() = -hat(load.f_p_cg) + hat(model.p_p_cg) * A;
-  const Eigen::PartialPivLU<Mat66> lu(J.transpose());
-  if (!(lu.rcond() > 1e-12)) {
-    d_flex_d_cg->setZero();
-    return false;
-  }
-  *d_flex_d_cg = model.mass_over_stiffness.asDiagonal() * lu.solve(w);
-  return d_flex_d_cg->allFinite();
+  return flexJacobian(model, J, w, d_flex_d_cg);
 }
 
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,
