@@ -3,6 +3,7 @@
 // the border blocks (with a manifold, a Huber loss and a held entry), and a refusal when a
 // border direction is not observed.
 #include "../../commission/src/banded_covariance.hpp"
+#include "random_cost.hpp"
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
@@ -14,45 +15,7 @@
 namespace hexapose::commission::detail {
 namespace {
 
-/// r = M x - y over the concatenated parameter blocks (a fixed random M).
-class LinearCost : public ceres::CostFunction {
- public:
-  LinearCost(const std::vector<int>& sizes, int rows, std::mt19937& rng) {
-    set_num_residuals(rows);
-    int cols = 0;
-    for (int s : sizes) {
-      mutable_parameter_block_sizes()->push_back(s);
-      cols += s;
-    }
-    std::normal_distribution<double> g(0.0, 1.0);
-    M_.resize(rows, cols);
-    y_.resize(rows);
-    for (int r = 0; r < rows; ++r) {
-      y_[r] = 3.0 * g(rng);
-      for (int c = 0; c < cols; ++c) M_(r, c) = g(rng);
-    }
-  }
-  bool Evaluate(double const* const* x, double* out, double** jac) const override {
-    const std::vector<int32_t>& sizes = parameter_block_sizes();
-    Eigen::Map<Eigen::VectorXd> r(out, num_residuals());
-    r = -y_;
-    int col = 0;
-    for (size_t b = 0; b < sizes.size(); ++b) {
-      r += M_.middleCols(col, sizes[b]) * Eigen::Map<const Eigen::VectorXd>(x[b], sizes[b]);
-      if (jac != nullptr && jac[b] != nullptr) {
-        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(jac[b], num_residuals(),
-                                                                                             sizes[b]);
-        J = M_.middleCols(col, sizes[b]);
-      }
-      col += sizes[b];
-    }
-    return true;
-  }
-
- private:
-  Eigen::MatrixXd M_;
-  Eigen::VectorXd y_;
-};
+using testing::RandomCost;
 
 struct ChainProblem {
   std::vector<std::vector<double>> chain;
@@ -82,10 +45,11 @@ ChainProblem makeProblem(int n, bool observe_c) {
       blocks.push_back(p.c.data());
       sizes.push_back(1);
     }
-    p.problem->AddResidualBlock(new LinearCost(sizes, 12, rng), j % 2 == 0 ? new ceres::HuberLoss(1.0) : nullptr,
-                                blocks);
+    p.problem->AddResidualBlock(new RandomCost(sizes, 12, 0.0, 3.0, rng),
+                                j % 2 == 0 ? new ceres::HuberLoss(1.0) : nullptr, blocks);
   }
-  if (!observe_c) p.problem->AddResidualBlock(new LinearCost({3, 1}, 2, rng), nullptr, p.a.data(), p.c.data());
+  if (!observe_c)
+    p.problem->AddResidualBlock(new RandomCost({3, 1}, 2, 0.0, 3.0, rng), nullptr, p.a.data(), p.c.data());
   p.problem->SetManifold(p.b.data(), new ceres::SubsetManifold(9, {2, 7}));
   // Move to the optimum so that the Huber weights are those of a solution.
   ceres::Solver::Options o;

@@ -14,54 +14,12 @@
 
 #include "../../commission/src/banded_normal.hpp"
 #include "../../commission/src/banded_solver.hpp"
+#include "random_cost.hpp"
 
 namespace hexapose::commission::detail {
 namespace {
 
-/// r = u + q u.^2 - y, u = M x over the concatenated parameter blocks (fixed random M, y).
-class QuadraticCost : public ceres::CostFunction {
- public:
-  QuadraticCost(const std::vector<int>& sizes, int rows, double q, std::mt19937& rng) : q_(q) {
-    set_num_residuals(rows);
-    int cols = 0;
-    for (int s : sizes) {
-      mutable_parameter_block_sizes()->push_back(s);
-      cols += s;
-    }
-    std::normal_distribution<double> g(0.0, 1.0);
-    M_.resize(rows, cols);
-    y_.resize(rows);
-    for (int r = 0; r < rows; ++r) {
-      y_[r] = 0.3 * g(rng);
-      for (int c = 0; c < cols; ++c) M_(r, c) = g(rng);
-    }
-  }
-  bool Evaluate(double const* const* x, double* out, double** jac) const override {
-    const std::vector<int32_t>& sizes = parameter_block_sizes();
-    Eigen::VectorXd u = Eigen::VectorXd::Zero(num_residuals());
-    int col = 0;
-    for (size_t b = 0; b < sizes.size(); ++b) {
-      u += M_.middleCols(col, sizes[b]) * Eigen::Map<const Eigen::VectorXd>(x[b], sizes[b]);
-      col += sizes[b];
-    }
-    Eigen::Map<Eigen::VectorXd>(out, num_residuals()) = u + q_ * u.cwiseAbs2() - y_;
-    if (jac == nullptr) return true;
-    col = 0;
-    for (size_t b = 0; b < sizes.size(); ++b) {
-      if (jac[b] != nullptr) {
-        Eigen::Map<RowMajorMatrix>(jac[b], num_residuals(), sizes[b]) =
-            (Eigen::VectorXd::Ones(num_residuals()) + 2.0 * q_ * u).asDiagonal() * M_.middleCols(col, sizes[b]);
-      }
-      col += sizes[b];
-    }
-    return true;
-  }
-
- private:
-  double q_;
-  Eigen::MatrixXd M_;
-  Eigen::VectorXd y_;
-};
+using testing::RandomCost;
 
 /// r = w (x - x0) on one block.
 struct PriorResidual {
@@ -128,11 +86,11 @@ ChainProblem makeProblem(int n, double c_prior, Loss kind = Loss::Huber) {
     if (j % 2 == 0 && kind == Loss::Huber) loss = new ceres::HuberLoss(0.3);
     if (j % 2 == 0 && kind == Loss::Tolerant) loss = new ceres::TolerantLoss(5.0, 5.0);
     if (j % 2 == 1 && kind == Loss::Tolerant) loss = new ceres::HuberLoss(0.3);
-    p.problem->AddResidualBlock(new QuadraticCost(sizes, 6, 0.05, rng), loss, blocks);
-    p.problem->AddResidualBlock(new QuadraticCost(sizes, 6, 0.05, rng), nullptr, blocks);
+    p.problem->AddResidualBlock(new RandomCost(sizes, 6, 0.05, 0.3, rng), loss, blocks);
+    p.problem->AddResidualBlock(new RandomCost(sizes, 6, 0.05, 0.3, rng), nullptr, blocks);
   }
   // A 4-row residual on one chain block and a: the general (not 6-row) path.
-  p.problem->AddResidualBlock(new QuadraticCost({6, 3}, 4, 0.05, rng), nullptr, p.chain[1].data(), p.a.data());
+  p.problem->AddResidualBlock(new RandomCost({6, 3}, 4, 0.05, 0.3, rng), nullptr, p.chain[1].data(), p.a.data());
   p.problem->AddResidualBlock(new ceres::AutoDiffCostFunction<PriorResidual, 1, 1>(new PriorResidual{c_prior, 30.0}),
                               nullptr, p.c.data());
   p.problem->SetManifold(p.b.data(), new ceres::SubsetManifold(9, {2, 7}));
