@@ -8,6 +8,7 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -81,7 +82,14 @@ commission::CommissioningSetup recorded(const CommissionOptions& o) {
     r.commanded.push_back(row.commanded);
   }
   u.rate_hz = files.firstInterval() > 0.0 ? 1.0 / files.firstInterval() : 1.0;
-  u.options = commission::optionsFor(sensor, u.rate_hz, 1e-6);
+  // The encoders' resolution is the prior file's data-sheet value; an older prior without it
+  // keeps the former 1 um and says so.
+  if (!(u.prior.encoder_resolution > 0.0)) {
+    std::cerr << "hexapose commission: note: " << o.prior
+              << " states no encoder_resolution; the encoder sigma assumes 1e-06 m (docs/formats.md)\n";
+  }
+  u.options =
+      commission::optionsFor(sensor, u.rate_hz, u.prior.encoder_resolution > 0.0 ? u.prior.encoder_resolution : 1e-6);
   return u;
 }
 

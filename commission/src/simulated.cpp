@@ -55,6 +55,7 @@ fusion::MachineModel priorFromNominal(const sim::HexapodNominal& n, const imu::I
   fusion::MachineModel m = fusion::nominalMachineModel(n.platform_mass, n.platform_inertia, n.strut_stiffness,
                                                        n.strut_damping, n.encoder_backlash, n.T_p_i.p);
   m.sag = {n.sag_mass, n.sag_stiffness};
+  m.encoder_resolution = n.encoder_resolution;
   if (!(n.encoder_backlash > 0.0)) m.sigma.backlash.setConstant(1e-5);  // no data sheet value: 10 um
   const imu::SensorModel& a = sensor.accelerometer;
   const imu::SensorModel& g = sensor.gyroscope;

@@ -58,13 +58,24 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   options.machine = choices.machine ? *choices.machine : setup.nominal;
   if (choices.no_compliance) options.machine = fusion::MachineModel{};  // no flex, sag or backlash model
   options.keep_filter_prior = choices.smooth;
+  // The encoders' resolution: the machine file's (the data sheet it was commissioned with),
+  // else the scenario's drawing; unknown (recorded files, an older machine file): the
+  // corrector's default sigma, which the caller reports (encoderResolutionUnknown).
+  const double resolution =
+      options.machine.encoder_resolution > 0.0 ? options.machine.encoder_resolution : setup.encoder_resolution;
   if (choices.strut_sigma > 0.0) {
     options.strut_length_sigma = choices.strut_sigma;
-  } else if (options.machine.flex.enabled() && setup.encoder_resolution > 0.0) {
-    options.strut_length_sigma = setup.encoder_resolution / std::sqrt(12.0);
+  } else if (options.machine.flex.enabled() && resolution > 0.0) {
+    options.strut_length_sigma = resolution / std::sqrt(12.0);
   }
   fusion::adaptToHoldingGyro(setup.geometry, &options);
   return options;
+}
+
+bool encoderResolutionUnknown(const EstimateSetup& setup, const EstimateChoices& choices,
+                              const fusion::CorrectorOptions& options) {
+  return choices.strut_sigma <= 0.0 && options.machine.flex.enabled() && options.machine.encoder_resolution <= 0.0 &&
+         setup.encoder_resolution <= 0.0;
 }
 
 std::string describeMachine(const fusion::CorrectorOptions& options) {

@@ -55,6 +55,8 @@ bool MachineModel::isValid(std::string* why) const {
   }
   if (!(std::abs(imu.time_offset) < 0.1)) return fail(why, "time_offset", "must be finite and within +-0.1 s");
   if (!(sag.mass >= 0.0) || !(sag.stiffness >= 0.0)) return fail(why, "sag_feed_forward", "mass and stiffness >= 0");
+  if (!(encoder_resolution >= 0.0) || !std::isfinite(encoder_resolution))
+    return fail(why, "encoder_resolution", "must be finite and >= 0");
   const MachineModelSigma& s = sigma;
   if (!finiteNonNegative(s.mass_over_stiffness) || !finiteNonNegative(s.inertia_over_mass) ||
       !finiteNonNegative(s.p_p_cg) || !finiteNonNegative(s.damping_time) || !finiteNonNegative(s.backlash) ||

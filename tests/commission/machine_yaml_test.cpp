@@ -176,3 +176,30 @@ TEST(MachineYaml, BadFilesNameFileLineAndKey) {
   }
   EXPECT_NE(errorOf("/nonexistent/machine.yaml").find("/nonexistent/machine.yaml: cannot open"), std::string::npos);
 }
+
+// The encoders' data-sheet resolution: optional (files written before it have none), carried
+// exactly, and a wrong unit or a value <= 0 names its key.
+TEST(MachineYaml, EncoderResolutionIsOptionalExactAndChecked) {
+  fusion::MachineModel m = sampleModel();
+  m.encoder_resolution = 1e-6 / 3.0;
+  const std::string path = tempPath("resolution.yaml");
+  io::saveMachine(path, m, "test");
+  EXPECT_EQ(io::loadMachine(path).encoder_resolution, m.encoder_resolution);
+  std::remove(path.c_str());
+
+  const std::string older = writeText("older.yaml", withLine("encoder_resolution", ""));
+  EXPECT_EQ(io::loadMachine(older).encoder_resolution, 0.0);  // sampleModel states none: not written
+  std::remove(older.c_str());
+  for (const auto& [line, what] :
+       {std::pair<std::string, std::string>{"encoder_resolution: {value: 1e-6, unit: \"um\"}",
+                                            "key 'encoder_resolution.unit'"},
+        {"encoder_resolution: {value: 0, unit: \"m\"}", "key 'encoder_resolution.value'"},
+        {"encoder_resolution: {value: .nan, unit: \"m\"}", "key 'encoder_resolution.value'"},
+        {"encoder_resolution: {value: 1e-6, sigma: 0, unit: \"m\"}", "sigma"}}) {
+    const std::string p = writeText("bad_resolution.yaml", withLine("#", "") + line + "\n");
+    const std::string e = errorOf(p);
+    EXPECT_NE(e.find(p + ":"), std::string::npos) << e;
+    EXPECT_NE(e.find(what), std::string::npos) << e;
+    std::remove(p.c_str());
+  }
+}

@@ -147,5 +147,33 @@ TEST(ErrorTableAccumulator, NoRateNoHp20) {
   EXPECT_GT(table[0].position_rms, 1e-6);
 }
 
+// Recorded files state no encoder resolution: a machine file's sets the strut sigma, and
+// without one the options say it is unknown (estimate prints a note) instead of silently
+// running with the corrector's 20 um.
+TEST(EstimateRun, TheMachineFilesEncoderResolutionSetsTheStrutSigmaOfARecordedSetup) {
+  const io::ScenarioConfig config = io::loadScenario(HEXAPOSE_SOURCE_DIR "/config/scenarios/hexapod-100mm.yaml");
+  const experiments::EstimateSetup recorded =
+      experiments::recordedSetup(config.hexapod->geometry, config.hexapod->imu, 1000.0, 60.0, 1.47e7);
+  ASSERT_EQ(recorded.encoder_resolution, 0.0);
+  experiments::EstimateChoices choices;
+  choices.machine = recorded.nominal;
+  const fusion::CorrectorOptions unknown = experiments::estimateCorrectorOptions(recorded, choices);
+  EXPECT_EQ(unknown.strut_length_sigma, fusion::CorrectorOptions{}.strut_length_sigma);
+  EXPECT_TRUE(experiments::encoderResolutionUnknown(recorded, choices, unknown));
+
+  choices.machine->encoder_resolution = 2e-6;
+  const fusion::CorrectorOptions stated = experiments::estimateCorrectorOptions(recorded, choices);
+  EXPECT_DOUBLE_EQ(stated.strut_length_sigma, 2e-6 / std::sqrt(12.0));
+  EXPECT_FALSE(experiments::encoderResolutionUnknown(recorded, choices, stated));
+
+  // The machine file's resolution wins over the scenario's drawing (1 um); --strut-sigma over both.
+  const experiments::EstimateSetup simulated = experiments::simulatedSetup(*config.hexapod);
+  ASSERT_EQ(simulated.encoder_resolution, 1e-6);
+  EXPECT_DOUBLE_EQ(experiments::estimateCorrectorOptions(simulated, choices).strut_length_sigma,
+                   2e-6 / std::sqrt(12.0));
+  choices.strut_sigma = 5e-6;
+  EXPECT_EQ(experiments::estimateCorrectorOptions(simulated, choices).strut_length_sigma, 5e-6);
+}
+
 }  // namespace
 }  // namespace hexapose

@@ -85,6 +85,10 @@ void saveMachine(const std::string& path, const fusion::MachineModel& model, con
   }
   y << "sag_feed_forward: {mass: " << m.sag.mass << ", stiffness: " << m.sag.stiffness
     << "}   # the controller's own [kg], [N/m]\n";
+  if (m.encoder_resolution > 0.0) {
+    y << "encoder_resolution: {value: " << m.encoder_resolution
+      << ", unit: \"m\"}   # the data sheet's, not identified\n";
+  }
   writeYamlText(path, y.str(), "machine file");
 }
 
@@ -94,7 +98,7 @@ fusion::MachineModel loadMachine(const std::string& path) {
   const std::vector<Entry> table = entries(m);
   {
     // allowKeys takes an initializer list; check the table's keys by hand with the same tone.
-    std::string list = "format, sag_feed_forward";
+    std::string list = "format, sag_feed_forward, encoder_resolution";
     for (const Entry& e : table) list += std::string(", ") + e.key;
     if (!root.isMap()) root.fail("expected a map of machine parameters");
     for (const auto& item : root.node()) {
@@ -102,7 +106,7 @@ fusion::MachineModel loadMachine(const std::string& path) {
         YamlView(item.first, std::make_shared<const std::string>(path), "?").fail("expected a text key");
       }
       const std::string key = item.first.as<std::string>();
-      bool ok = key == "format" || key == "sag_feed_forward";
+      bool ok = key == "format" || key == "sag_feed_forward" || key == "encoder_resolution";
       for (const Entry& e : table) ok = ok || key == e.key;
       if (!ok)
         YamlView(item.first, std::make_shared<const std::string>(path), key)
@@ -126,6 +130,14 @@ fusion::MachineModel loadMachine(const std::string& path) {
   sag.allowKeys({"mass", "stiffness"});
   m.sag.mass = sag["mass"].asDouble();
   m.sag.stiffness = sag["stiffness"].asDouble();
+  if (root.has("encoder_resolution")) {  // optional (files before it have none)
+    const YamlView v = root["encoder_resolution"];
+    v.allowKeys({"value", "unit"});
+    const std::string unit = v["unit"].asString();
+    if (unit != "m") v["unit"].fail("expected 'm' (SI), got '" + unit + "'");
+    m.encoder_resolution = v["value"].asDouble();
+    if (!(m.encoder_resolution > 0.0)) v["value"].fail("the encoder resolution must be > 0 m");
+  }
   std::string why;
   if (!m.isValid(&why)) {
     // isValid names the key first ("backlash: must be ..."): point at that key's line.

@@ -77,9 +77,16 @@ struct EstimateChoices {
 };
 
 /// The corrector options of an estimate: EKF noise and the IMU group delay from the IMU
-/// model at the setup's rate, the IMU ranges, the machine model, the strut sigma. The
-/// caller checks isValid().
+/// model at the setup's rate, the IMU ranges, the machine model, the strut sigma (the
+/// choice's; else resolution / sqrt(12) with the flex model, the resolution from the machine
+/// file or else the setup). The caller checks isValid().
 fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, const EstimateChoices& choices);
+
+/// True when the flex model runs but nothing states the encoders' resolution (recorded files
+/// with a machine file that has no `encoder_resolution`), so the strut sigma is the
+/// corrector's default (20 um), far wider than the encoders: the caller says so.
+bool encoderResolutionUnknown(const EstimateSetup& setup, const EstimateChoices& choices,
+                              const fusion::CorrectorOptions& options);
 
 /// The line `estimate` prints about the machine model: its source and mean mass/stiffness
 /// [s^2] with the flex model, "none" without, and the strut sigma [m].

@@ -85,6 +85,10 @@ struct MachineModel {
   Vec6 backlash = Vec6::Zero();  ///< full play b_k of each strut's drive [m]
   ImuCalibration imu;
   SagFeedForward sag;
+  /// The encoders' data-sheet resolution (one count) [m]; not identified, carried from the
+  /// prior to the identified file. It sets the encoder noise, resolution / sqrt(12), of the
+  /// estimator and the commissioning. 0: not stated (the caller's own default applies).
+  double encoder_resolution = 0.0;
   MachineModelSigma sigma;
   std::string source = "nominal";  ///< "nominal" or the machine file it was read from
   /// Finite values, sigmas >= 0, mass_over_stiffness, inertia_over_mass, damping_time and
