@@ -40,7 +40,7 @@ set_target_properties(hexapose_python PROPERTIES OUTPUT_NAME hexapose LIBRARY_OU
                                                  "${CMAKE_CURRENT_BINARY_DIR}")
 # The libraries are position independent (hexapose_module and apps/CMakeLists.txt say so),
 # as a static library linked into this shared object must be.
-target_link_libraries(hexapose_python PRIVATE hexapose::io)
+target_link_libraries(hexapose_python PRIVATE hexapose::io hexapose::experiments)
 target_compile_definitions(hexapose_python PRIVATE HEXAPOSE_PYTHON_VERSION="${PROJECT_VERSION}")
 message(STATUS "hexapose python: module for ${Python_EXECUTABLE} (Python ${Python_VERSION}, pybind11 ${pybind11_VERSION})")
 

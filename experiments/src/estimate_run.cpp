@@ -65,8 +65,8 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
       options.machine.encoder_resolution > 0.0 ? options.machine.encoder_resolution : setup.encoder_resolution;
   if (choices.strut_sigma > 0.0) {
     options.strut_length_sigma = choices.strut_sigma;
-  } else if (options.machine.flex.enabled() && resolution > 0.0) {
-    options.strut_length_sigma = resolution / std::sqrt(12.0);
+  } else {
+    fusion::useEncoderResolution(resolution, &options);
   }
   fusion::adaptToHoldingGyro(setup.geometry, &options);
   return options;

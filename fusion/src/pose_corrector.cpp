@@ -85,6 +85,12 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(stationary_rotation_walk);
 }
 
+bool useEncoderResolution(double resolution, CorrectorOptions* options) noexcept {
+  if (!options->machine.flex.enabled() || !(resolution > 0.0) || !std::isfinite(resolution)) return false;
+  options->strut_length_sigma = resolution / std::sqrt(12.0);
+  return true;
+}
+
 bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options) {
   const double one_second = 1.0;
   const double radius = geometry.P_p.colwise().norm().mean();

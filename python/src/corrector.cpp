@@ -84,10 +84,14 @@ void bindCorrector(py::module_& m) {
                   "machine model.")
       .def(
           "load_machine",
-          [](fusion::CorrectorOptions& o, const std::string& path) { o.machine = io::loadMachine(path); },
+          [](fusion::CorrectorOptions& o, const std::string& path) {
+            o.machine = io::loadMachine(path);
+            fusion::useEncoderResolution(o.machine.encoder_resolution, &o);
+          },
           py::arg("path"),
-          "Uses the machine model of a machine file (`hexapose commission`, docs/formats.md); raises "
-          "hexapose.InputError naming the file and key.")
+          "Uses the machine model of a machine file (`hexapose commission`, docs/formats.md) and, when the "
+          "file states the encoders' resolution, strut_length_sigma = resolution / sqrt(12) (as `hexapose "
+          "estimate --machine`); raises hexapose.InputError naming the file and key.")
       .def(
           "set_nominal_machine",
           [](fusion::CorrectorOptions& o, double platform_mass, const py::object& platform_inertia,

@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "convert.hpp"
+#include "hexapose/experiments/estimate_run.hpp"
 #include "hexapose/fusion/machine_model.hpp"
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/io/errors.hpp"
@@ -205,20 +206,10 @@ void bindSimulation(py::module_& m) {
             // and the drawing's machine model (the scenario's nominal values, never the
             // simulated as-built truth); with a flex model the encoder noise is its
             // quantisation, resolution / sqrt(12).
-            const sim::HexapodScenario& s = hexapodOf(c);
-            fusion::CorrectorOptions o;
-            o.ekf = fusion::ekfOptionsFromImuModel(s.imu, s.sample_rate_hz);
-            o.imu_delay = fusion::imuGroupDelay(s.imu, s.sample_rate_hz);
-            o.accel_range = s.imu.accelerometer.range;
-            o.gyro_range = s.imu.gyroscope.range;
-            const sim::StrutProperties strut = sim::strutProperties(s);
-            o.machine = fusion::nominalMachineModel(s.platform_mass, s.platform_inertia, strut.stiffness, strut.damping,
-                                                    s.encoder.backlash, s.geometry.T_p_i.p);
-            if (!flex_model) o.machine.flex = {};
-            if (o.machine.flex.enabled() && s.encoder.resolution > 0.0) {
-              o.strut_length_sigma = s.encoder.resolution / std::sqrt(12.0);
-            }
-            return o;
+            // The one derivation `estimate` uses (experiments::estimateCorrectorOptions).
+            experiments::EstimateChoices choices;
+            choices.no_compliance = !flex_model;
+            return experiments::estimateCorrectorOptions(experiments::simulatedSetup(hexapodOf(c)), choices);
           },
           py::arg("flex_model") = true,
           "CorrectorOptions as `hexapose estimate --scenario` derives them (flex_model=False: --no-compliance).")

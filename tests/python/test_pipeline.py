@@ -125,6 +125,33 @@ def test_estimate_matches_cli_on_recorded_files(scenario, run, cli, cli_sim, tmp
     assert sum(result.status_counts.values()) == t.shape[0] - 1
 
 
+
+def test_load_machine_takes_the_encoder_resolution_as_estimate_does(scenario, run, cli, cli_sim, source_dir,
+                                                                     tmp_path):
+    """A machine file that states `encoder_resolution` sets the strut sigma to resolution /
+    sqrt(12) in Python as in `hexapose estimate --machine` on recorded files: same estimate."""
+    machine = source_dir / "tests/fuzz/corpus/yaml_machine/machine-with-resolution.yaml"
+    d = cli_sim / "run-01"
+    out = cli("estimate", "--imu", d / "imu.csv", "--encoders", d / "encoders.csv", "--commanded",
+              d / "commanded.csv", "--truth", d / "truth.csv", "--sensor", cli_sim / "sensor.yaml", "--geometry",
+              cli_sim / "geometry.yaml", "--machine", machine, "--out", tmp_path)
+    assert "strut sigma 2.89e-07 m" in out.stdout, out.stdout
+    geometry = hexapose.Geometry.load(str(cli_sim / "geometry.yaml"))
+    t = run["t"]
+    options = hexapose.CorrectorOptions.for_sensor(hexapose.Sensor.load(str(cli_sim / "sensor.yaml")),
+                                                   (t.shape[0] - 1) / (t[-1] - t[0]))
+    assert options.strut_length_sigma == pytest.approx(20e-6)
+    options.load_machine(str(machine))
+    assert options.strut_length_sigma == pytest.approx(1e-6 / np.sqrt(12.0), rel=1e-12)
+    commanded, _ = hexapose.fk(geometry, run["commanded_lengths"])
+    result = hexapose.run_pipeline(geometry, options, t, run["imu"], run["encoders"], commanded)
+    assert result.ok, result.message
+    assert_table_matches(hexapose.error_table(geometry, result, run["truth"], commanded), out.stdout)
+    written = read_columns(tmp_path / "estimate.csv", POSE)
+    cli_pose = np.array([[float(v) for v in written[c]] for c in POSE]).T
+    assert np.max(np.abs(result.fused - cli_pose)) <= 1e-12
+
+
 def test_estimate_matches_cli_on_scenario(scenario, scenario_path, run, cli):
     out = cli("estimate", "--scenario", scenario_path)
     options = scenario.corrector_options()

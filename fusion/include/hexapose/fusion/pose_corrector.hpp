@@ -196,6 +196,12 @@ struct CorrectorOptions {
 /// on hexapod-100mm) and is left as it is. Returns true when it changed `options`.
 bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options);
 
+/// With the flex model on and a resolution > 0 [m] (the machine file's `encoder_resolution`
+/// or the drawing's), the encoder noise is its quantisation: strut_length_sigma = resolution /
+/// sqrt(12). Without the flex model, or with no resolution, the sigma is left as it is (the
+/// default 20 um covers the unmodelled flex). Returns true when it changed `options`.
+bool useEncoderResolution(double resolution, CorrectorOptions* options) noexcept;
+
 enum class CorrectorStatus {
   Ok,
   ImuOnly,              ///< FK did not converge: the pose is the IMU prediction alone
