@@ -163,6 +163,20 @@ def test_estimate_matches_cli_on_scenario(scenario, scenario_path, run, cli):
     assert_table_matches(table, out.stdout)
 
 
+
+def test_corrector_options_match_cli_with_the_navigation_grade_imu(scenario, scenario_path, source_dir, cli):
+    """With a quiet gyro `estimate` adapts its options (fusion::adaptToHoldingGyro): the
+    Python options are the same derivation, so the tables agree with that IMU too."""
+    sensor_path = str(source_dir / "config/sensors/navigation-grade.yaml")
+    out = cli("estimate", "--scenario", scenario_path, "--sensor", sensor_path)
+    nav = scenario.with_sensor(hexapose.Sensor.load(sensor_path))
+    run = nav.simulate()
+    result = hexapose.run_pipeline(nav.geometry, nav.corrector_options(), run["t"], run["imu"], run["encoders"],
+                                   run["commanded"])
+    assert result.ok, result.message
+    assert_table_matches(hexapose.error_table(nav.geometry, result, run["truth"], run["commanded"]), out.stdout)
+
+
 def test_pose_corrector_steps_as_the_pipeline(scenario, run):
     geometry = scenario.geometry
     options = scenario.corrector_options()
