@@ -31,7 +31,7 @@ set(_test_libs_fusion hexapose::fusion hexapose::sim hexapose::io)
 set(_test_libs_soak hexapose::fusion)
 set(_test_libs_io hexapose::io)
 set(_test_libs_apps hexapose::io nlohmann_json::nlohmann_json)  # fk_bench_test parses the JSON
-set(_test_libs_capi hexapose::capi hexapose::io)
+set(_test_libs_capi hexapose::capi hexapose::io hexapose::experiments)  # experiments: estimate's options, the reference
 set(_test_libs_commission hexapose::commission hexapose::io)
 set(_test_libs_experiments hexapose::experiments hexapose::imu_fit hexapose::io)  # paper_test: the eq. (2) fit
 

@@ -147,6 +147,12 @@ hexapose_status createCorrector(const hexapose_geometry* geometry, const char* m
   }
   hexapose::fusion::CorrectorOptions o = correctorOptionsFrom(c);
   if (machine_yaml_path != nullptr) o.machine = hexapose::io::loadMachine(machine_yaml_path);
+  // estimate's derivation (experiments::estimateCorrectorOptions): the sigma, then the gyro test that uses it
+  if (c.strut_length_sigma == 0.0) {
+    o.strut_length_sigma = hexapose::fusion::CorrectorOptions{}.strut_length_sigma;
+    hexapose::fusion::useEncoderResolution(o.machine.encoder_resolution, &o);
+  }
+  hexapose::fusion::adaptToHoldingGyro(geometry->geometry, &o);
   std::string why;
   if (!o.isValid(&why)) return fail(HEXAPOSE_ERROR_INVALID_ARGUMENT, ("corrector options: " + why).c_str());
   *corrector = new hexapose_corrector(geometry->geometry, o);
@@ -304,7 +310,7 @@ void hexapose_corrector_options_default(hexapose_corrector_options* options) {
   options->platform_mass = d.compliance.platform_mass;
   options->strut_stiffness = d.compliance.strut_stiffness;
   options->imu_delay = d.imu_delay;
-  options->strut_length_sigma = d.strut_length_sigma;
+  options->strut_length_sigma = 0.0;  // automatic: hexapose_corrector_create
   options->max_strut_correction = d.max_strut_correction;
   options->accel_range = d.accel_range;
   options->gyro_range = d.gyro_range;

@@ -93,6 +93,15 @@ void bindCorrector(py::module_& m) {
           "file states the encoders' resolution, strut_length_sigma = resolution / sqrt(12) (as `hexapose "
           "estimate --machine`); raises hexapose.InputError naming the file and key.")
       .def(
+          "adapt_to_holding_gyro",
+          [](fusion::CorrectorOptions& o, const Geometry& geometry) {
+            return fusion::adaptToHoldingGyro(geometry, &o);
+          },
+          py::arg("geometry"),
+          "As `hexapose estimate` does after the machine model and strut sigma are set: a gyro quiet against the "
+          "encoders (e.g. the navigation-grade IMU with a flex model) gets the holding-gyro options "
+          "(fusion::adaptToHoldingGyro). Returns True when it changed the options.")
+      .def(
           "set_nominal_machine",
           [](fusion::CorrectorOptions& o, double platform_mass, const py::object& platform_inertia,
              double strut_stiffness, double strut_damping, double encoder_backlash, const py::object& imu_lever_arm) {

@@ -8,8 +8,10 @@
 
 #include "alloc_counter.hpp"
 #include "hexapose/c_api.h"
+#include "hexapose/experiments/estimate_run.hpp"
 #include "hexapose/fusion/pose_corrector.hpp"
 #include "hexapose/io/machine_yaml.hpp"
+#include "hexapose/io/sensor_yaml.hpp"
 #include "hexapose/kinematics/forward.hpp"
 #include "hexapose/kinematics/inverse.hpp"
 
@@ -163,6 +165,62 @@ TEST(CApi, MachineFileGivesWhatThePoseCorrectorGivesWithThatModel) {
     const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
     ASSERT_EQ(status, static_cast<int>(reference.step(s, l0, geometry.T_b_p_home, &expected)));
     for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
+  }
+  hexapose_corrector_free(c);
+  hexapose_geometry_free(g);
+  std::remove(path.c_str());
+}
+
+// A controller linking the C API (the LinuxCNC component does: default options, the sensor
+// file, a machine file) runs what `hexapose estimate --machine` runs: the strut sigma from the
+// file's encoder_resolution, and with the navigation-grade IMU the holding-gyro options.
+TEST(CApi, DefaultOptionsWithSensorAndMachineFileAreEstimates) {
+  const Geometry geometry = defaultMachineToolGeometry();
+  const std::string sensor = HEXAPOSE_SOURCE_DIR "/config/sensors/navigation-grade.yaml";
+  const std::string path = ::testing::TempDir() + "capi-machine-resolution.yaml";
+  fusion::MachineModel machine =
+      fusion::nominalMachineModel(60.0, Vec3(2.1, 2.3, 3.7), 1.47e7, 3000.0, 5e-6, geometry.T_p_i.p);
+  machine.encoder_resolution = 1e-6;
+  io::saveMachine(path, machine, "C API test");
+
+  experiments::EstimateChoices choices;
+  choices.machine = io::loadMachine(path);
+  const fusion::CorrectorOptions expected_options = experiments::estimateCorrectorOptions(
+      experiments::recordedSetup(geometry, io::loadSixAxisImu(sensor), 1000.0, 0.0, 0.0), choices);
+  ASSERT_DOUBLE_EQ(expected_options.strut_length_sigma, 1e-6 / std::sqrt(12.0));
+  ASSERT_TRUE(expected_options.compliance_consider) << "a quiet gyro: estimate adapts to it";
+  fusion::PoseCorrector reference(geometry, expected_options);
+
+  hexapose_corrector_options options;
+  hexapose_corrector_options_default(&options);
+  EXPECT_EQ(options.strut_length_sigma, 0.0) << "automatic";
+  ASSERT_EQ(hexapose_corrector_options_from_sensor(sensor.c_str(), 1000.0, &options), HEXAPOSE_OK);
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  hexapose_corrector* c = nullptr;
+  ASSERT_EQ(hexapose_corrector_create_with_machine(g, path.c_str(), &options, &c), HEXAPOSE_OK)
+      << hexapose_last_error_message();
+
+  hexapose_imu_sample imu = {0.0, {0.0, 0.0, 9.81}, {0.0, 0.0, 0.0}};
+  imu::ImuSample s;
+  s.f_i = Vec3(0.0, 0.0, 9.81);
+  const StrutLengths l0 = inverseKinematics(geometry, geometry.T_b_p_home);
+  double lengths[6], commanded[7];
+  for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
+  toArray(geometry.T_b_p_home, commanded);
+  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr),
+            static_cast<int>(reference.reset(s, l0, geometry.T_b_p_home)));
+  hexapose_corrector_output out;
+  fusion::CorrectorOutput expected;
+  for (int step = 1; step <= 100; ++step) {
+    imu.t = s.t = step * 1e-3;
+    imu.f[0] = s.f_i.x() = 2.0 * std::sin(40.0 * imu.t);
+    StrutLengths l = l0;
+    for (int k = 0; k < 6; ++k) lengths[k] = l[k] = l0[k] + 3e-7 * std::sin(step + 2.0 * k);
+    const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
+    ASSERT_EQ(status, static_cast<int>(reference.step(s, l, geometry.T_b_p_home, &expected))) << "step " << step;
+    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
+    for (int a = 0; a < 3; ++a) ASSERT_EQ(out.pose_fused[a], expected.T_b_p_fused.p[a]) << "step " << step;
   }
   hexapose_corrector_free(c);
   hexapose_geometry_free(g);

@@ -164,6 +164,25 @@ def test_estimate_matches_cli_on_scenario(scenario, scenario_path, run, cli):
 
 
 
+
+def test_navigation_grade_imu_with_a_machine_file_from_python_options_matches_cli(scenario, scenario_path,
+                                                                                   source_dir, cli):
+    """The navigation-grade IMU and a machine file, options built as for recorded data
+    (for_sensor + load_machine + adapt_to_holding_gyro): what `hexapose estimate --machine`
+    runs."""
+    sensor_path = str(source_dir / "config/sensors/navigation-grade.yaml")
+    machine = str(source_dir / "tests/fuzz/corpus/yaml_machine/machine-with-resolution.yaml")
+    out = cli("estimate", "--scenario", scenario_path, "--sensor", sensor_path, "--machine", machine)
+    nav = scenario.with_sensor(hexapose.Sensor.load(sensor_path))
+    run = nav.simulate()
+    options = hexapose.CorrectorOptions.for_sensor(hexapose.Sensor.load(sensor_path), nav.sample_rate_hz)
+    options.load_machine(machine)
+    assert options.adapt_to_holding_gyro(nav.geometry)
+    result = hexapose.run_pipeline(nav.geometry, options, run["t"], run["imu"], run["encoders"], run["commanded"])
+    assert result.ok, result.message
+    assert_table_matches(hexapose.error_table(nav.geometry, result, run["truth"], run["commanded"]), out.stdout)
+
+
 def test_corrector_options_match_cli_with_the_navigation_grade_imu(scenario, scenario_path, source_dir, cli):
     """With a quiet gyro `estimate` adapts its options (fusion::adaptToHoldingGyro): the
     Python options are the same derivation, so the tables agree with that IMU too."""

@@ -147,7 +147,7 @@ typedef struct hexapose_corrector_options {
   double platform_mass;         ///< strut compliance model [kg]; 0 disables
   double strut_stiffness;       ///< [N/m]; 0 disables
   double imu_delay;             ///< group delay of the IMU's band limit [s]; 0 off
-  double strut_length_sigma;    ///< 1-sigma of an encoder reading [m]
+  double strut_length_sigma;    ///< 1-sigma of an encoder reading [m]; 0 (the default): automatic (below)
   double max_strut_correction;  ///< [m]
   double accel_range;           ///< IMU saturation level [m/s^2]; 0 = not checked
   double gyro_range;            ///< [rad/s]; 0 = not checked
@@ -180,7 +180,10 @@ typedef struct hexapose_corrector_output {
 } hexapose_corrector_output;
 
 /// Creates a corrector for `geometry` (copied; the geometry may be freed afterwards);
-/// `options` NULL means the defaults.
+/// `options` NULL means the defaults. As `hexapose estimate` derives them: strut_length_sigma
+/// 0 is automatic (the machine file's encoder_resolution / sqrt(12) when it states one and has
+/// a flex model, else 20 um), and a gyro quiet against the encoders gets the holding-gyro
+/// options (fusion::adaptToHoldingGyro: e.g. the navigation-grade IMU with a machine file).
 hexapose_status hexapose_corrector_create(const hexapose_geometry* geometry, const hexapose_corrector_options* options,
                                           hexapose_corrector** corrector);
 /// The same with a machine model read from a machine.yaml (`hexapose commission` writes it).
