@@ -99,7 +99,8 @@ static void testCorrector(const hexapose_geometry* g) {
   hexapose_geometry_home(g, home, NULL, NULL);
   hexapose_ik(g, home, lengths, NULL);
   hexapose_corrector_options_default(&options);
-  CHECK(options.strut_length_sigma > 0.0 && options.fk.max_iterations > 0, "defaults not filled");
+  CHECK(options.strut_length_sigma == 0.0 && options.fk.max_iterations > 0,
+        "defaults not filled (strut sigma 0: automatic)");
   CHECK(hexapose_corrector_create(g, &options, &c) == HEXAPOSE_OK, "%s", hexapose_last_error_message());
   if (c == NULL) return;
   status = hexapose_corrector_step(c, &imu, lengths, home, &out);
