@@ -128,3 +128,42 @@ TEST(HexapodPlant, MoveOutsideTheStrokeIsInvalid) {
   EXPECT_FALSE(s.isValid(&why));
   EXPECT_NE(why.find("stroke"), std::string::npos) << why;
 }
+
+// A process force on the tool (HexapodScenario::tool_force): quasi-static at 1 Hz (mode 40
+// Hz) it deflects the platform by the struts' static compliance, (J^T K J)^-1 [F; p_tcp x F],
+// while the motor-side encoders, which follow the servo, do not move. Off, the run is the
+// plant without it, bit for bit.
+TEST(HexapodPlant, AToolForceDeflectsThePlatformByTheStrutComplianceAndNotTheEncoders) {
+  HexapodScenario s;  // no moves, no gravity-sag change over time: at rest
+  s.rest_before = 1.5;
+  s.zero_input_duration = 10.0;
+  const HexapodRunResult at_rest = runHexapod(s, 1);
+  ASSERT_TRUE(at_rest.summary.ok()) << at_rest.summary.message;
+  s.tool_force.push_back({1.0, Vec3(150.0, 0.0, 200.0)});
+  ASSERT_TRUE(s.isValid(nullptr));
+  const HexapodRunResult r = runHexapod(s, 1);
+  ASSERT_TRUE(r.summary.ok()) << r.summary.message;
+  // sin(2 pi t) = +1 at t = 0.25 s + n, -1 at t = 0.75 s + n: the peak-to-peak deflection
+  const size_t up = 1250, down = 750;  // t = 1.25 s and 0.75 s (1 kHz)
+  ASSERT_NEAR(r.t[up], 1.25, 1e-12);
+  Vec6 stiffness;
+  trueStrutProperties(s, &stiffness, nullptr);
+  Mat66 J;
+  inverseKinematics(s.geometry, r.T_b_p_commanded[up], nullptr, &J);
+  const Mat3 R = r.T_b_p_commanded[up].R;
+  Vec6 wrench;
+  wrench << R.transpose() * Vec3(300.0, 0.0, 400.0), s.geometry.p_p_tcp.cross(R.transpose() * Vec3(300.0, 0.0, 400.0));
+  const Mat66 K = J.transpose() * stiffness.asDiagonal() * J;
+  const Vec6 xi_expected = K.ldlt().solve(wrench);  // peak to peak, right perturbation of p
+  const Vec6 xi = poseError(r.T_b_p[down], r.T_b_p[up]);
+  EXPECT_GT(xi_expected.head<3>().norm(), 1e-6) << "a force the test can see";
+  EXPECT_LT((xi - xi_expected).head<3>().norm(), 0.02 * xi_expected.head<3>().norm())
+      << xi.transpose() << " against " << xi_expected.transpose();
+  EXPECT_LT((xi - xi_expected).tail<3>().norm(), 0.02 * xi_expected.tail<3>().norm());
+  EXPECT_LE((r.encoders[up] - r.encoders[down]).cwiseAbs().maxCoeff(), 1e-6 + 1e-12);  // a count at most
+  // Without it: the same plant bit for bit (the only change is the added wrench).
+  HexapodScenario off = s;
+  off.tool_force.clear();
+  const HexapodRunResult again = runHexapod(off, 1);
+  for (size_t i = 0; i < at_rest.t.size(); ++i) ASSERT_EQ(again.T_b_p[i].p, at_rest.T_b_p[i].p);
+}

@@ -282,3 +282,24 @@ TEST(PlantFile, BadKeysNameTheFileLineAndKey) {
   const std::string msg = loadError(f.write("k.yaml", scenarioText(plant)));
   EXPECT_NE(msg.find("kind.yaml:2"), std::string::npos) << msg;
 }
+
+TEST(PlantFile, ToolForceIsReadAndBadLinesNameTheirKey) {
+  PlantFiles f("tool-force");
+  const std::string plant = f.write("plant.yaml", plantText());
+  const io::ScenarioConfig c = io::loadScenario(
+      f.write("s.yaml", scenarioText(plant, "tool_force:\n  - {frequency_hz: 40.0, force_n: [25.0, 0.0, -5.0]}\n")));
+  ASSERT_TRUE(c.hexapod);
+  ASSERT_EQ(c.hexapod->tool_force.size(), 1u);
+  EXPECT_EQ(c.hexapod->tool_force[0].frequency_hz, 40.0);
+  EXPECT_EQ(c.hexapod->tool_force[0].force_b, Vec3(25.0, 0.0, -5.0));
+  const std::string nyquist =
+      loadError(f.write("n.yaml", scenarioText(plant, "tool_force:\n  - {frequency_hz: 600.0, force_n: [1, 0, 0]}\n")));
+  EXPECT_NE(nyquist.find("frequency_hz"), std::string::npos) << nyquist;
+  EXPECT_NE(nyquist.find("Nyquist"), std::string::npos) << nyquist;
+  const std::string size =
+      loadError(f.write("z.yaml", scenarioText(plant, "tool_force:\n  - {frequency_hz: 40.0, force_n: [1, 0]}\n")));
+  EXPECT_NE(size.find("force_n"), std::string::npos) << size;
+  const std::string key =
+      loadError(f.write("k.yaml", scenarioText(plant, "tool_force:\n  - {frequency_hz: 40.0, force: [1, 0, 0]}\n")));
+  EXPECT_NE(key.find("unknown key"), std::string::npos) << key;
+}

@@ -232,7 +232,7 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
                                   const std::optional<YamlView>& plant) {
   root.allowKeys({"name", "kind", "description", "runs", "seed", "sensor", "geometry", "plant", "sample_rate_hz",
                   "rest_before_s", "moves", "platform", "encoder", "power_on_s", "run_interval_s", "zero_input",
-                  "integrator"});
+                  "integrator", "tool_force"});
   sim::HexapodScenario s;
   s.name = root["name"].asString();
   s.geometry = geometry;
@@ -306,6 +306,16 @@ sim::HexapodScenario parseHexapod(const YamlView& root, const SensorConfig& sens
     s.damping_ratio = nonNegative(*p, "damping_ratio", s.damping_ratio);
     s.servo_bandwidth_hz = positive(*p, "servo_bandwidth_hz", s.servo_bandwidth_hz);
     s.gravity_compensation = p->getBool("gravity_compensation", s.gravity_compensation);
+  }
+  if (auto force = root.optional("tool_force")) {
+    for (size_t i = 0; i < force->size(); ++i) {
+      const YamlView v = force->at(i);
+      v.allowKeys({"frequency_hz", "force_n"});
+      sim::ToolForceLine line{positive(v, "frequency_hz", 0.0), v["force_n"].asVec3()};
+      if (2.0 * line.frequency_hz >= s.sample_rate_hz) v["frequency_hz"].fail("at or above the Nyquist frequency");
+      if (!line.force_b.allFinite()) v["force_n"].fail("must be finite");
+      s.tool_force.push_back(line);
+    }
   }
   parseRunKeys(root, &s);
   std::string why;

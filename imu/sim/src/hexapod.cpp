@@ -128,7 +128,14 @@ struct PlantModel {
     const StrutLengths dl_m = closed_loop ? StrutLengths(dl_c + w_servo * (l_c + sag + correction - l_m))
                                           : StrutLengths(dl_c + w_servo * (l_c + sag - l_m));
     const StrutLengths F = k.cwiseProduct(l_m - l) + c.cwiseProduct(dl_m - dl);
-    const Vec6 Q = J.transpose() * F;
+    Vec6 Q = J.transpose() * F;
+    if (!s->tool_force.empty()) {  // the process force at the TCP: its wrench about p's origin, in p
+      Vec3 f_b = Vec3::Zero();
+      for (const ToolForceLine& line : s->tool_force) f_b += line.force_b * std::sin(kTwoPi * line.frequency_hz * t);
+      const Vec3 f_p = T.R.transpose() * f_b;
+      Q.head<3>() += f_p;
+      Q.tail<3>() += s->geometry.p_p_tcp.cross(f_p);
+    }
     Eigen::Map<Vec3> dp_out(dy);
     dp_out = v;
     const Eigen::Quaterniond q(y[3], y[4], y[5], y[6]);
@@ -317,6 +324,11 @@ bool HexapodScenario::isValid(std::string* why) const {
   }
   if (!integrator.isValid(&reason)) return fail(reason);
   if (!initial_perturbation.allFinite()) return fail("initial perturbation must be finite");
+  for (const ToolForceLine& line : tool_force) {
+    if (!(line.frequency_hz > 0.0) || !(2.0 * line.frequency_hz < sample_rate_hz) || !line.force_b.allFinite()) {
+      return fail("tool force: each line needs 0 < frequency_hz < the Nyquist frequency and a finite force_n");
+    }
+  }
   const CommandedTrajectory trajectory(*this);
   for (double t = 0.0;; t += 0.002) {
     const double tt = std::min(t, trajectory.duration());

@@ -127,6 +127,15 @@ struct HexapodNominal {
   double sag_stiffness = 0.0;       ///< controller's sag feed-forward stiffness [N/m]
 };
 
+/// One line of a process force on the tool (a cutting force at a tooth-passing frequency):
+/// F_b(t) = force_b sin(2 pi frequency_hz t), in b, applied at the TCP. The environment, not
+/// the machine: no estimator knows it, and the flex it causes is not the inertial flex the
+/// machine model predicts from the IMU.
+struct ToolForceLine {
+  double frequency_hz = 0.0;    ///< > 0, below the sample rate's Nyquist frequency [Hz]
+  Vec3 force_b = Vec3::Zero();  ///< amplitude per axis of b [N]
+};
+
 struct HexapodScenario {
   std::string name = "hexapod-100mm";
   Geometry geometry = defaultMachineToolGeometry();
@@ -153,6 +162,9 @@ struct HexapodScenario {
   /// Start displaced from the commanded pose by T_home * Exp(xi) (right perturbation,
   /// pose.hpp), motor sides at the commanded lengths: for ring-down tests. Zero normally.
   Vec6 initial_perturbation = Vec6::Zero();
+  /// A process force on the tool, summed over its lines (empty: none; every run without it
+  /// is bit for bit the plant before it).
+  std::vector<ToolForceLine> tool_force;
 
   double duration() const;
   /// The nominal machine: what an estimator may know (never as_built).
