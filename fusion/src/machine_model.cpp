@@ -129,6 +129,14 @@ bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const Plat
   return flexJacobian(model, J, w, d_flex_d_cg);
 }
 
+bool strutFlexInertiaJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
+                              Eigen::Matrix<double, 6, 3>* d_flex_d_inertia) noexcept {
+  Eigen::Matrix<double, 6, 3> w;
+  w.topRows<3>().setZero();
+  w.bottomRows<3>() = Mat3(load.dw_p.asDiagonal()) + hat(load.w_p) * load.w_p.asDiagonal();
+  return flexJacobian(model, J, w, d_flex_d_inertia);
+}
+
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,
                     StrutLengths* sag_lengths) noexcept {
   if (!sag.enabled()) {

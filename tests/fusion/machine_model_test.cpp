@@ -40,5 +40,40 @@ TEST(MachineModel, StrutFlexCgJacobianMatchesCentralDifferences) {
   }
 }
 
+// d flex / d inertia_over_mass (the consider analysis's inertia columns, pose_corrector.cpp):
+// the platform's angular acceleration and its gyroscopic moment, strutFlexInertiaJacobian.
+TEST(MachineModel, StrutFlexInertiaJacobianMatchesCentralDifferences) {
+  fusion::StrutFlexModel model;
+  model.mass_over_stiffness << 1e-7, 1.2e-7, 0.9e-7, 1.1e-7, 1e-7, 1.3e-7;
+  model.inertia_over_mass << 0.01, 0.012, 0.02;
+  model.p_p_cg << 0.01, -0.02, 0.05;
+  Mat66 J = Mat66::Identity();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) J(i, j) += 0.1 * std::sin(1.0 + 3 * i + j);
+  }
+  const fusion::PlatformLoad load = fusion::platformLoadFromImu(
+      Vec3(0.3, -0.2, 9.9), Vec3(0.2, -0.1, 0.4), Vec3(1.5, 2.0, -0.7), Vec3(0.05, 0.02, -0.03), model.p_p_cg);
+  const auto flexAt = [&](const Vec3& inertia_over_mass) {
+    fusion::StrutFlexModel m = model;
+    m.inertia_over_mass = inertia_over_mass;
+    StrutLengths flex;
+    EXPECT_TRUE(fusion::strutFlex(m, J, load, &flex));
+    return flex;
+  };
+  Eigen::Matrix<double, 6, 3> d_flex_d_inertia;
+  ASSERT_TRUE(fusion::strutFlexInertiaJacobian(model, J, load, &d_flex_d_inertia));
+  const double h = 1e-4;
+  for (int j = 0; j < 3; ++j) {
+    const Vec3 e = Vec3::Unit(j) * h;
+    const StrutLengths numeric =
+        (flexAt(model.inertia_over_mass + e) - flexAt(model.inertia_over_mass - e)) / (2.0 * h);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(d_flex_d_inertia(k, j), numeric[k], 1e-6 * numeric.cwiseAbs().maxCoeff())
+          << "strut " << k << " axis " << j;
+    }
+    EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
 }  // namespace
 }  // namespace hexapose

@@ -139,6 +139,13 @@ bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const M
 bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
                          Eigen::Matrix<double, 6, 3>* d_flex_d_cg) noexcept;
 
+/// d flex / d inertia_over_mass [m/m^2] of the static flex (strutFlex) at `load` with respect to
+/// the three principal G_j: the moment G dw_p + w_p x G w_p is linear in G, column j of it
+/// e_j dw_j + w_j (w_p x e_j), so J^-T ( 0 ; diag(dw_p) + [w_p]x diag(w_p) ) times
+/// mass_over_stiffness. Returns false (and zero) when J^T is singular.
+bool strutFlexInertiaJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
+                              Eigen::Matrix<double, 6, 3>* d_flex_d_inertia) noexcept;
+
 /// The controller's sag feed-forward at the commanded pose T_b_p (its Jacobian J) for
 /// gravity g_b [m/s^2]. Zero when sag is disabled; false when J is singular.
 bool sagFeedForward(const SagFeedForward& sag, const Pose& T_b_p, const Mat66& J, const Vec3& g_b,
