@@ -75,7 +75,7 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) && HEXAPOSE_OPTION_POSITIVE(fallback_rate) &&
          HEXAPOSE_OPTION_POSITIVE(max_time_gap) && HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
          HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction) &&
-         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_settle_time) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(encoder_resolution) && HEXAPOSE_OPTION_NON_NEGATIVE(stationary_settle_time) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(stationary_command_tolerance) &&
          HEXAPOSE_OPTION_IN_RANGE(stationary_window, 2, StationaryDetector::kMaxWindow + 1, "in [2, 512] samples") &&
          HEXAPOSE_OPTION_FINITE(stationary_threshold_z) &&
@@ -144,6 +144,7 @@ StrutEkfOptions filterOptions(const CorrectorOptions& o) {
   f.consider_backlash = o.backlash_consider;
   f.backlash_random_walk = o.backlash_random_walk;
   f.consider_analysis = o.consider_analysis;
+  f.analysis_quantisation = o.encoder_resolution;
   return f;
 }
 
@@ -252,9 +253,10 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
     if (mk > 0.0) compliance_sigma[k] = model_.sigma.mass_over_stiffness[k] / mk;
   }
   compliance_sigma_ = compliance_sigma;
-  ekf_.reset(x, cal, sa, sg, 0.5 * model_.backlash,
-             complianceInCovariance(options_) ? compliance_sigma : StrutLengths::Zero(),
-             options_.time_offset_state ? model_.sigma.time_offset : 0.0, compliance_sigma, model_.sigma.p_p_cg);
+  ekf_.reset(
+      x, cal, sa, sg, 0.5 * model_.backlash, complianceInCovariance(options_) ? compliance_sigma : StrutLengths::Zero(),
+      options_.time_offset_state ? model_.sigma.time_offset : 0.0,
+      AnalysisPriors{compliance_sigma, model_.sigma.p_p_cg, model_.sigma.inertia_over_mass, model_.sigma.damping_time});
   last_raw_ = sample;
   last_good_ = sample;
   last_T_b_p_ = T_b_p;
@@ -567,9 +569,12 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
                                                              geometry_.T_p_i.p, model_.flex.p_p_cg);
     StrutLengths flex_static;
     bool flex_ok = strutFlex(model_.flex, J, pl, &flex_static) && flex_static.allFinite();
-    // the CoM's prior enters the consider analysis through the flex's sensitivity to it
-    if (options_.consider_analysis && !strutFlexCgJacobian(model_.flex, J, pl, &load.d_flex_d_cg)) {
+    // the CoM's and the inertia's priors enter the consider analysis through the flex's
+    // sensitivities to them
+    if (options_.consider_analysis && !(strutFlexCgJacobian(model_.flex, J, pl, &load.d_flex_d_cg) &&
+                                        strutFlexInertiaJacobian(model_.flex, J, pl, &load.d_flex_d_inertia))) {
       load.d_flex_d_cg.setZero();
+      load.d_flex_d_inertia.setZero();
     }
     if (stationary) {
       load.d_flex_d_accel_bias.setZero();
@@ -581,6 +586,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       last_flex_static_ = flex_static;
       // spring-damper: k x + c x' = F, so x = F/k - (c/k) d/dt(F/k) to first order
       load.flex = flex_static - model_.flex.damping_time.cwiseProduct(flex_rate_);
+      load.d_flex_d_damping = -flex_rate_;  // the damping's prior, in the analysis
       // the accelerometer's white noise per sample, through the flex model
       const double s_f = stationary ? 0.0 : options_.ekf.accel_noise_density * std::sqrt(1.0 / dt);
       // what the machine model applies but does not estimate enters with its prior: the mount
@@ -626,7 +632,10 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       ++deadband;
     }
   }
-  const StrutLengths analysis_variance = variance - compliance_noise;
+  // the analysis's white noise: the filter's, less the compliance prior it adds as noise and,
+  // when the analysis carries the quantisation as its own correlated error, less that
+  const double quantisation2 = options_.encoder_resolution * options_.encoder_resolution / 12.0;
+  const StrutLengths analysis_variance = ((variance - compliance_noise).array() - quantisation2).cwiseMax(0.0);
   out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis, stationary, &analysis_variance,
                                        &out->nis_analysis);
   ekf_.clampBacklash(half_play_ + 3.0 * half_play_sigma_);

@@ -53,7 +53,8 @@ void predictEncoders(const Geometry& geometry, const StrutFilterState& x, const 
 bool StrutEkfOptions::isValid(std::string* why) const {
   return HEXAPOSE_OPTION_NESTED(nav) && HEXAPOSE_OPTION_NON_NEGATIVE(backlash_random_walk) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(compliance_random_walk) &&
-         HEXAPOSE_OPTION_NON_NEGATIVE(time_offset_random_walk) && HEXAPOSE_OPTION_POSITIVE(strut_gate_chi2);
+         HEXAPOSE_OPTION_NON_NEGATIVE(time_offset_random_walk) && HEXAPOSE_OPTION_POSITIVE(strut_gate_chi2) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(analysis_quantisation);
 }
 
 StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {
@@ -66,8 +67,7 @@ StrutEkf::StrutEkf(const StrutEkfOptions& options) : options_(options) {
 
 void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
                      const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma,
-                     const StrutLengths& compliance_sigma, double time_offset_sigma,
-                     const StrutLengths& analysis_compliance_sigma, const Vec3& analysis_cg_sigma) {
+                     const StrutLengths& compliance_sigma, double time_offset_sigma, const AnalysisPriors& analysis) {
   x_ = x;
   last_sample_ = sample;
   VecS sigma;
@@ -80,12 +80,19 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
     // the compliance errors' prior is in the analysis whether or not the filter carries it
     P_true_.setZero();
     P_true_.topLeftCorner<kStates, kStates>() = P_;
+    const double quantisation2 = options_.analysis_quantisation * options_.analysis_quantisation / 12.0;
     for (int k = 0; k < 6; ++k) {
       const int i = kCompliance + k;
-      P_true_(i, i) = std::max(P_(i, i), analysis_compliance_sigma[k] * analysis_compliance_sigma[k]);
+      P_true_(i, i) = std::max(P_(i, i), analysis.compliance[k] * analysis.compliance[k]);
+      P_true_(kAnalysisDamping + k, kAnalysisDamping + k) = analysis.damping[k] * analysis.damping[k];
+      P_true_(kAnalysisQuantisation + k, kAnalysisQuantisation + k) = quantisation2;
     }
-    for (int k = 0; k < 3; ++k) P_true_(kAnalysisCg + k, kAnalysisCg + k) = analysis_cg_sigma[k] * analysis_cg_sigma[k];
+    for (int k = 0; k < 3; ++k) {
+      P_true_(kAnalysisCg + k, kAnalysisCg + k) = analysis.cg[k] * analysis.cg[k];
+      P_true_(kAnalysisInertia + k, kAnalysisInertia + k) = analysis.inertia[k] * analysis.inertia[k];
+    }
   }
+  have_z_pred_ = false;
   last_d2_ = 0.0;
   Phi_.setIdentity();
   x_prior_ = x_;
@@ -154,12 +161,14 @@ EkfStatus StrutEkf::propagate(const imu::ImuSample& sample, const Vec3& g_b, dou
 // The random walks of the states that are parameters (IMU biases, backlash, compliance, time
 // offset), the same whether the filter propagates or holds at rest.
 void StrutEkf::addParameterWalks(double dt) noexcept {
-  walkParameters(&P_, dt);
-  if (options_.consider_analysis) walkParameters(&P_true_, dt);
+  walkParameters(&P_, dt, true);
+  // the analysis's process noise is the truth's: the IMU biases walk, the machine's parameters
+  // (backlash, compliance, time offset) are constants whose walks only keep the filter's gains open
+  if (options_.consider_analysis) walkParameters(&P_true_, dt, false);
 }
 
 template <int N>
-void StrutEkf::walkParameters(Eigen::Matrix<double, N, N>* P_out, double dt) const noexcept {
+void StrutEkf::walkParameters(Eigen::Matrix<double, N, N>* P_out, double dt, bool with_parameter_walks) const noexcept {
   Eigen::Matrix<double, N, N>& P = *P_out;
   const EkfOptions& o = options_.nav;
   const double qba = o.accel_bias_random_walk * o.accel_bias_random_walk * dt;
@@ -168,6 +177,7 @@ void StrutEkf::walkParameters(Eigen::Matrix<double, N, N>* P_out, double dt) con
     P(kAccelBias + k, kAccelBias + k) += qba;
     P(kGyroBias + k, kGyroBias + k) += qbg;
   }
+  if (!with_parameter_walks) return;
   const double qb = options_.backlash_random_walk * options_.backlash_random_walk * dt;
   const double qc = options_.compliance_random_walk * options_.compliance_random_walk * dt;
   for (int k = 0; k < 6; ++k) {
@@ -187,10 +197,8 @@ EkfStatus StrutEkf::propagateStationary(const imu::ImuSample& sample, double pos
   for (int k = 0; k < 3; ++k) {
     P_(kTheta + k, kTheta + k) += qr;
     P_(kPos + k, kPos + k) += qp;
-    if (options_.consider_analysis) {
-      P_true_(kTheta + k, kTheta + k) += qr;
-      P_true_(kPos + k, kPos + k) += qp;
-    }
+    // not in the analysis: the truth at rest is held (the detector's premise); the walks only
+    // keep the filter's gains open
   }
   addParameterWalks(dt);
   x_.nav.t = sample.t;
@@ -252,6 +260,24 @@ void StrutEkf::josephUpdate(const VecS& K_states, const VecA& PHt, double S) noe
   }
 }
 
+void StrutEkf::decorrelateQuantisation(const StrutLengths& z_pred) noexcept {
+  // e_k' = rho_k e_k + sqrt(1 - rho_k^2) sigma_q w_k: the error keeps its variance sigma_q^2 =
+  // resolution^2 / 12, and its correlation with everything else (the pose that fitted it) fades
+  // as the strut moves off the count it read.
+  const double resolution = options_.analysis_quantisation;
+  const double sigma2 = resolution * resolution / 12.0;
+  for (int k = 0; k < 6; ++k) {
+    // the change the filter predicts the motion makes: from the last posterior's readings
+    const double dz = have_z_pred_ ? z_pred[k] - last_z_pred_[k] : 0.0;
+    const double rho = std::isfinite(dz) ? std::exp(-std::abs(dz) / resolution) : 0.0;
+    if (rho == 1.0) continue;
+    const int i = kAnalysisQuantisation + k;
+    P_true_.row(i) *= rho;
+    P_true_.col(i) *= rho;
+    P_true_(i, i) += (1.0 - rho * rho) * sigma2;
+  }
+}
+
 void StrutEkf::mirrorAnalysis() noexcept {
   for (int j = 1; j < kAnalysisStates; ++j) {
     for (int i = 0; i < j; ++i) P_true_(i, j) = P_true_(j, i);
@@ -309,6 +335,9 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
   StrutLengths z_pred;
   StrutJacobian H;
   predictEncoders(geometry, x_, load, &z_pred, &H);
+  const bool quantisation = options_.consider_analysis && options_.analysis_quantisation > 0.0;
+  // at rest (hold_backlash) the readings stand: the quantisation errors keep (rho = 1)
+  if (quantisation && !hold_backlash) decorrelateQuantisation(z_pred);
   // Sequential scalar updates linearised at the prior: the residual of strut k is corrected
   // by the state change of the struts before it (exact for the linearised model).
   VecS dx = VecS::Zero();
@@ -345,6 +374,9 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
       h_true.setZero();
       h_true.head<kStates>() = h;
       h_true.segment<3>(kAnalysisCg) = load.d_flex_d_cg.row(k);
+      h_true.segment<3>(kAnalysisInertia) = load.d_flex_d_inertia.row(k);
+      h_true[kAnalysisDamping + k] = load.d_flex_d_damping[k];
+      if (quantisation) h_true[kAnalysisQuantisation + k] = 1.0;
       h_true[kCompliance + k] = load.flex[k];
       if (analysis_variance != nullptr) R_true = (*analysis_variance)[k];
       S_true = analysisInnovationVariance(h_true, R_true, &PHt_true);
@@ -378,6 +410,13 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
   P_ = 0.5 * (P_ + P_.transpose());
   if (options_.consider_analysis) mirrorAnalysis();
   if (used > 0 && dx.allFinite()) x_ = retract(x_, dx);
+  if (quantisation) {
+    // the readings the posterior predicts (to first order): the next cycle's change from these
+    // is the motion the filter predicts, not its own correction
+    const StrutLengths z_post = (used > 0 && dx.allFinite()) ? StrutLengths(z_pred + H * dx) : z_pred;
+    have_z_pred_ = z_post.allFinite();
+    if (have_z_pred_) last_z_pred_ = z_post;
+  }
   return used;
 }
 

@@ -65,7 +65,9 @@ struct CorrectorOptions {
   /// unchanged. Off: the analysis is the filter's own covariance, which held neither
   /// (hexapod-100mm, plants drawn from the priors, 50 seeds: mean pose NEES 17.7 with the MEMS
   /// IMU, 12.1 navigation grade, band 5.1-7.0; on: 5.8 and 5.3; experiments/consistency.hpp).
-  /// The inertia and damping priors are in neither. Costs about 51 k instructions per step
+  /// The inertia and damping priors enter the analysis likewise (strutFlexInertiaJacobian, and
+  /// minus the flex rate for the damping time), and the encoders' quantisation as one correlated
+  /// error per strut (encoder_resolution). Costs about 51 k instructions per step
   /// (callgrind, hexapod-100mm, median step: MEMS 68 k -> 119 k, navigation grade 83 k -> 135 k;
   /// median 7.1 -> 10.7 us, p99 17-20 -> 29 us on this machine), so it is off by default: no
   /// output of the corrector, estimate.csv, the C API or the HAL component reads a covariance,
@@ -73,6 +75,12 @@ struct CorrectorOptions {
   /// it on to read an honest covariance (ekf().analysisCovariance(), CorrectorOutput::
   /// nis_analysis); experiments::consistencyCorrectorOptions does.
   bool consider_analysis = false;
+  /// The encoders' resolution (one count, the data sheet's) [m]: the consider analysis carries
+  /// each reading's quantisation as one error per strut that persists while the strut stands
+  /// and decorrelates as it moves (StrutEkfOptions::analysis_quantisation) instead of white
+  /// noise; resolution^2 / 12 of the readings' variance (strut_length_sigma) is then taken as
+  /// that. Only the analysis reads it. 0 (the default): the quantisation is white noise.
+  double encoder_resolution = 0.0;
   /// Carry the backlash offsets as consider parameters (StrutEkfOptions::consider_backlash):
   /// they move only by the play operator (re-seeded to +-h at take-up, shifted with the motor
   /// inside the dead band), never by an update, and h is not learned.

@@ -26,11 +26,19 @@ constexpr int kTimeOffset = 27;  ///< residual IMU lag behind the encoders [s]
 constexpr int kStates = 28;
 constexpr int kParameters = kStates - 15;  ///< the random-walk parameter states after the navigation block
 /// The consider analysis (StrutEkfOptions::consider_analysis) carries the states and, after
-/// them, parameters no filter state holds: the platform's CoM error in p [m].
+/// them, errors no filter state holds (never moved by an update): the platform's CoM in p [m],
+/// its inertia over mass (the three principal G_j, in p) [m^2], each strut's damping time c_k /
+/// k_k [s], and each encoder's quantisation error [m] (a Gauss-Markov error that follows the
+/// strut's motion: StrutEkfOptions::analysis_quantisation).
 constexpr int kAnalysisCg = kStates;
-/// One unused (zero) entry pads the analysis to 32: fixed-size columns of 31 doubles did not
-/// vectorise (callgrind, hexapod-100mm: 127 k instructions per step at 31, 32 at the padding).
-constexpr int kAnalysisStates = kStates + 4;
+constexpr int kAnalysisInertia = kAnalysisCg + 3;
+constexpr int kAnalysisDamping = kAnalysisInertia + 3;
+constexpr int kAnalysisQuantisation = kAnalysisDamping + 6;
+/// Two unused (zero) entries pad the analysis to 48, a multiple of the vector width: fixed-size
+/// columns of 31 doubles had not vectorised (callgrind, hexapod-100mm: 127 k instructions per
+/// step at 31, 32 at the padding).
+constexpr int kAnalysisStates = kAnalysisQuantisation + 6 + 2;
+static_assert(kAnalysisStates % 4 == 0, "the analysis's columns are a whole number of vectors");
 }  // namespace strut_ekf
 
 using MatS = Eigen::Matrix<double, strut_ekf::kStates, strut_ekf::kStates>;
@@ -65,6 +73,20 @@ struct StrutLoadInput {
   StrutLengths reading_rate = StrutLengths::Zero();
   /// d flex / d p_p_cg: the flex's sensitivity to the CoM (the consider analysis's) [m/m].
   Eigen::Matrix<double, 6, 3> d_flex_d_cg = Eigen::Matrix<double, 6, 3>::Zero();
+  /// d flex / d inertia_over_mass: to the platform's three principal G_j (the analysis's) [m/m^2].
+  Eigen::Matrix<double, 6, 3> d_flex_d_inertia = Eigen::Matrix<double, 6, 3>::Zero();
+  /// d flex_k / d damping_time_k, strut k's flex to its own damping time: minus its flex rate
+  /// (the analysis's) [m/s].
+  StrutLengths d_flex_d_damping = StrutLengths::Zero();
+};
+
+/// The consider analysis's priors (1-sigma) of what no filter state holds, or holds with
+/// another prior (StrutEkf::reset).
+struct AnalysisPriors {
+  StrutLengths compliance = StrutLengths::Zero();  ///< relative compliance errors c_k [-]
+  Vec3 cg = Vec3::Zero();                          ///< CoM in p [m]
+  Vec3 inertia = Vec3::Zero();                     ///< inertia over mass, G_j [m^2]
+  StrutLengths damping = StrutLengths::Zero();     ///< damping times c_k / k_k [s]
 };
 
 /// The platform pose's tangent against the IMU's attitude and position errors of the state:
@@ -100,14 +122,28 @@ struct StrutEkfOptions {
   bool consider_backlash = false;
   /// Consider analysis (covariance only): beside the filter's own covariance, which makes the
   /// gains, carry the covariance of the error those gains actually leave (analysisCovariance):
-  /// propagated alike, updated in Joseph form with the filter's gain and each reading's true
+  /// propagated with the same transition and the truth's process noise (the IMU's noise and bias
+  /// walks; not the walks that only keep the filter's gains open: the parameters' and the rest
+  /// hold's), updated in Joseph form with the filter's gain and each reading's true
   /// sensitivity and white noise (updateStruts), the compliance errors in it with their prior
-  /// (reset) whether or not the filter carries them, and the CoM error after the states
-  /// (kAnalysisCg, StrutLoadInput::d_flex_d_cg). The estimate is unchanged; the published
+  /// (reset) whether or not the filter carries them, and the CoM, inertia, damping and
+  /// quantisation errors after the states (kAnalysisCg..., StrutLoadInput::d_flex_d_*,
+  /// analysis_quantisation). The estimate is unchanged; the published
   /// covariance then holds what the filter's treatment leaves out (the compliance prior as
   /// white noise of the dynamic flex, the static c_k sag_k no update removes, the CoM's moment).
   /// Costs a second propagation and a rank-two update per scalar update.
   bool consider_analysis = false;
+  /// The encoders' resolution (one count) [m] whose quantisation the analysis carries as one
+  /// error per strut (kAnalysisQuantisation, variance resolution^2 / 12) instead of white noise:
+  /// the quantiser's error is a function of the length, the same while the strut stands and new
+  /// once it has moved by about a count, so from one cycle to the next it is first-order
+  /// Gauss-Markov with the correlation rho_k = exp(-|dz_k| / resolution), dz_k the change of the
+  /// filter's predicted reading z_k from the last update's posterior (the motion it predicts, not
+  /// its own correction), and rho 1 at rest (updateStruts' hold_backlash: the platform held, the
+  /// reading stands): a constant reading is one constant error, which the pose fits, not white
+  /// noise it averages. The readings' analysis_variance (updateStruts) then excludes it. 0: none
+  /// (the quantisation white, in analysis_variance).
+  double analysis_quantisation = 0.0;
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
   bool keep_prior = false;
@@ -126,11 +162,11 @@ class StrutEkf {
   /// Starts at `x` (x.nav.t must be sample.t) with sigmas of the options' nav block, and the
   /// given 1-sigma of the backlash offsets and compliance errors; with consider_analysis the
   /// analysis starts at the same covariance with the compliance errors' prior 1-sigma
-  /// `analysis_compliance_sigma` where that is the larger, and the CoM's `analysis_cg_sigma` [m].
+  /// `analysis.compliance` where that is the larger, the CoM, inertia and damping errors with
+  /// theirs, and the quantisation errors with resolution^2 / 12 (analysis_quantisation).
   void reset(const StrutFilterState& x, const imu::ImuSample& sample, const Vec3& accel_bias_sigma,
              const Vec3& gyro_bias_sigma, const StrutLengths& backlash_sigma, const StrutLengths& compliance_sigma,
-             double time_offset_sigma = 0.0, const StrutLengths& analysis_compliance_sigma = StrutLengths::Zero(),
-             const Vec3& analysis_cg_sigma = Vec3::Zero());
+             double time_offset_sigma = 0.0, const AnalysisPriors& analysis = {});
 
   /// Strapdown to the new sample and covariance propagation; `q_scale` >= 1 inflates the
   /// IMU noise (held samples, gaps, saturation); `model_accel_density2` [m^2/s^3] is added to
@@ -162,10 +198,11 @@ class StrutEkf {
   /// Sequential scalar updates of the struts with finite z and variance > 0; each strut's
   /// normalised innovation squared (NIS, r^2 / S) goes to nis[k] (NaN when skipped), and a
   /// strut whose NIS exceeds the gate is not used. Returns the number of struts used.
-  /// `hold_backlash`: the backlash offsets are consider states of this update (at rest an
+  /// `hold_backlash` (at rest): the backlash offsets are consider states of this update (at rest an
   /// offset is indistinguishable from a pose offset: it is left to the pose, as the encoders do).
   /// With consider_analysis: `analysis_variance` the readings' true white noise (nullptr: the
-  /// variance; without what the filter adds for the parameters the analysis carries), and
+  /// variance; without what the filter adds for the parameters the analysis carries, the
+  /// quantisation included when analysis_quantisation > 0), and
   /// `analysis_nis` each strut's NIS against the analysis's innovation variance (NaN: skipped).
   int updateStruts(const Geometry& geometry, const StrutLengths& z, const StrutLengths& variance,
                    const StrutLoadInput& load, StrutLengths* nis, bool hold_backlash = false,
@@ -219,7 +256,8 @@ class StrutEkf {
   /// propagateStationary); walkParameters to one of them.
   void addParameterWalks(double dt) noexcept;
   template <int N>
-  void walkParameters(Eigen::Matrix<double, N, N>* P, double dt) const noexcept;
+  /// with_parameter_walks false: the IMU biases' walks only (the analysis: the truth's).
+  void walkParameters(Eigen::Matrix<double, N, N>* P, double dt, bool with_parameter_walks) const noexcept;
   /// Phi_ P Phi_^T plus the IMU noise qa, qg [per step] on velocity and attitude.
   template <int N>
   void propagateCovariance(Eigen::Matrix<double, N, N>* P, double dt, double qa, double qg) const noexcept;
@@ -229,6 +267,8 @@ class StrutEkf {
   void josephUpdate(const VecS& K, const VecA& PHt, double S) noexcept;
   /// The analysis's upper triangle from its lower one: symmetric again after a batch of updates.
   void mirrorAnalysis() noexcept;
+  /// The quantisation errors' Gauss-Markov step to the readings `z_pred` (analysis_quantisation).
+  void decorrelateQuantisation(const StrutLengths& z_pred) noexcept;
 
   StrutEkfOptions options_;
   StrutFilterState x_;
@@ -239,7 +279,9 @@ class StrutEkf {
   StrutFilterState x_prior_;
   MatS P_prior_ = MatS::Identity();
   double last_d2_ = 0.0;
-  ConsiderMask consider_;  ///< states an update never moves (Schmidt)
+  StrutLengths last_z_pred_ = StrutLengths::Zero();  ///< the analysis's last predicted readings [m]
+  bool have_z_pred_ = false;                         ///< last_z_pred_ is set (since reset)
+  ConsiderMask consider_;                            ///< states an update never moves (Schmidt)
   bool any_consider_ = false;
 };
 
