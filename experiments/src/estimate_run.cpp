@@ -68,7 +68,6 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   } else {
     fusion::useEncoderResolution(resolution, &options);
   }
-  options.encoder_resolution = setup.encoder_resolution;  // read by the consider analysis only
   fusion::adaptToHoldingGyro(setup.geometry, &options);
   return options;
 }

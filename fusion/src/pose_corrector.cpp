@@ -88,6 +88,7 @@ bool CorrectorOptions::isValid(std::string* why) const {
 bool useEncoderResolution(double resolution, CorrectorOptions* options) noexcept {
   if (!options->machine.flex.enabled() || !(resolution > 0.0) || !std::isfinite(resolution)) return false;
   options->strut_length_sigma = resolution / std::sqrt(12.0);
+  options->encoder_resolution = resolution;  // the consider analysis's quantisation
   return true;
 }
 

@@ -206,8 +206,9 @@ bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options);
 
 /// With the flex model on and a resolution > 0 [m] (the machine file's `encoder_resolution`
 /// or the drawing's), the encoder noise is its quantisation: strut_length_sigma = resolution /
-/// sqrt(12). Without the flex model, or with no resolution, the sigma is left as it is (the
-/// default 20 um covers the unmodelled flex). Returns true when it changed `options`.
+/// sqrt(12), and the consider analysis carries that quantisation as a standing error
+/// (encoder_resolution). Without the flex model, or with no resolution, both are left as they
+/// are (the default 20 um covers the unmodelled flex). Returns true when it changed `options`.
 bool useEncoderResolution(double resolution, CorrectorOptions* options) noexcept;
 
 enum class CorrectorStatus {
