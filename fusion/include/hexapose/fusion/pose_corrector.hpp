@@ -67,9 +67,12 @@ struct CorrectorOptions {
   /// IMU, 12.1 navigation grade, band 5.1-7.0; on: 5.8 and 5.3; experiments/consistency.hpp).
   /// The inertia and damping priors enter the analysis likewise (strutFlexInertiaJacobian, and
   /// minus the flex rate for the damping time), and the encoders' quantisation as one correlated
-  /// error per strut (encoder_resolution). Costs about 51 k instructions per step
-  /// (callgrind, hexapod-100mm, median step: MEMS 68 k -> 119 k, navigation grade 83 k -> 135 k;
-  /// median 7.1 -> 10.7 us, p99 17-20 -> 29 us on this machine), so it is off by default: no
+  /// error per strut (encoder_resolution). With the 32-entry analysis (CoM only) it cost about
+  /// 51 k instructions per step (callgrind, hexapod-100mm, median step: MEMS 68 k -> 119 k,
+  /// navigation grade 83 k -> 135 k; median 7.1 -> 10.7 us, p99 17-20 -> 29 us on this machine);
+  /// the 48-entry one (inertia, damping, quantisation) took the step with it on from a median
+  /// 14.2-14.6 to 20.3-21.4 us (p99 46 -> 57-61 us; latency_benchmark, two runs each, load
+  /// 5.5), with it off 8.7-9.1 us either way. So it is off by default: no
   /// output of the corrector, estimate.csv, the C API or the HAL component reads a covariance,
   /// and `estimate`'s 8-h throughput target (50,000 samples/s) fell to 47,500 with it on. Turn
   /// it on to read an honest covariance (ekf().analysisCovariance(), CorrectorOutput::
