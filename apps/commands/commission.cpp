@@ -43,6 +43,7 @@ struct CommissionOptions : RecordedFiles {
   bool verbose = false, exact_imu = false, band_limit_model = false;
   std::string band_limit = "filtered";
   std::string solver = "banded";
+  std::string angular_acceleration = "auto";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -129,6 +130,11 @@ int runCommission(const CommissionOptions& o) {
   if (o.knot_spacing > 0.0) u.options.knot_spacing = o.knot_spacing;
   if (o.imu_decimation > 0) u.options.imu_decimation = o.imu_decimation;
   if (o.max_iterations > 0) u.options.max_iterations = o.max_iterations;
+  if (o.angular_acceleration == "on" || o.angular_acceleration == "off") {
+    u.options.load_angular_acceleration = o.angular_acceleration == "on";
+  } else if (o.angular_acceleration != "auto") {
+    throw io::InputError("--angular-acceleration: expected auto, on or off, got '" + o.angular_acceleration + "'");
+  }
   u.options.progress = o.verbose;
   u.options.solver = parseFlag<commission::IdentifySolver>("--solver", o.solver);
   std::string why;
@@ -233,6 +239,10 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--solver", o->solver,
                  "the least-squares solver: banded (default: the spline's block band and the machine parameters' "
                  "Schur complement) or ceres (Ceres' sparse Cholesky, for comparisons)")
+      ->capture_default_str();
+  sub.add_option("--angular-acceleration", o->angular_acceleration,
+                 "whether the flex load takes the deviation's angular acceleration: auto (default: when the gyro's "
+                 "noise allows, IdentifyOptions::load_angular_acceleration; on with --exact-imu), on or off")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
   sub.add_flag("--exact-imu", o->exact_imu,

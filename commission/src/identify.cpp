@@ -536,7 +536,7 @@ void synthesizeRecord(CommissioningRecord* rec, const fusion::MachineModel& trut
   for (size_t i = 0; i < n; ++i) {
     double u;
     const size_t j = encoderSegment(deviation, rec->t[i], &u);
-    const detail::EncoderResidual e{&samples[i], deviation.h, u, 1.0};
+    const detail::EncoderResidual e{&samples[i], deviation.h, u, 1.0, options.load_angular_acceleration};
     double out[6];
     e(control[j].data(), control[j + 1].data(), control[j + 2].data(), control[j + 3].data(), b.mk.data(), b.G.data(),
       b.cg.data(), b.tau.data(), b.backlash.data(), b.initial_play.data(), out);
@@ -624,7 +624,8 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
   for (size_t i = 0; i < n; ++i) {
     double u;
     const size_t j = encoderSegment(P.spline, rec.t[i], &u);
-    auto* cost = new detail::EncoderCost(detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc});
+    auto* cost = new detail::EncoderCost(
+        detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc, options.load_angular_acceleration});
     problem.AddResidualBlock(cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(),
                              P.control[j + 3].data(), b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(),
                              b.backlash.data(), b.initial_play.data());
@@ -807,7 +808,7 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     for (size_t i = 0; i < n; ++i) {
       double u;
       const size_t j = encoderSegment(P.spline, rec.t[i], &u);
-      const detail::EncoderResidual e{&P.samples[i], P.spline.h, u, 1.0};
+      const detail::EncoderResidual e{&P.samples[i], P.spline.h, u, 1.0, options.load_angular_acceleration};
       double out[6];
       e(P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(), P.control[j + 3].data(), b.mk.data(),
         b.G.data(), b.cg.data(), b.tau.data(), b.backlash.data(), b.initial_play.data(), out);

@@ -252,6 +252,7 @@ bool imuResiduals(const Motion<T>& m, const T* lever, const T* mount, const T* S
 struct EncoderResidual {
   const Sample* s;
   double h, u, inv_sigma;
+  bool angular_acceleration = false;  ///< phi'' in the load (IdentifyOptions::load_angular_acceleration)
 
   template <typename T>
   bool operator()(const T* const c0, const T* const c1, const T* const c2, const T* const c3, const T* const mk,
@@ -260,7 +261,7 @@ struct EncoderResidual {
     const T* const c[4] = {c0, c1, c2, c3};
     V6<T> d, dd, ddd;
     deviationAt(c, u, h, &d, &dd, &ddd);
-    ddd.template tail<3>().setZero();  // no phi'' in the load (EncoderResidual)
+    if (!angular_acceleration) ddd.template tail<3>().setZero();  // no phi'' in the load (EncoderResidual)
     const Motion<T> m =
         motionFrom(d, dd, ddd, s->f_c.cast<T>().eval(), s->w_c.cast<T>().eval(), s->dw_c.cast<T>().eval());
     const V3<T> r(cg[0], cg[1], cg[2]);
@@ -391,7 +392,7 @@ class EncoderCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 3, 6, 6
     for (int k = 0; k < 6; ++k) {
       dJ[k] = J(d[k], k);
       ddJ[k] = J(dd[k], 6 + k);
-      dddJ[k] = k < 3 ? J(ddd[k], 12 + k) : J(0.0);  // no phi'' in the load (EncoderResidual)
+      dddJ[k] = k < 3 || r_.angular_acceleration ? J(ddd[k], 12 + k) : J(0.0);  // phi'' (EncoderResidual)
     }
     const double *mk = p[4], *G = p[5], *cg = p[6], *tau = p[7], *backlash = p[8], *initial = p[9];
     const Motion<J> m =

@@ -105,6 +105,7 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
     for (double& h : o.imu_filter) h /= sum;
   }
   o.encoder_sigma = std::max(encoder_resolution, 1e-9) / std::sqrt(12.0);
+  o.load_angular_acceleration = o.gyro_sigma.maxCoeff() / o.knot_spacing < kLoadPhiDdMaxNoise;
   return o;
 }
 
@@ -171,6 +172,7 @@ bool simulateCommissioning(const sim::HexapodScenario& s, uint64_t seed, bool ex
     u.options.imu_filter.clear();
     u.options.accel_sigma.setConstant(1e-3);
     u.options.gyro_sigma.setConstant(1e-5);
+    u.options.load_angular_acceleration = true;  // no gyro noise to differentiate (IdentifyOptions)
   }
   return true;
 }

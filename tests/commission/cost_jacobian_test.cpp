@@ -69,7 +69,8 @@ double worstGap(const ceres::CostFunction& analytic, const ceres::CostFunction& 
 TEST(CommissionCosts, EncoderJacobianMatchesAutodiff) {
   for (int trial = 0; trial < 20; ++trial) {
     const Sample s = randomSample(0.0);
-    const EncoderResidual r{&s, 0.002, std::uniform_real_distribution<double>(0, 1)(rng), 1e6};
+    // Odd trials with the deviation's phi'' in the load (IdentifyOptions::load_angular_acceleration).
+    const EncoderResidual r{&s, 0.002, std::uniform_real_distribution<double>(0, 1)(rng), 1e6, trial % 2 == 1};
     EncoderCost analytic(r);
     ceres::AutoDiffCostFunction<EncoderResidual, 6, 6, 6, 6, 6, 6, 3, 3, 6, 6, 6> autodiff(
         new EncoderResidual(r));  // owned: deleted with it

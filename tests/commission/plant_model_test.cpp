@@ -159,3 +159,46 @@ TEST(PlantModel, FlexModelMatchesThePlant) {
     EXPECT_LT(misfit, 50e-9) << "strut " << k + 1;
   }
 }
+
+// The identification on the plant's error-free data (exact IMU, 10 nm encoders without play):
+// with the deviation's angular acceleration phi'' in the flex load
+// (IdentifyOptions::load_angular_acceleration, what simulateCommissioning's exact path and
+// optionsFor for a low-noise gyro choose) the compliance and the centre of mass come back;
+// without it (the control: the load the MEMS fit uses) the omitted flex of the rotational
+// ringing biases them (on the 60 s commissioning, seed 4001, with the plant's IMU replaced by
+// the model's own prediction along the true deviation and unquantised encoders: compliance
+// -0.06 to -1.0 % without, -0.09 to -0.17 % with, CoM z -3.2 mm against -0.44 mm).
+TEST(PlantModel, ExactDataIdentifiesComplianceWithTheAngularAcceleration) {
+  sim::HexapodScenario s = hexapose::testing::excitationScenario(6);
+  s.as_built.platform_mass = 61.8;
+  s.as_built.platform_inertia = Vec3(2.12, 1.93, 3.61);
+  s.as_built.p_p_cg = Vec3(0.018, -0.024, 0.035);
+  s.as_built.stiffness_factor << 1.14, 0.87, 1.06, 0.92, 1.18, 0.83;
+  s.as_built.damping_factor << 1.10, 0.90, 1.25, 0.80, 1.00, 1.15;
+  s.encoder = {1e-8, 0.0};
+  std::string why;
+  ASSERT_TRUE(s.isValid(&why)) << why;
+  commission::CommissioningSetup u;
+  ASSERT_TRUE(commission::simulateCommissioning(s, 3, true, &u, &why)) << why;
+  EXPECT_TRUE(u.options.load_angular_acceleration);
+  double worst[2] = {0.0, 0.0}, cg_error[2] = {0.0, 0.0};
+  for (int with : {1, 0}) {
+    commission::IdentifyOptions o = u.options;
+    o.load_angular_acceleration = with == 1;
+    const commission::IdentifyResult r = commission::identifyMachine(u.record, u.prior, o);
+    ASSERT_TRUE(r.usable()) << r.message;
+    for (int k = 0; k < 6; ++k) {
+      const double truth = u.truth->flex.mass_over_stiffness[k];
+      worst[with] = std::max(worst[with], std::abs(r.model.flex.mass_over_stiffness[k] / truth - 1.0));
+    }
+    cg_error[with] = (r.model.flex.p_p_cg - u.truth->flex.p_p_cg).norm();
+    std::printf("phi'' in the load %s: compliance worst %.3f %%, CoM error %.2f mm, %d iterations\n",
+                with ? "yes" : "no", 100.0 * worst[with], 1e3 * cg_error[with], r.iterations);
+  }
+  // Measured (this 6 s record, 24 and 32 iterations): compliance worst 1.65 % with, 3.20 %
+  // without; CoM 4.9 mm with, 20.3 mm without.
+  EXPECT_LT(worst[1], 0.025);
+  EXPECT_LT(cg_error[1], 0.008);
+  EXPECT_GT(cg_error[0], 0.015);
+  EXPECT_GT(worst[0], 1.5 * worst[1]);
+}

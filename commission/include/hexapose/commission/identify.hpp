@@ -124,6 +124,12 @@ inline constexpr EnumName<IdentifySolver> kIdentifySolverNames[] = {
 };
 HEXAPOSE_ENUM_TABLE(IdentifySolver, kIdentifySolverNames, Ceres);
 
+/// The largest gyro sigma per sample over the knot spacing [rad/s^2] at which
+/// commission::optionsFor lets the flex load take the deviation's phi''
+/// (IdentifyOptions::load_angular_acceleration): the navigation-grade gyro (1.8e-5 rad/s at 1
+/// kHz) gives 0.009, the MEMS one (1.4e-3 rad/s) 0.7.
+inline constexpr double kLoadPhiDdMaxNoise = 0.1;
+
 struct IdentifyOptions {
   double knot_spacing = 0.002;                       ///< [s] of the deviation spline
   int imu_decimation = 2;                            ///< use every n-th IMU sample (its noise is band-limited)
@@ -142,6 +148,15 @@ struct IdentifyOptions {
   /// estimate by more than 0.03 sigma).
   double function_tolerance = 1e-6;
   int backlash_passes = 2;  ///< recompute the play's sides with the new backlash
+  /// Whether the encoder residual's flex load takes the deviation's angular acceleration phi''
+  /// (residuals.hpp EncoderResidual). Left out, the load misses the flex of the platform's
+  /// rotational ringing (20-50 nm RMS per strut on the machine-tool plant), and that omission
+  /// is what biased the compliance (-0.4 to -1.0 %), the inertia over mass and the CoM (z -3.2
+  /// mm) on error-free data. Taken in with a noisy gyro, phi'' is its white noise
+  /// differentiated twice (about 1 rad/s^2 per sample with the MEMS gyro) and, as a regressor,
+  /// dilutes the inertia and the CoM towards zero: commission::optionsFor takes it in only
+  /// when the gyro's per-sample sigma over the knot spacing is below kLoadPhiDdMaxNoise.
+  bool load_angular_acceleration = false;
   int threads = 2;
   IdentifySolver solver = IdentifySolver::Banded;
   double unobservable_ratio = 0.5;  ///< posterior / prior sigma above which a parameter is unobservable
