@@ -44,6 +44,7 @@ struct CommissionOptions : RecordedFiles {
   std::string band_limit = "filtered";
   std::string solver = "banded";
   std::string angular_acceleration = "auto";
+  std::string encoder_runs = "each";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -130,6 +131,9 @@ int runCommission(const CommissionOptions& o) {
   if (o.knot_spacing > 0.0) u.options.knot_spacing = o.knot_spacing;
   if (o.imu_decimation > 0) u.options.imu_decimation = o.imu_decimation;
   if (o.max_iterations > 0) u.options.max_iterations = o.max_iterations;
+  if (o.encoder_runs != "one" && o.encoder_runs != "each")
+    throw io::InputError("--encoder-runs: expected one or each, got '" + o.encoder_runs + "'");
+  u.options.weigh_encoder_runs = o.encoder_runs == "one";
   if (o.angular_acceleration == "on" || o.angular_acceleration == "off") {
     u.options.load_angular_acceleration = o.angular_acceleration == "on";
   } else if (o.angular_acceleration != "auto") {
@@ -243,6 +247,10 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--angular-acceleration", o->angular_acceleration,
                  "whether the flex load takes the deviation's angular acceleration: auto (default: when the gyro's "
                  "noise allows, IdentifyOptions::load_angular_acceleration; on with --exact-imu), on or off")
+      ->capture_default_str();
+  sub.add_option("--encoder-runs", o->encoder_runs,
+                 "how N identical readings of a strut (a rest, rests at one pose, the play's crossing) weigh: each "
+                 "(default: every reading independent) or one (as one reading: their quantisation error is one)")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
   sub.add_flag("--exact-imu", o->exact_imu,

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <unordered_set>
 
@@ -48,6 +49,39 @@ void playSides(std::vector<Sample>* samples, const Vec6& backlash) {
   }
 }
 
+/// Sample::encoder_weight: 1 / sqrt(N) on each of the N samples where a strut reads the same
+/// count at the same commanded length (to 1 nm), or of a run of N identical readings, whichever
+/// is larger. A reading is the motor-side length rounded to
+/// the count; while the motor stands (every rest: the servo holds l_c + sag, and the platform's
+/// flex does not reach the motor side) it stays bit-identical, and every rest at the same pose
+/// (the commissioning's rests are all at home) reads the same count at the same motor length:
+/// one quantisation error for all of them, not N independent ones of resolution / sqrt(12).
+/// Weighed as N readings, the rests (half of the 60 s commissioning) fed one deterministic
+/// error thousands of times into the static flex and the play (seed 4001's exact data:
+/// backlash[1] +0.17 um, 20 sigma; the CoM x -1.6 mm, 6.6 sigma).
+void encoderRunWeights(const std::vector<StrutLengths>& z, const std::vector<StrutLengths>& commanded,
+                       std::vector<Sample>* samples) {
+  const size_t n = z.size();
+  for (int k = 0; k < 6; ++k) {
+    std::map<std::pair<double, long long>, int> count;
+    std::vector<std::pair<double, long long>> key(n);
+    for (size_t i = 0; i < n; ++i) {
+      key[i] = {z[i][k], std::llround(commanded[i][k] * 1e9)};
+      ++count[key[i]];
+    }
+    // ... and a run of identical readings while the motor crosses the play (one error too).
+    for (size_t i = 0; i < n;) {
+      size_t j = i + 1;
+      while (j < n && z[j][k] == z[i][k]) ++j;
+      for (size_t q = i; q < j; ++q) {
+        const double N = std::max(static_cast<double>(j - i), static_cast<double>(count[key[q]]));
+        (*samples)[q].encoder_weight[k] = 1.0 / std::sqrt(N);
+      }
+      i = j;
+    }
+  }
+}
+
 /// The commanded motion, Jacobians, sag and play sides of every sample; the encoder
 /// observation and the load rate when the record has encoders and IMU samples.
 bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, const std::vector<double>& filter,
@@ -82,6 +116,7 @@ bool prepare(const CommissioningRecord& rec, const fusion::MachineModel& model, 
     s.motor = rec.commanded[i] + sag;
     if (!rec.encoders.empty()) s.observed = rec.encoders[i] + sag - l_c;
   }
+  if (!rec.encoders.empty()) encoderRunWeights(rec.encoders, rec.commanded, &samples);
   if (rec.imu.size() == n) {
     const Mat3 R_p_i = rec.geometry.T_p_i.R;
     for (size_t i = 0; i < n; ++i) {
@@ -625,7 +660,8 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     double u;
     const size_t j = encoderSegment(P.spline, rec.t[i], &u);
     auto* cost = new detail::EncoderCost(
-        detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc, options.load_angular_acceleration});
+        detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc, options.load_angular_acceleration,
+                                options.weigh_encoder_runs ? P.samples[i].encoder_weight : Vec6::Ones()});
     problem.AddResidualBlock(cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(),
                              P.control[j + 3].data(), b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(),
                              b.backlash.data(), b.initial_play.data());

@@ -29,6 +29,9 @@ struct Sample {
   Vec6 untouched = Vec6::Zero();  ///< 1 while the motor has not yet reached a flank of the play (unknown start)
   Vec6 load_rate = Vec6::Zero();  ///< d/dt of J^-T (load / m), from the measured IMU [m/s^3]
   Vec6 motor = Vec6::Zero();      ///< l_c + sag, where the play runs [m]
+  /// Per strut 1 / sqrt(N) on each of N samples with the same reading at the same commanded
+  /// length (prepare): one quantisation error for all of them, so they weigh as one reading.
+  Vec6 encoder_weight = Vec6::Ones();
   // The commanded motion through the IMU's band limit (FilteredImuResidual only).
   Vec3 f_cf = Vec3::Zero(), w_cf = Vec3::Zero(), dw_cf = Vec3::Zero();
 };
@@ -253,6 +256,7 @@ struct EncoderResidual {
   const Sample* s;
   double h, u, inv_sigma;
   bool angular_acceleration = false;  ///< phi'' in the load (IdentifyOptions::load_angular_acceleration)
+  Vec6 weight = Vec6::Ones();         ///< per strut, on top of inv_sigma (Sample::encoder_weight)
 
   template <typename T>
   bool operator()(const T* const c0, const T* const c1, const T* const c2, const T* const c3, const T* const mk,
@@ -275,7 +279,7 @@ struct EncoderResidual {
     for (int k = 0; k < 6; ++k) {
       const T flex = mk[k] * (f_over_m[k] - tau[k] * s->load_rate[k]);
       const T play = s->untouched[k] > 0.0 ? initial[k] : 0.5 * backlash[k] * s->side[k];
-      out[k] = (T(s->observed[k]) - l_dev[k] - flex - play) * inv_sigma;
+      out[k] = (T(s->observed[k]) - l_dev[k] - flex - play) * (inv_sigma * weight[k]);
     }
     return true;
   }
@@ -405,8 +409,8 @@ class EncoderCost : public ceres::SizedCostFunction<6, 6, 6, 6, 6, 6, 3, 3, 6, 6
     w.template tail<3>() = r.cross(f_cg) + g.cwiseProduct(m.dw_p) + m.w_p.cross(g.cwiseProduct(m.w_p));
     const V6<J> F = mulConst(s.A, w);
     const Vec6 l_dev = s.J * d;
-    const double inv = r_.inv_sigma;
     for (int k = 0; k < 6; ++k) {
+      const double inv = r_.inv_sigma * r_.weight[k];
       const double load = F[k].a - tau[k] * s.load_rate[k];
       const bool untouched = s.untouched[k] > 0.0;
       const double play = untouched ? initial[k] : 0.5 * backlash[k] * s.side[k];

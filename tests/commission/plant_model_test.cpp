@@ -202,3 +202,27 @@ TEST(PlantModel, ExactDataIdentifiesComplianceWithTheAngularAcceleration) {
   EXPECT_GT(cg_error[0], 0.015);
   EXPECT_GT(worst[0], 1.5 * worst[1]);
 }
+
+// The encoder's quantisation error is one for all the samples that read the same count while
+// the motor stands (IdentifyOptions::weigh_encoder_runs): weighed as one reading instead of
+// independent ones, the rests' deterministic rounding error no longer pins the play. Exact IMU,
+// the plant's 1 um encoders with the machine-tool's play.
+TEST(PlantModel, IdenticalReadingsWeighAsOne) {
+  sim::HexapodScenario s = hexapose::testing::excitationScenario(6);
+  s.as_built.backlash = Vec6(3.2e-6, 6.5e-6, 2.4e-6, 7.6e-6, 4.8e-6, 5.5e-6);
+  std::string why;
+  ASSERT_TRUE(s.isValid(&why)) << why;
+  commission::CommissioningSetup u;
+  ASSERT_TRUE(commission::simulateCommissioning(s, 3, true, &u, &why)) << why;
+  double worst[2] = {0.0, 0.0};
+  for (int one : {1, 0}) {
+    commission::IdentifyOptions o = u.options;
+    o.weigh_encoder_runs = one == 1;
+    const commission::IdentifyResult r = commission::identifyMachine(u.record, u.prior, o);
+    ASSERT_TRUE(r.usable()) << r.message;
+    for (int k = 0; k < 6; ++k) worst[one] = std::max(worst[one], std::abs(r.model.backlash[k] - u.truth->backlash[k]));
+    std::printf("identical readings weigh as %s: backlash worst error %.3f um\n", one ? "one" : "each",
+                1e6 * worst[one]);
+  }
+  EXPECT_LT(worst[1], worst[0]);
+}

@@ -157,6 +157,13 @@ struct IdentifyOptions {
   /// dilutes the inertia and the CoM towards zero: commission::optionsFor takes it in only
   /// when the gyro's per-sample sigma over the knot spacing is below kLoadPhiDdMaxNoise.
   bool load_angular_acceleration = false;
+  /// Weigh the N samples where a strut reads the same count at the same commanded length (a
+  /// rest, or rests at one pose) as one reading (1 / sqrt(N) on each): their quantisation
+  /// error is one (identify.cpp encoderRunWeights).
+  /// Off by default: on the 60 s commissioning it halves the exact-data backlash errors, but
+  /// on MEMS seeds 4001 and 7 it moved the CoM z from +3.6 / +7.3 mm to -14.2 / -9.9 mm (the
+  /// compliance from +6.0 / +4.6 % to +4.3 / +1.8 % on strut 1): not yet measured over seeds.
+  bool weigh_encoder_runs = false;
   int threads = 2;
   IdentifySolver solver = IdentifySolver::Banded;
   double unobservable_ratio = 0.5;  ///< posterior / prior sigma above which a parameter is unobservable
