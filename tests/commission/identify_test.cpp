@@ -307,6 +307,10 @@ TEST(Identify, TimeOffsetThroughTheBandLimitIsUnbiasedSlow) {
   // The MEMS file's per-sample sigmas at 1 kHz: 60 ug/rtHz and 0.15 deg/rth times sqrt(1 kHz).
   o.accel_sigma.setConstant(60e-6 * 9.80665 * std::sqrt(1000.0));
   o.gyro_sigma.setConstant(0.15 * M_PI / 180.0 / 60.0 * std::sqrt(1000.0));
+  // With these sigmas optionsFor leaves phi'' out of the flex load (the scenario's own gyro
+  // let it in: the group-delay control then gave +9.8 us, not the +13.7 us below).
+  o.load_angular_acceleration = o.gyro_sigma.maxCoeff() / o.knot_spacing < commission::kLoadPhiDdMaxNoise;
+  ASSERT_FALSE(o.load_angular_acceleration);
   o.covariance = true;
   // A deviation with a 70 Hz part the encoders see (10 um, 20 urad; the group delay there is 1106 us).
   commission::DeviationSpline deviation = smoothDeviation(c.record, o.knot_spacing);
