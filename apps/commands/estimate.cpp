@@ -28,7 +28,7 @@ struct EstimateOptions : RecordedFiles {
   std::string scenario, truth;
   std::string out, sensor, machine, json;
   long long seed = -1;
-  double strut_sigma = 0.0, platform_mass = 0.0, strut_stiffness = 0.0;
+  double strut_sigma = 0.0, platform_mass = 0.0, strut_stiffness = 0.0, process_force_sigma = 0.0;
   bool no_compliance = false, smooth = false;
 };
 
@@ -72,7 +72,8 @@ int runEstimate(const EstimateOptions& o) {
     sim = simulated(o);
     setup = sim.setup;
   }
-  experiments::EstimateChoices choices{{}, o.no_compliance, o.strut_sigma, o.smooth};
+  if (!(o.process_force_sigma >= 0.0)) throw io::InputError("--process-force-sigma must be >= 0 N");
+  experiments::EstimateChoices choices{{}, o.no_compliance, o.strut_sigma, o.smooth, o.process_force_sigma};
   if (!o.machine.empty()) choices.machine = io::loadMachine(o.machine);
   const fusion::CorrectorOptions options = experiments::estimateCorrectorOptions(setup, choices);
   std::string why;
@@ -164,6 +165,9 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--strut-sigma", o->strut_sigma,
                  "1-sigma of an encoder reading against the machine model [m] (default: resolution / sqrt(12) with "
                  "the flex model, 20e-6 without)");
+  sub.add_option("--process-force-sigma", o->process_force_sigma,
+                 "a process force on the tool you expect (a cut) [N, 1-sigma per axis of b]: its strut flex enters "
+                 "the readings' noise (CorrectorOptions::process_force_sigma; default 0: none)");
   sub.add_option("--machine", o->machine,
                  "machine file (hexapose commission, docs/formats.md): flex, backlash, IMU calibration and priors "
                  "(default: the nominal model from the drawing)");

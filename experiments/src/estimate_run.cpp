@@ -58,6 +58,7 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   options.machine = choices.machine ? *choices.machine : setup.nominal;
   if (choices.no_compliance) options.machine = fusion::MachineModel{};  // no flex, sag or backlash model
   options.keep_filter_prior = choices.smooth;
+  options.process_force_sigma = choices.process_force_sigma;
   // The encoders' resolution: the machine file's (the data sheet it was commissioned with),
   // else the scenario's drawing; unknown (recorded files, an older machine file): the
   // corrector's default sigma, which the caller reports (encoderResolutionUnknown).

@@ -120,6 +120,18 @@ bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const M
   return flexJacobian(model, J, w, d_flex_d_f_imu);
 }
 
+bool strutFlexToolForceJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_b_p, const Vec3& p_p_tcp,
+                                double mass, Eigen::Matrix<double, 6, 3>* d_flex_d_force) noexcept {
+  if (!(mass > 0.0) || !std::isfinite(mass)) {
+    d_flex_d_force->setZero();
+    return false;
+  }
+  Eigen::Matrix<double, 6, 3> w;  // the wrench about p's origin, in p, per newton in b, over the mass
+  w.topRows<3>() = R_b_p.transpose() / mass;
+  w.bottomRows<3>() = hat(p_p_tcp) * R_b_p.transpose() / mass;
+  return flexJacobian(model, J, w, d_flex_d_force);
+}
+
 bool strutFlexCgJacobian(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load,
                          Eigen::Matrix<double, 6, 3>* d_flex_d_cg) noexcept {
   const Mat3 A = hat(load.dw_p) + hat(load.w_p) * hat(load.w_p);

@@ -75,7 +75,11 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) && HEXAPOSE_OPTION_POSITIVE(fallback_rate) &&
          HEXAPOSE_OPTION_POSITIVE(max_time_gap) && HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
          HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction) &&
-         HEXAPOSE_OPTION_NON_NEGATIVE(encoder_resolution) && HEXAPOSE_OPTION_NON_NEGATIVE(stationary_settle_time) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(encoder_resolution) && HEXAPOSE_OPTION_NON_NEGATIVE(process_force_sigma) &&
+         (process_force_sigma == 0.0 || (machine.flex.enabled() && machine.sag.mass > 0.0) ||
+          detail::optionFailed(why, "process_force_sigma", "0 without a flex model and machine.sag.mass > 0",
+                               process_force_sigma)) &&
+         HEXAPOSE_OPTION_NON_NEGATIVE(stationary_settle_time) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(stationary_command_tolerance) &&
          HEXAPOSE_OPTION_IN_RANGE(stationary_window, 2, StationaryDetector::kMaxWindow + 1, "in [2, 512] samples") &&
          HEXAPOSE_OPTION_FINITE(stationary_threshold_z) &&
@@ -604,6 +608,13 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
         variance += compliance_noise;
       }
       if (saturated) variance += (model_.flex.mass_over_stiffness * options_.accel_range).cwiseAbs2();
+      Eigen::Matrix<double, 6, 3> d_flex_d_force;
+      if (options_.process_force_sigma > 0.0 &&
+          strutFlexToolForceJacobian(model_.flex, J, T_pred.R, geometry_.p_p_tcp, model_.sag.mass, &d_flex_d_force)) {
+        // a stated process force: its flex is not the inertial one (white, per strut)
+        variance += options_.process_force_sigma * options_.process_force_sigma *
+                    d_flex_d_force.rowwise().squaredNorm().transpose();
+      }
     } else {
       raise(&status, CorrectorStatus::SingularJacobian, &out->status_flags);
       load = StrutLoadInput{};

@@ -120,6 +120,8 @@ void bindCorrector(py::module_& m) {
           "clear_flex_model", [](fusion::CorrectorOptions& o) { o.machine.flex = {}; },
           "Leaves the strut flex out of the machine model (as `hexapose estimate --no-compliance`).")
       .def_readwrite("strut_length_sigma", &fusion::CorrectorOptions::strut_length_sigma, "[m]")
+      .def_readwrite("process_force_sigma", &fusion::CorrectorOptions::process_force_sigma,
+                     "[N] a process force on the tool (1-sigma per axis of b); its flex enters the readings' noise")
       .def_readwrite("imu_delay", &fusion::CorrectorOptions::imu_delay, "[s]")
       .def_readwrite("max_strut_correction", &fusion::CorrectorOptions::max_strut_correction, "[m]")
       .def_readwrite(

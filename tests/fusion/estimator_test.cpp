@@ -468,5 +468,39 @@ TEST(Estimator, StepAllocatesNothingWithEveryStageOn) {
   expectStepAllocatesNothing(o, fusion::CorrectorStatus::Ok);
 }
 
+// A cut the encoders cannot see (hexapod-ringing.yaml: 40 Hz, 25 N on the tool): with the
+// tight compliance sigmas of a commissioned file each strut's gate rejects the cut's flex and
+// the filter falls back to the encoders; a stated process force (process_force_sigma) puts
+// that flex into the readings' noise and the IMU's view of the vibration back (Release 0.1 s).
+TEST(Estimator, AStatedProcessForceKeepsACommissionedFilterThroughACut) {
+  const io::ScenarioConfig config = io::loadScenario(kConfig + "/scenarios/hexapod-ringing.yaml");
+  const sim::HexapodScenario& s = *config.hexapod;
+  ASSERT_FALSE(s.tool_force.empty());
+  const sim::HexapodRunResult run = sim::runHexapod(s, config.seed, 0);
+  ASSERT_TRUE(run.summary.ok()) << run.summary.message;
+  fusion::CorrectorOptions tight = test::nominalOptions(s);
+  tight.machine.sigma.mass_over_stiffness = 0.012 * tight.machine.flex.mass_over_stiffness;  // a commissioned file's
+  fusion::CorrectorOptions cut = tight;
+  cut.process_force_sigma = 25.0;
+  double ratio[2] = {0.0, 0.0};
+  for (int i = 0; i < 2; ++i) {
+    const fusion::PipelineResult r =
+        fusion::runPipeline(s.geometry, i == 0 ? tight : cut, {run.imu, run.encoders, run.T_b_p_commanded});
+    ASSERT_TRUE(r.ok()) << r.message;
+    const std::vector<fusion::ErrorRow> rows =
+        fusion::errorTable(s.geometry, r, run.T_b_p, run.T_b_p_commanded, s.sample_rate_hz);
+    const auto row = [&](const std::string& id) {
+      for (const auto& x : rows)
+        if (x.id == id) return x;
+      throw std::runtime_error("no row " + id);
+    };
+    ratio[i] = row("fused").position_rms / row("encoder_fk").position_rms;
+    EXPECT_LE(row("fused").position_max, row("encoder_fk").position_max);
+    EXPECT_LE(row("fused").rotation_max, row("encoder_fk").rotation_max);
+  }
+  EXPECT_GT(ratio[0], 0.5) << "the tight model gates the cut out";
+  EXPECT_LT(ratio[1], 0.2) << "with the stated force the IMU's view of the vibration counts";
+}
+
 }  // namespace
 }  // namespace hexapose

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include "hexapose/fusion/machine_model.hpp"
+#include "hexapose/kinematics/pose.hpp"
 
 namespace hexapose {
 namespace {
@@ -73,6 +74,36 @@ TEST(MachineModel, StrutFlexInertiaJacobianMatchesCentralDifferences) {
     }
     EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 0.0);
   }
+}
+
+// A force on the tool is the inertial load of a platform whose CoM sits at the TCP, over the
+// mass: strutFlexToolForceJacobian equals strutFlex of f = R^T F / m at p_cg = p_tcp, and no
+// mass is an error, not an Inf.
+TEST(MachineModel, StrutFlexToolForceJacobianIsTheFlexOfThatForceAtTheTcp) {
+  fusion::StrutFlexModel model;
+  model.mass_over_stiffness << 4e-6, 4.4e-6, 3.8e-6, 4.1e-6, 4.6e-6, 3.9e-6;
+  model.inertia_over_mass << 0.03, 0.03, 0.058;
+  model.p_p_cg << 0.02, -0.03, 0.04;
+  Mat66 J = Mat66::Identity();
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) J(i, j) += 0.1 * std::sin(2.0 + 5 * i + j);
+  }
+  const Mat3 R_b_p = expSO3(Vec3(0.02, -0.01, 0.3));
+  const Vec3 p_p_tcp(0.01, 0.0, -0.25), F_b(30.0, -12.0, 45.0);
+  const double mass = 60.0;
+  Eigen::Matrix<double, 6, 3> d_flex_d_force;
+  ASSERT_TRUE(fusion::strutFlexToolForceJacobian(model, J, R_b_p, p_p_tcp, mass, &d_flex_d_force));
+  fusion::StrutFlexModel at_tcp = model;
+  at_tcp.p_p_cg = p_p_tcp;
+  fusion::PlatformLoad load;
+  load.f_p_cg = R_b_p.transpose() * F_b / mass;
+  StrutLengths flex;
+  ASSERT_TRUE(fusion::strutFlex(at_tcp, J, load, &flex));
+  const StrutLengths linear = d_flex_d_force * F_b;
+  EXPECT_GT(flex.cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((linear - flex).cwiseAbs().maxCoeff(), 1e-12 * flex.cwiseAbs().maxCoeff() + 1e-20);
+  EXPECT_FALSE(fusion::strutFlexToolForceJacobian(model, J, R_b_p, p_p_tcp, 0.0, &d_flex_d_force));
+  EXPECT_EQ(d_flex_d_force.cwiseAbs().maxCoeff(), 0.0);
 }
 
 }  // namespace

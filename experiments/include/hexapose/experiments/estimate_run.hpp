@@ -74,6 +74,7 @@ struct EstimateChoices {
   bool no_compliance = false;                   ///< no flex, sag or backlash model at all
   double strut_sigma = 0.0;  ///< [m]; 0: resolution / sqrt(12) with the flex model, the default without
   bool smooth = false;       ///< keep the filter's priors for the smoother (CorrectorOptions::keep_filter_prior)
+  double process_force_sigma = 0.0;  ///< [N] CorrectorOptions::process_force_sigma; 0: none
 };
 
 /// The corrector options of an estimate: EKF noise and the IMU group delay from the IMU

@@ -129,6 +129,14 @@ bool strutFlex(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& 
 /// specific force in its own axes, f_p = R_p_imu f_imu: mass_over_stiffness_k times row k of
 /// J^-T (I ; [p_p_cg]x) R_p_imu. The estimator's Jacobian for the accelerometer bias and its
 /// noise. False (and zero) when J^T is singular. Allocation-free, noexcept.
+/// d flex / d F_b [m/N] of the static flex for a force F_b (in b) on the tool at p_p_tcp: a
+/// process force (a cut), which the IMU does not see as the platform's inertia. mass_over_
+/// stiffness_k / mass times row k of J^-T (I ; [p_p_tcp]x) R_b_p^T, with `mass` the moving
+/// mass [kg] the ratios are over (the controller's configured one, MachineModel::sag.mass).
+/// False (and zero) when J^T is singular or mass is not > 0. Allocation-free, noexcept.
+bool strutFlexToolForceJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_b_p, const Vec3& p_p_tcp,
+                                double mass, Eigen::Matrix<double, 6, 3>* d_flex_d_force) noexcept;
+
 bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_p_imu,
                             Eigen::Matrix<double, 6, 3>* d_flex_d_f_imu) noexcept;
 

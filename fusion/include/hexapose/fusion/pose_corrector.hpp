@@ -78,6 +78,12 @@ struct CorrectorOptions {
   /// it on to read an honest covariance (ekf().analysisCovariance(), CorrectorOutput::
   /// nis_analysis); experiments::consistencyCorrectorOptions does.
   bool consider_analysis = false;
+  /// A process force on the tool the user states (a cut) [N, 1-sigma per axis of b]: the
+  /// strut flex it causes is not the inertial flex the machine model predicts from the IMU, so
+  /// it enters each reading's noise through strutFlexToolForceJacobian (the mass: the machine
+  /// model's sag.mass). 0 (the default): none. Without it a commissioned file's tight sigmas
+  /// gate a cut's flex out (hexapod-ringing.yaml: the filter falls back to the encoders).
+  double process_force_sigma = 0.0;
   /// The encoders' resolution (one count, the data sheet's) [m]: the consider analysis carries
   /// each reading's quantisation as one error per strut that persists while the strut stands
   /// and decorrelates as it moves (StrutEkfOptions::analysis_quantisation) instead of white
