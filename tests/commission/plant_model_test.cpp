@@ -168,7 +168,8 @@ TEST(PlantModel, FlexModelMatchesThePlant) {
 // ringing biases them (on the 60 s commissioning, seed 4001, with the plant's IMU replaced by
 // the model's own prediction along the true deviation and unquantised encoders: compliance
 // -0.06 to -1.0 % without, -0.09 to -0.17 % with, CoM z -3.2 mm against -0.44 mm).
-TEST(PlantModel, ExactDataIdentifiesComplianceWithTheAngularAcceleration) {
+// Slow (Release only): 5 s there, about 2 min under the sanitizers.
+TEST(PlantModel, ExactDataIdentifiesComplianceWithTheAngularAccelerationSlow) {
   sim::HexapodScenario s = hexapose::testing::excitationScenario(6);
   s.as_built.platform_mass = 61.8;
   s.as_built.platform_inertia = Vec3(2.12, 1.93, 3.61);
@@ -207,7 +208,8 @@ TEST(PlantModel, ExactDataIdentifiesComplianceWithTheAngularAcceleration) {
 // the motor stands (IdentifyOptions::weigh_encoder_runs): weighed as one reading instead of
 // independent ones, the rests' deterministic rounding error no longer pins the play. Exact IMU,
 // the plant's 1 um encoders with the machine-tool's play.
-TEST(PlantModel, IdenticalReadingsWeighAsOne) {
+// Slow (Release only): 2 s there, about 1 min under the sanitizers.
+TEST(PlantModel, IdenticalReadingsWeighAsOneSlow) {
   sim::HexapodScenario s = hexapose::testing::excitationScenario(6);
   s.as_built.backlash = Vec6(3.2e-6, 6.5e-6, 2.4e-6, 7.6e-6, 4.8e-6, 5.5e-6);
   std::string why;
