@@ -31,6 +31,34 @@ void toArray(const Pose& T, double pose[7]) {
   for (int k = 0; k < 7; ++k) pose[k] = values[k];
 }
 
+/// Resets the C corrector and the C++ reference at home at rest, then steps both `steps`
+/// cycles with a 40 Hz specific force (which a flex model turns into strut flex) and readings
+/// wobbling by `wobble` [m]: every status, correction and fused position equal.
+void expectSameSteps(hexapose_corrector* c, fusion::PoseCorrector* reference, const Geometry& geometry, int steps,
+                     double wobble) {
+  hexapose_imu_sample imu = {0.0, {0.0, 0.0, 9.81}, {0.0, 0.0, 0.0}};
+  imu::ImuSample s;
+  s.f_i = Vec3(0.0, 0.0, 9.81);
+  const StrutLengths l0 = inverseKinematics(geometry, geometry.T_b_p_home);
+  double lengths[6], commanded[7];
+  for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
+  toArray(geometry.T_b_p_home, commanded);
+  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr),
+            static_cast<int>(reference->reset(s, l0, geometry.T_b_p_home)));
+  hexapose_corrector_output out;
+  fusion::CorrectorOutput expected;
+  for (int step = 1; step <= steps; ++step) {
+    imu.t = s.t = step * 1e-3;
+    imu.f[0] = s.f_i.x() = 2.0 * std::sin(40.0 * imu.t);
+    StrutLengths l = l0;
+    for (int k = 0; k < 6; ++k) lengths[k] = l[k] = l0[k] + wobble * std::sin(step + 2.0 * k);
+    const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
+    ASSERT_EQ(status, static_cast<int>(reference->step(s, l, geometry.T_b_p_home, &expected))) << "step " << step;
+    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
+    for (int a = 0; a < 3; ++a) ASSERT_EQ(out.pose_fused[a], expected.T_b_p_fused.p[a]) << "step " << step;
+  }
+}
+
 TEST(CApi, StepAllocatesNothingAndMatchesThePoseCorrector) {
   hexapose_geometry* g = nullptr;
   ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
@@ -148,24 +176,7 @@ TEST(CApi, MachineFileGivesWhatThePoseCorrectorGivesWithThatModel) {
   options.machine = io::loadMachine(path);
   fusion::PoseCorrector reference(geometry, options);
 
-  hexapose_imu_sample imu = {0.0, {0.0, 0.0, 9.81}, {0.0, 0.0, 0.0}};
-  imu::ImuSample s;
-  s.f_i = Vec3(0.0, 0.0, 9.81);
-  const StrutLengths l0 = inverseKinematics(geometry, geometry.T_b_p_home);
-  double lengths[6], commanded[7];
-  for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
-  toArray(geometry.T_b_p_home, commanded);
-  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr),
-            static_cast<int>(reference.reset(s, l0, geometry.T_b_p_home)));
-  hexapose_corrector_output out;
-  fusion::CorrectorOutput expected;
-  for (int step = 1; step <= 50; ++step) {
-    imu.t = s.t = step * 1e-3;
-    imu.f[0] = s.f_i.x() = 2.0 * std::sin(40.0 * imu.t);  // an acceleration the flex model turns into strut flex
-    const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
-    ASSERT_EQ(status, static_cast<int>(reference.step(s, l0, geometry.T_b_p_home, &expected)));
-    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
-  }
+  expectSameSteps(c, &reference, geometry, 50, 0.0);
   hexapose_corrector_free(c);
   hexapose_geometry_free(g);
   std::remove(path.c_str());
@@ -201,27 +212,7 @@ TEST(CApi, DefaultOptionsWithSensorAndMachineFileAreEstimates) {
   ASSERT_EQ(hexapose_corrector_create_with_machine(g, path.c_str(), &options, &c), HEXAPOSE_OK)
       << hexapose_last_error_message();
 
-  hexapose_imu_sample imu = {0.0, {0.0, 0.0, 9.81}, {0.0, 0.0, 0.0}};
-  imu::ImuSample s;
-  s.f_i = Vec3(0.0, 0.0, 9.81);
-  const StrutLengths l0 = inverseKinematics(geometry, geometry.T_b_p_home);
-  double lengths[6], commanded[7];
-  for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
-  toArray(geometry.T_b_p_home, commanded);
-  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr),
-            static_cast<int>(reference.reset(s, l0, geometry.T_b_p_home)));
-  hexapose_corrector_output out;
-  fusion::CorrectorOutput expected;
-  for (int step = 1; step <= 100; ++step) {
-    imu.t = s.t = step * 1e-3;
-    imu.f[0] = s.f_i.x() = 2.0 * std::sin(40.0 * imu.t);
-    StrutLengths l = l0;
-    for (int k = 0; k < 6; ++k) lengths[k] = l[k] = l0[k] + 3e-7 * std::sin(step + 2.0 * k);
-    const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
-    ASSERT_EQ(status, static_cast<int>(reference.step(s, l, geometry.T_b_p_home, &expected))) << "step " << step;
-    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
-    for (int a = 0; a < 3; ++a) ASSERT_EQ(out.pose_fused[a], expected.T_b_p_fused.p[a]) << "step " << step;
-  }
+  expectSameSteps(c, &reference, geometry, 100, 3e-7);
   hexapose_corrector_free(c);
   hexapose_geometry_free(g);
   std::remove(path.c_str());

@@ -97,11 +97,11 @@ TEST(PlantModel, CommandedMotionIsFourthOrder) {
   EXPECT_GT(err_line, 10.0 * err_mid);
 }
 
-// The flex model the encoder residual uses (machine_model.hpp's load with the commanded
-// angular acceleration, EncoderResidual) against the plant's strut deflection l_m - l, with
-// the true machine, exact encoders (no play, 10 nm counts) and the exact IMU: the compliance
-// comes out within 0.3 % and what the model leaves out stays below 50 nm RMS per strut.
-TEST(PlantModel, FlexModelMatchesThePlant) {
+namespace {
+
+/// A 6 s excitation of a machine unlike its drawing (mass, inertia, CoM, per-strut stiffness
+/// and damping) with exact encoders (no play, 10 nm counts): the plant tests' record.
+sim::HexapodScenario exactMachine() {
   sim::HexapodScenario s = hexapose::testing::excitationScenario(6);
   s.as_built.platform_mass = 61.8;
   s.as_built.platform_inertia = Vec3(2.12, 1.93, 3.61);
@@ -109,6 +109,17 @@ TEST(PlantModel, FlexModelMatchesThePlant) {
   s.as_built.stiffness_factor << 1.14, 0.87, 1.06, 0.92, 1.18, 0.83;
   s.as_built.damping_factor << 1.10, 0.90, 1.25, 0.80, 1.00, 1.15;
   s.encoder = {1e-8, 0.0};
+  return s;
+}
+
+}  // namespace
+
+// The flex model the encoder residual uses (machine_model.hpp's load with the commanded
+// angular acceleration, EncoderResidual) against the plant's strut deflection l_m - l, with
+// the true machine, exact encoders (no play, 10 nm counts) and the exact IMU: the compliance
+// comes out within 0.3 % and what the model leaves out stays below 50 nm RMS per strut.
+TEST(PlantModel, FlexModelMatchesThePlant) {
+  const sim::HexapodScenario s = exactMachine();
   std::string why;
   ASSERT_TRUE(s.isValid(&why)) << why;
   const sim::HexapodRunResult run = sim::runHexapod(s, 3, 0);
@@ -170,13 +181,7 @@ TEST(PlantModel, FlexModelMatchesThePlant) {
 // -0.06 to -1.0 % without, -0.09 to -0.17 % with, CoM z -3.2 mm against -0.44 mm).
 // Slow (Release only): 5 s there, about 2 min under the sanitizers.
 TEST(PlantModel, ExactDataIdentifiesComplianceWithTheAngularAccelerationSlow) {
-  sim::HexapodScenario s = hexapose::testing::excitationScenario(6);
-  s.as_built.platform_mass = 61.8;
-  s.as_built.platform_inertia = Vec3(2.12, 1.93, 3.61);
-  s.as_built.p_p_cg = Vec3(0.018, -0.024, 0.035);
-  s.as_built.stiffness_factor << 1.14, 0.87, 1.06, 0.92, 1.18, 0.83;
-  s.as_built.damping_factor << 1.10, 0.90, 1.25, 0.80, 1.00, 1.15;
-  s.encoder = {1e-8, 0.0};
+  const sim::HexapodScenario s = exactMachine();
   std::string why;
   ASSERT_TRUE(s.isValid(&why)) << why;
   commission::CommissioningSetup u;

@@ -7,17 +7,38 @@
 namespace hexapose {
 namespace {
 
-// d flex / d p_p_cg (the consider analysis's CoM column, pose_corrector.cpp): the CoM moves the
-// load's lever arm from the IMU and the moment arm of the force, both in strutFlexCgJacobian.
-TEST(MachineModel, StrutFlexCgJacobianMatchesCentralDifferences) {
+/// A test model and a well-conditioned J (not symmetric, near identity).
+fusion::StrutFlexModel testModel(Mat66* J) {
   fusion::StrutFlexModel model;
   model.mass_over_stiffness << 1e-7, 1.2e-7, 0.9e-7, 1.1e-7, 1e-7, 1.3e-7;
   model.inertia_over_mass << 0.01, 0.012, 0.02;
   model.p_p_cg << 0.01, -0.02, 0.05;
-  Mat66 J = Mat66::Identity();
+  J->setIdentity();
   for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) J(i, j) += 0.1 * std::sin(1.0 + 3 * i + j);
+    for (int j = 0; j < 6; ++j) (*J)(i, j) += 0.1 * std::sin(1.0 + 3 * i + j);
   }
+  return model;
+}
+
+/// The 6 x 3 Jacobian against central differences of flexAt(x) about x0 (step 1e-4).
+template <typename FlexAt>
+void expectCentralDifferences(const Eigen::Matrix<double, 6, 3>& jacobian, const FlexAt& flexAt, const Vec3& x0) {
+  const double h = 1e-4;
+  for (int j = 0; j < 3; ++j) {
+    const Vec3 e = Vec3::Unit(j) * h;
+    const StrutLengths numeric = (flexAt(x0 + e) - flexAt(x0 - e)) / (2.0 * h);
+    for (int k = 0; k < 6; ++k) {
+      EXPECT_NEAR(jacobian(k, j), numeric[k], 1e-6 * numeric.cwiseAbs().maxCoeff()) << "strut " << k << " axis " << j;
+    }
+    EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 0.0);
+  }
+}
+
+// d flex / d p_p_cg (the consider analysis's CoM column, pose_corrector.cpp): the CoM moves the
+// load's lever arm from the IMU and the moment arm of the force, both in strutFlexCgJacobian.
+TEST(MachineModel, StrutFlexCgJacobianMatchesCentralDifferences) {
+  Mat66 J;
+  const fusion::StrutFlexModel model = testModel(&J);
   const Vec3 f_p(0.3, -0.2, 9.9), w_p(0.2, -0.1, 0.4), dw_p(1.5, 2.0, -0.7), p_p_imu(0.05, 0.02, -0.03);
   const auto flexAt = [&](const Vec3& p_p_cg) {
     fusion::StrutFlexModel m = model;
@@ -29,29 +50,14 @@ TEST(MachineModel, StrutFlexCgJacobianMatchesCentralDifferences) {
   Eigen::Matrix<double, 6, 3> d_flex_d_cg;
   ASSERT_TRUE(fusion::strutFlexCgJacobian(model, J, fusion::platformLoadFromImu(f_p, w_p, dw_p, p_p_imu, model.p_p_cg),
                                           &d_flex_d_cg));
-  const double h = 1e-4;
-  for (int j = 0; j < 3; ++j) {
-    const Vec3 e = Vec3::Unit(j) * h;
-    const StrutLengths numeric = (flexAt(model.p_p_cg + e) - flexAt(model.p_p_cg - e)) / (2.0 * h);
-    for (int k = 0; k < 6; ++k) {
-      EXPECT_NEAR(d_flex_d_cg(k, j), numeric[k], 1e-6 * numeric.cwiseAbs().maxCoeff())
-          << "strut " << k << " axis " << j;
-    }
-    EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 0.0);
-  }
+  expectCentralDifferences(d_flex_d_cg, flexAt, model.p_p_cg);
 }
 
 // d flex / d inertia_over_mass (the consider analysis's inertia columns, pose_corrector.cpp):
 // the platform's angular acceleration and its gyroscopic moment, strutFlexInertiaJacobian.
 TEST(MachineModel, StrutFlexInertiaJacobianMatchesCentralDifferences) {
-  fusion::StrutFlexModel model;
-  model.mass_over_stiffness << 1e-7, 1.2e-7, 0.9e-7, 1.1e-7, 1e-7, 1.3e-7;
-  model.inertia_over_mass << 0.01, 0.012, 0.02;
-  model.p_p_cg << 0.01, -0.02, 0.05;
-  Mat66 J = Mat66::Identity();
-  for (int i = 0; i < 6; ++i) {
-    for (int j = 0; j < 6; ++j) J(i, j) += 0.1 * std::sin(1.0 + 3 * i + j);
-  }
+  Mat66 J;
+  const fusion::StrutFlexModel model = testModel(&J);
   const fusion::PlatformLoad load = fusion::platformLoadFromImu(
       Vec3(0.3, -0.2, 9.9), Vec3(0.2, -0.1, 0.4), Vec3(1.5, 2.0, -0.7), Vec3(0.05, 0.02, -0.03), model.p_p_cg);
   const auto flexAt = [&](const Vec3& inertia_over_mass) {
@@ -63,17 +69,7 @@ TEST(MachineModel, StrutFlexInertiaJacobianMatchesCentralDifferences) {
   };
   Eigen::Matrix<double, 6, 3> d_flex_d_inertia;
   ASSERT_TRUE(fusion::strutFlexInertiaJacobian(model, J, load, &d_flex_d_inertia));
-  const double h = 1e-4;
-  for (int j = 0; j < 3; ++j) {
-    const Vec3 e = Vec3::Unit(j) * h;
-    const StrutLengths numeric =
-        (flexAt(model.inertia_over_mass + e) - flexAt(model.inertia_over_mass - e)) / (2.0 * h);
-    for (int k = 0; k < 6; ++k) {
-      EXPECT_NEAR(d_flex_d_inertia(k, j), numeric[k], 1e-6 * numeric.cwiseAbs().maxCoeff())
-          << "strut " << k << " axis " << j;
-    }
-    EXPECT_GT(numeric.cwiseAbs().maxCoeff(), 0.0);
-  }
+  expectCentralDifferences(d_flex_d_inertia, flexAt, model.inertia_over_mass);
 }
 
 // A force on the tool is the inertial load of a platform whose CoM sits at the TCP, over the
