@@ -125,6 +125,7 @@ hexapose::fusion::CorrectorOptions correctorOptionsFrom(const hexapose_corrector
   o.max_strut_correction = c.max_strut_correction;
   o.accel_range = c.accel_range;
   o.gyro_range = c.gyro_range;
+  o.process_force_sigma = c.process_force_sigma;
   return o;
 }
 
@@ -314,6 +315,7 @@ void hexapose_corrector_options_default(hexapose_corrector_options* options) {
   options->max_strut_correction = d.max_strut_correction;
   options->accel_range = d.accel_range;
   options->gyro_range = d.gyro_range;
+  options->process_force_sigma = d.process_force_sigma;
 }
 
 hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_path, double rate_hz,

@@ -5,7 +5,7 @@
  * strut corrections, the status and the FK iterations out.
  *
  *   loadrt hexapose_corrector geometry=hexapod.yaml [sensor=imu.yaml rate_hz=1000]
- *          [machine=machine.yaml] [length_scale=1000] [angle_scale=57.29577951308232]
+ *          [machine=machine.yaml [process_force_sigma=25]] [length_scale=1000] [angle_scale=57.29577951308232]
  *   addf hexapose-corrector.update servo-thread
  *
  * Everything that reads files or allocates happens in rtapi_app_main; a missing or invalid
@@ -44,6 +44,8 @@ HEXAPOSE_MP_STRING(sensor, "",
                    "six-axis IMU sensor YAML for the EKF noise and filter delay (default: library defaults)");
 HEXAPOSE_MP_STRING(rate_hz, "1000", "IMU sample rate for the sensor file's noise terms [Hz]");
 HEXAPOSE_MP_STRING(machine, "", "machine.yaml from hexapose commission (optional)");
+HEXAPOSE_MP_STRING(process_force_sigma, "0",
+                   "a process force on the tool while cutting [N, 1-sigma per axis of b; needs machine=]");
 HEXAPOSE_MP_STRING(length_scale, "1000", "machine units per metre (1000: mm)");
 HEXAPOSE_MP_STRING(angle_scale, "57.29577951308232", "angle units per radian (57.29...: degrees)");
 
@@ -152,6 +154,13 @@ static int loadCorrector(void) {
     return -EINVAL;
   }
   hexapose_corrector_options_default(&options);
+  if (!hexapose_parse_non_negative(process_force_sigma, &options.process_force_sigma)) {
+    rtapi_print_msg(RTAPI_MSG_ERR,
+                    "hexapose_corrector: parameter process_force_sigma: expected a number >= 0 N, got '%s'\n",
+                    process_force_sigma);
+    hexapose_geometry_free(g);
+    return -EINVAL;
+  }
   if (sensor != NULL && *sensor != '\0' &&
       hexapose_corrector_options_from_sensor(sensor, rate, &options) != HEXAPOSE_OK) {
     rtapi_print_msg(RTAPI_MSG_ERR, "hexapose_corrector: %s\n", hexapose_last_error_message());

@@ -28,6 +28,17 @@ static inline double hexapose_parse_scale(const char* text) {
   return value;
 }
 
+/* A number >= 0 from a module parameter; returns 0 and leaves *value when the text is not one. */
+static inline int hexapose_parse_non_negative(const char* text, double* value) {
+  char* end = NULL;
+  double v;
+  if (text == NULL || *text == '\0') return 0;
+  v = strtod(text, &end);
+  if (end == text || *end != '\0' || !isfinite(v) || !(v >= 0.0)) return 0;
+  *value = v;
+  return 1;
+}
+
 /* World coordinates (machine units, degrees) to pose[7] [m]. */
 static inline void hexapose_world_to_pose(double x, double y, double z, double a, double b, double c,
                                           double length_scale, double angle_scale, double pose[7]) {

@@ -2,8 +2,10 @@
 // the wrapper gives exactly what fusion::PoseCorrector gives.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <string>
 
 #include "alloc_counter.hpp"
@@ -33,9 +35,10 @@ void toArray(const Pose& T, double pose[7]) {
 
 /// Resets the C corrector and the C++ reference at home at rest, then steps both `steps`
 /// cycles with a 40 Hz specific force (which a flex model turns into strut flex) and readings
-/// wobbling by `wobble` [m]: every status, correction and fused position equal.
-void expectSameSteps(hexapose_corrector* c, fusion::PoseCorrector* reference, const Geometry& geometry, int steps,
-                     double wobble) {
+/// wobbling by `wobble` [m]. Returns the largest difference of a strut correction or a fused
+/// position coordinate [m], +Inf when a status differs.
+double stepBoth(hexapose_corrector* c, fusion::PoseCorrector* reference, const Geometry& geometry, int steps,
+                double wobble) {
   hexapose_imu_sample imu = {0.0, {0.0, 0.0, 9.81}, {0.0, 0.0, 0.0}};
   imu::ImuSample s;
   s.f_i = Vec3(0.0, 0.0, 9.81);
@@ -43,20 +46,31 @@ void expectSameSteps(hexapose_corrector* c, fusion::PoseCorrector* reference, co
   double lengths[6], commanded[7];
   for (int k = 0; k < 6; ++k) lengths[k] = l0[k];
   toArray(geometry.T_b_p_home, commanded);
-  ASSERT_EQ(hexapose_corrector_reset(c, &imu, lengths, nullptr),
-            static_cast<int>(reference->reset(s, l0, geometry.T_b_p_home)));
+  const double mismatch = std::numeric_limits<double>::infinity();
+  if (hexapose_corrector_reset(c, &imu, lengths, nullptr) !=
+      static_cast<int>(reference->reset(s, l0, geometry.T_b_p_home)))
+    return mismatch;
   hexapose_corrector_output out;
   fusion::CorrectorOutput expected;
+  double largest = 0.0;
   for (int step = 1; step <= steps; ++step) {
     imu.t = s.t = step * 1e-3;
     imu.f[0] = s.f_i.x() = 2.0 * std::sin(40.0 * imu.t);
     StrutLengths l = l0;
     for (int k = 0; k < 6; ++k) lengths[k] = l[k] = l0[k] + wobble * std::sin(step + 2.0 * k);
     const int status = hexapose_corrector_step(c, &imu, lengths, commanded, &out);
-    ASSERT_EQ(status, static_cast<int>(reference->step(s, l, geometry.T_b_p_home, &expected))) << "step " << step;
-    for (int k = 0; k < 6; ++k) ASSERT_EQ(out.corrections[k], expected.strut_corrections[k]) << "step " << step;
-    for (int a = 0; a < 3; ++a) ASSERT_EQ(out.pose_fused[a], expected.T_b_p_fused.p[a]) << "step " << step;
+    if (status != static_cast<int>(reference->step(s, l, geometry.T_b_p_home, &expected))) return mismatch;
+    for (int k = 0; k < 6; ++k)
+      largest = std::max(largest, std::abs(out.corrections[k] - expected.strut_corrections[k]));
+    for (int a = 0; a < 3; ++a) largest = std::max(largest, std::abs(out.pose_fused[a] - expected.T_b_p_fused.p[a]));
   }
+  return largest;
+}
+
+/// stepBoth, bit for bit.
+void expectSameSteps(hexapose_corrector* c, fusion::PoseCorrector* reference, const Geometry& geometry, int steps,
+                     double wobble) {
+  EXPECT_EQ(stepBoth(c, reference, geometry, steps, wobble), 0.0);
 }
 
 TEST(CApi, StepAllocatesNothingAndMatchesThePoseCorrector) {
@@ -213,6 +227,44 @@ TEST(CApi, DefaultOptionsWithSensorAndMachineFileAreEstimates) {
       << hexapose_last_error_message();
 
   expectSameSteps(c, &reference, geometry, 100, 3e-7);
+  hexapose_corrector_free(c);
+  hexapose_geometry_free(g);
+  std::remove(path.c_str());
+}
+
+// A stated process force (a cut) reaches the corrector through the options struct, as
+// CorrectorOptions::process_force_sigma: the same steps as the C++ corrector with it, and not
+// those of one without it.
+TEST(CApi, ProcessForceSigmaReachesTheCorrector) {
+  const Geometry geometry = defaultMachineToolGeometry();
+  const std::string path = ::testing::TempDir() + "capi-machine-cut.yaml";
+  io::saveMachine(path, fusion::nominalMachineModel(60.0, Vec3(2.1, 2.3, 3.7), 1.47e7, 3000.0, 5e-6, geometry.T_p_i.p),
+                  "C API test");
+  hexapose_corrector_options options;
+  hexapose_corrector_options_default(&options);
+  EXPECT_EQ(options.process_force_sigma, 0.0);
+  options.process_force_sigma = 25.0;
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  hexapose_corrector* c = nullptr;
+  ASSERT_EQ(hexapose_corrector_create_with_machine(g, path.c_str(), &options, &c), HEXAPOSE_OK)
+      << hexapose_last_error_message();
+  fusion::CorrectorOptions with;
+  with.machine = io::loadMachine(path);
+  with.process_force_sigma = 25.0;
+  fusion::PoseCorrector reference(geometry, with);
+  expectSameSteps(c, &reference, geometry, 100, 3e-7);
+  hexapose_corrector_free(c);
+  // Without a flex model the stated force is refused with its name.
+  EXPECT_EQ(hexapose_corrector_create(g, &options, &c), HEXAPOSE_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(hexapose_last_error_message()).find("process_force_sigma"), std::string::npos)
+      << hexapose_last_error_message();
+  // ... and it changes the steps (a test that could see it missing).
+  ASSERT_EQ(hexapose_corrector_create_with_machine(g, path.c_str(), &options, &c), HEXAPOSE_OK);
+  fusion::CorrectorOptions without = with;
+  without.process_force_sigma = 0.0;
+  fusion::PoseCorrector other(geometry, without);
+  EXPECT_GT(stepBoth(c, &other, geometry, 100, 3e-7), 0.0);
   hexapose_corrector_free(c);
   hexapose_geometry_free(g);
   std::remove(path.c_str());

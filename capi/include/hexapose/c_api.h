@@ -151,6 +151,9 @@ typedef struct hexapose_corrector_options {
   double max_strut_correction;  ///< [m]
   double accel_range;           ///< IMU saturation level [m/s^2]; 0 = not checked
   double gyro_range;            ///< [rad/s]; 0 = not checked
+  /// A process force on the tool (a cut) [N, 1-sigma per axis of b]: its strut flex enters the
+  /// readings' noise (needs a machine file's flex model); 0 (the default): none.
+  double process_force_sigma;
 } hexapose_corrector_options;
 
 void hexapose_corrector_options_default(hexapose_corrector_options* options);

@@ -46,6 +46,7 @@ chmod +x "$work/feed.sh" "$work/capture.sh"
 {
   echo "loadrt hexapose_corrector geometry=$work/missing.yaml"
   echo "loadrt hexapose_corrector geometry=$work/bad-geometry.yaml"
+  echo "loadrt hexapose_corrector geometry=$geometry process_force_sigma=-3"
   echo "loadrt hexapose_corrector geometry=$geometry sensor=$sensor rate_hz=1000 length_scale=$length_scale angle_scale=$angle_scale"
   echo "loadrt threads name1=servo period1=1000000"
   echo "loadrt streamer depth=$((rows + 16)) cfg=ffffffffffffffffff"
@@ -72,7 +73,7 @@ chmod +x "$work/feed.sh" "$work/capture.sh"
   fi
   echo "show param hexapose-corrector.update"
 } > "$work/session.hal"
-# -k: keep going after the two failing loads (that the session stays usable is the point)
+# -k: keep going after the three failing loads (that the session stays usable is the point)
 timeout 240 halrun -k -f "$work/session.hal" > "$work/halrun.log" 2>&1 || true
 grep -v "fallback_uid" "$work/halrun.log" | sed 's/^/halrun: /' | head -40
 
@@ -82,6 +83,9 @@ if ! grep -q "hexapose_corrector: $work/missing.yaml" "$work/halrun.log"; then
 fi
 if ! grep -q "hexapose_corrector: $work/bad-geometry.yaml:[0-9]*: key 'strut_lenght'" "$work/halrun.log"; then
   echo "FAIL: the invalid geometry's load error does not name the file, line and key"; status=1
+fi
+if ! grep -q "hexapose_corrector: parameter process_force_sigma: expected a number >= 0 N, got '-3'" "$work/halrun.log"; then
+  echo "FAIL: a negative process_force_sigma is not refused by name"; status=1
 fi
 if [ ! -s "$work/sampled.txt" ]; then
   echo "FAIL: nothing captured (the session did not stay usable after the failed loads?)"; exit 1
