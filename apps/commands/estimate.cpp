@@ -78,7 +78,7 @@ int runEstimate(const EstimateOptions& o) {
   const fusion::CorrectorOptions options = experiments::estimateCorrectorOptions(setup, choices);
   std::string why;
   if (!options.isValid(&why)) throw io::InputError((o.machine.empty() ? "estimate options: " : o.machine + ": ") + why);
-  if (experiments::encoderResolutionUnknown(setup, choices, options)) {
+  if (experiments::encoderResolutionUnknown(choices, options)) {
     std::cerr << "hexapose estimate: note: " << (o.machine.empty() ? std::string("the recorded setup") : o.machine)
               << " states no encoder_resolution, so the strut sigma is " << options.strut_length_sigma
               << " m; add the key (docs/formats.md) or give --strut-sigma\n";

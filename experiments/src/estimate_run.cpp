@@ -73,10 +73,9 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   return options;
 }
 
-bool encoderResolutionUnknown(const EstimateSetup& setup, const EstimateChoices& choices,
-                              const fusion::CorrectorOptions& options) {
-  return choices.strut_sigma <= 0.0 && options.machine.flex.enabled() && options.machine.encoder_resolution <= 0.0 &&
-         setup.encoder_resolution <= 0.0;
+bool encoderResolutionUnknown(const EstimateChoices& choices, const fusion::CorrectorOptions& options) {
+  // useEncoderResolution records the resolution it applied: none with the flex model on means none was known
+  return choices.strut_sigma <= 0.0 && options.machine.flex.enabled() && !(options.encoder_resolution > 0.0);
 }
 
 std::string describeMachine(const fusion::CorrectorOptions& options) {

@@ -29,7 +29,8 @@ bool solveTransposed(const Mat66& J, const Vec6& w, Vec6* x) noexcept {
 }
 
 /// The flex per unit of three load directions: m/k J^-T w for the wrench columns w per unit
-/// (the accelerometer's and the CoM's Jacobians alike); zero and false when J^T is singular.
+/// (the accelerometer's, the CoM's, the inertia's and the tool force's Jacobians alike); zero
+/// and false when J^T is singular.
 bool flexJacobian(const StrutFlexModel& model, const Mat66& J, const Eigen::Matrix<double, 6, 3>& w,
                   Eigen::Matrix<double, 6, 3>* d_flex) noexcept {
   const Eigen::PartialPivLU<Mat66> lu(J.transpose());

@@ -18,17 +18,7 @@
   static char* name = default_value;                  \
   RTAPI_MP_STRING(name, help)
 
-/* Parses a positive, finite scale such as "1000" (machine units per metre); 0 on error. */
-static inline double hexapose_parse_scale(const char* text) {
-  char* end = NULL;
-  double value;
-  if (text == NULL || *text == '\0') return 0.0;
-  value = strtod(text, &end);
-  if (end == text || *end != '\0' || !isfinite(value) || !(value > 0.0)) return 0.0;
-  return value;
-}
-
-/* A number >= 0 from a module parameter; returns 0 and leaves *value when the text is not one. */
+/* A finite number >= 0 from a module parameter; returns 0 and leaves *value when the text is not one. */
 static inline int hexapose_parse_non_negative(const char* text, double* value) {
   char* end = NULL;
   double v;
@@ -37,6 +27,12 @@ static inline int hexapose_parse_non_negative(const char* text, double* value) {
   if (end == text || *end != '\0' || !isfinite(v) || !(v >= 0.0)) return 0;
   *value = v;
   return 1;
+}
+
+/* Parses a positive, finite scale such as "1000" (machine units per metre); 0 on error. */
+static inline double hexapose_parse_scale(const char* text) {
+  double value = 0.0;
+  return hexapose_parse_non_negative(text, &value) && value > 0.0 ? value : 0.0;
 }
 
 /* World coordinates (machine units, degrees) to pose[7] [m]. */

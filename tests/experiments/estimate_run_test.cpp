@@ -159,12 +159,12 @@ TEST(EstimateRun, TheMachineFilesEncoderResolutionSetsTheStrutSigmaOfARecordedSe
   choices.machine = recorded.nominal;
   const fusion::CorrectorOptions unknown = experiments::estimateCorrectorOptions(recorded, choices);
   EXPECT_EQ(unknown.strut_length_sigma, fusion::CorrectorOptions{}.strut_length_sigma);
-  EXPECT_TRUE(experiments::encoderResolutionUnknown(recorded, choices, unknown));
+  EXPECT_TRUE(experiments::encoderResolutionUnknown(choices, unknown));
 
   choices.machine->encoder_resolution = 2e-6;
   const fusion::CorrectorOptions stated = experiments::estimateCorrectorOptions(recorded, choices);
   EXPECT_DOUBLE_EQ(stated.strut_length_sigma, 2e-6 / std::sqrt(12.0));
-  EXPECT_FALSE(experiments::encoderResolutionUnknown(recorded, choices, stated));
+  EXPECT_FALSE(experiments::encoderResolutionUnknown(choices, stated));
 
   // The machine file's resolution wins over the scenario's drawing (1 um); --strut-sigma over both.
   const experiments::EstimateSetup simulated = experiments::simulatedSetup(*config.hexapod);

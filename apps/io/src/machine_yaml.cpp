@@ -98,7 +98,9 @@ fusion::MachineModel loadMachine(const std::string& path) {
   const std::vector<Entry> table = entries(m);
   {
     // allowKeys takes an initializer list; check the table's keys by hand with the same tone.
-    std::string list = "format, sag_feed_forward, encoder_resolution";
+    constexpr const char* kOtherKeys[] = {"format", "sag_feed_forward", "encoder_resolution"};
+    std::string list;
+    for (const char* key : kOtherKeys) list += std::string(list.empty() ? "" : ", ") + key;
     for (const Entry& e : table) list += std::string(", ") + e.key;
     if (!root.isMap()) root.fail("expected a map of machine parameters");
     for (const auto& item : root.node()) {
@@ -106,7 +108,8 @@ fusion::MachineModel loadMachine(const std::string& path) {
         YamlView(item.first, std::make_shared<const std::string>(path), "?").fail("expected a text key");
       }
       const std::string key = item.first.as<std::string>();
-      bool ok = key == "format" || key == "sag_feed_forward" || key == "encoder_resolution";
+      bool ok = false;
+      for (const char* other : kOtherKeys) ok = ok || key == other;
       for (const Entry& e : table) ok = ok || key == e.key;
       if (!ok)
         YamlView(item.first, std::make_shared<const std::string>(path), key)

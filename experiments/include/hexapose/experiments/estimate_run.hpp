@@ -86,8 +86,7 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
 /// True when the flex model runs but nothing states the encoders' resolution (recorded files
 /// with a machine file that has no `encoder_resolution`), so the strut sigma is the
 /// corrector's default (20 um), far wider than the encoders: the caller says so.
-bool encoderResolutionUnknown(const EstimateSetup& setup, const EstimateChoices& choices,
-                              const fusion::CorrectorOptions& options);
+bool encoderResolutionUnknown(const EstimateChoices& choices, const fusion::CorrectorOptions& options);
 
 /// The line `estimate` prints about the machine model: its source and mean mass/stiffness
 /// [s^2] with the flex model, "none" without, and the strut sigma [m].

@@ -125,10 +125,6 @@ PlatformLoad platformLoadFromImu(const Vec3& f_p_imu, const Vec3& w_p, const Vec
 /// 1e-12), so a caller lowers its weight instead of using Inf. Allocation-free, noexcept.
 bool strutFlex(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& load, StrutLengths* flex) noexcept;
 
-/// d flex / d f_imu [m per m/s^2] of the static flex (strutFlex) with respect to the IMU's
-/// specific force in its own axes, f_p = R_p_imu f_imu: mass_over_stiffness_k times row k of
-/// J^-T (I ; [p_p_cg]x) R_p_imu. The estimator's Jacobian for the accelerometer bias and its
-/// noise. False (and zero) when J^T is singular. Allocation-free, noexcept.
 /// d flex / d F_b [m/N] of the static flex for a force F_b (in b) on the tool at p_p_tcp: a
 /// process force (a cut), which the IMU does not see as the platform's inertia. mass_over_
 /// stiffness_k / mass times row k of J^-T (I ; [p_p_tcp]x) R_b_p^T, with `mass` the moving
@@ -137,6 +133,10 @@ bool strutFlex(const StrutFlexModel& model, const Mat66& J, const PlatformLoad& 
 bool strutFlexToolForceJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_b_p, const Vec3& p_p_tcp,
                                 double mass, Eigen::Matrix<double, 6, 3>* d_flex_d_force) noexcept;
 
+/// d flex / d f_imu [m per m/s^2] of the static flex (strutFlex) with respect to the IMU's
+/// specific force in its own axes, f_p = R_p_imu f_imu: mass_over_stiffness_k times row k of
+/// J^-T (I ; [p_p_cg]x) R_p_imu. The estimator's Jacobian for the accelerometer bias and its
+/// noise. False (and zero) when J^T is singular. Allocation-free, noexcept.
 bool strutFlexAccelJacobian(const StrutFlexModel& model, const Mat66& J, const Mat3& R_p_imu,
                             Eigen::Matrix<double, 6, 3>* d_flex_d_f_imu) noexcept;
 

@@ -253,10 +253,10 @@ class StrutEkf {
   /// `consider` are not moved); false when its innovation variance is not positive and finite.
   bool scalarUpdate(const RowS& h, double r, double variance, const ConsiderMask& consider) noexcept;
   /// Adds the parameter states' random walks over dt to P and the analysis (propagate and
-  /// propagateStationary); walkParameters to one of them.
+  /// propagateStationary); walkParameters to one of them, with_parameter_walks false: the IMU
+  /// biases' walks only (the analysis: the truth's).
   void addParameterWalks(double dt) noexcept;
   template <int N>
-  /// with_parameter_walks false: the IMU biases' walks only (the analysis: the truth's).
   void walkParameters(Eigen::Matrix<double, N, N>* P, double dt, bool with_parameter_walks) const noexcept;
   /// Phi_ P Phi_^T plus the IMU noise qa, qg [per step] on velocity and attitude.
   template <int N>
