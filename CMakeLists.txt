@@ -46,8 +46,18 @@ if(PROJECT_IS_TOP_LEVEL)
   endif()
 endif()
 if(HEXAPOSE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
-  add_link_options(-fsanitize=address,undefined)
+  # UndefinedBehaviorSanitizer without the five checks that instrument every pointer and memory
+  # access (alignment, null, object-size, pointer-overflow, vptr): AddressSanitizer already
+  # reports such accesses (out of bounds, null, use after free), the code casts no byte buffers
+  # and has two small virtual interfaces, and Eigen asserts its own alignment in this Debug tree.
+  # They were all of UBSan's compile cost (clang 14 -O1, load ~4.5, CPU: identify.cpp 73.6 s
+  # with them, 50.0 s without, 49.4 s under ASan alone; pose_corrector_test.cpp 17.3 -> 12.7 s).
+  # The arithmetic checks stay: signed overflow, shifts, float-cast overflow, integer division
+  # by zero, bool and enum loads, array bounds, unreachable and missing return.
+  set(_ubsan_skip -fno-sanitize=alignment,null,object-size,pointer-overflow,vptr)
+  add_compile_options(-fsanitize=address,undefined ${_ubsan_skip} -fno-omit-frame-pointer
+    -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined ${_ubsan_skip})
   # Under -fsanitize=address Eigen's aligned_malloc switches to its hand-made path (a header
   # before each block), while the distribution's static libceres.a, built without the
   # sanitizer, carries out-of-line copies that call plain malloc. The linker keeps one copy of

@@ -1,5 +1,7 @@
 // hexapose commission --sensor (issue 9): the simulated IMU and the prior from another sensor
 // file than the scenario's, and bad sensor files stopped with one line naming file and key.
+// The two full commissioning runs are *Slow (Release pass only): 1.7 and 3.7 s there, 53 and
+// 128 s under the sanitizers, where the Identify suite runs the same library code.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -15,7 +17,7 @@ const std::string kExe = HEXAPOSE_EXE;
 const std::string kConfig = HEXAPOSE_SOURCE_DIR "/config";
 const std::string kShort = HEXAPOSE_SOURCE_DIR "/tests/commission/data/commission-short.yaml";
 
-TEST(CommissionCli, SensorReplacesTheScenariosImuAndPrior) {
+TEST(CommissionCli, SensorReplacesTheScenariosImuAndPriorSlow) {
   const std::string dir = test::scratchDir("commission-sensor");
   const std::string nav = kConfig + "/sensors/navigation-grade.yaml";
   const auto r = test::runCommand(kExe + " commission --scenario " + kShort + " --sensor " + nav + " --out " + dir);
@@ -31,7 +33,7 @@ TEST(CommissionCli, SensorReplacesTheScenariosImuAndPrior) {
 // A simulated run also writes truth.yaml: the simulator's truth (the JSON's "truth" of every
 // parameter) with the identified file's sigmas, so `estimate --machine` with either file
 // differs only in the values.
-TEST(CommissionCli, SimulatedRunWritesTheTruthWithTheFitsSigmas) {
+TEST(CommissionCli, SimulatedRunWritesTheTruthWithTheFitsSigmasSlow) {
   const std::string dir = test::scratchDir("commission-truth");
   const auto r =
       test::runCommand(kExe + " commission --scenario " + kShort + " --out " + dir + " --json " + dir + "/p.json");
