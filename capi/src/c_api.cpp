@@ -149,11 +149,7 @@ hexapose_status createCorrector(const hexapose_geometry* geometry, const char* m
   hexapose::fusion::CorrectorOptions o = correctorOptionsFrom(c);
   if (machine_yaml_path != nullptr) o.machine = hexapose::io::loadMachine(machine_yaml_path);
   // estimate's derivation (experiments::estimateCorrectorOptions): the sigma, then the gyro test that uses it
-  if (c.strut_length_sigma == 0.0) {
-    o.strut_length_sigma = hexapose::fusion::CorrectorOptions{}.strut_length_sigma;
-    hexapose::fusion::useEncoderResolution(o.machine.encoder_resolution, &o);
-  }
-  hexapose::fusion::adaptToHoldingGyro(geometry->geometry, &o);
+  hexapose::fusion::deriveEncoderNoise(geometry->geometry, o.machine.encoder_resolution, c.strut_length_sigma, &o);
   std::string why;
   if (!o.isValid(&why)) return fail(HEXAPOSE_ERROR_INVALID_ARGUMENT, ("corrector options: " + why).c_str());
   *corrector = new hexapose_corrector(geometry->geometry, o);

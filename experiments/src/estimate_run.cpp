@@ -64,12 +64,7 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   // corrector's default sigma, which the caller reports (encoderResolutionUnknown).
   const double resolution =
       options.machine.encoder_resolution > 0.0 ? options.machine.encoder_resolution : setup.encoder_resolution;
-  if (choices.strut_sigma > 0.0) {
-    options.strut_length_sigma = choices.strut_sigma;
-  } else {
-    fusion::useEncoderResolution(resolution, &options);
-  }
-  fusion::adaptToHoldingGyro(setup.geometry, &options);
+  fusion::deriveEncoderNoise(setup.geometry, resolution, choices.strut_sigma, &options);
   return options;
 }
 

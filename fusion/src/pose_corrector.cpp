@@ -96,6 +96,17 @@ bool useEncoderResolution(double resolution, CorrectorOptions* options) noexcept
   return true;
 }
 
+void deriveEncoderNoise(const Geometry& geometry, double resolution, double strut_length_sigma,
+                        CorrectorOptions* options) {
+  if (strut_length_sigma != 0.0) {
+    options->strut_length_sigma = strut_length_sigma;  // a negative or NaN one: isValid refuses it by name
+  } else {
+    options->strut_length_sigma = CorrectorOptions{}.strut_length_sigma;
+    useEncoderResolution(resolution, options);
+  }
+  adaptToHoldingGyro(geometry, options);
+}
+
 bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options) {
   const double one_second = 1.0;
   const double radius = geometry.P_p.colwise().norm().mean();

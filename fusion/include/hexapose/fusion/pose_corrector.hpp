@@ -220,6 +220,14 @@ bool adaptToHoldingGyro(const Geometry& geometry, CorrectorOptions* options);
 /// are (the default 20 um covers the unmodelled flex). Returns true when it changed `options`.
 bool useEncoderResolution(double resolution, CorrectorOptions* options) noexcept;
 
+/// The options' last derivation step, once the IMU noise and the machine model are set, as
+/// `hexapose estimate` and the C API take it: a given `strut_length_sigma` (not 0) is used as
+/// it is (isValid refuses a negative or NaN one), 0 means automatic: the encoders'
+/// `resolution` sets it (useEncoderResolution; none known: the corrector's default); then the
+/// holding-gyro test, which reads that sigma (adaptToHoldingGyro).
+void deriveEncoderNoise(const Geometry& geometry, double resolution, double strut_length_sigma,
+                        CorrectorOptions* options);
+
 enum class CorrectorStatus {
   Ok,
   ImuOnly,              ///< FK did not converge: the pose is the IMU prediction alone
