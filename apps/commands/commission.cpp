@@ -45,6 +45,7 @@ struct CommissionOptions : RecordedFiles {
   std::string solver = "banded";
   std::string angular_acceleration = "auto";
   std::string encoder_runs = "each";
+  std::string quantisation = "travel";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -92,6 +93,8 @@ commission::CommissioningSetup recorded(const CommissionOptions& o) {
   }
   u.options =
       commission::optionsFor(sensor, u.rate_hz, u.prior.encoder_resolution > 0.0 ? u.prior.encoder_resolution : 1e-6);
+  // Without a known resolution the sigmas are the white ones (IdentifyResult::sigma_note says so).
+  u.options.encoder_resolution = u.prior.encoder_resolution;
   return u;
 }
 
@@ -141,6 +144,8 @@ int runCommission(const CommissionOptions& o) {
   }
   u.options.progress = o.verbose;
   u.options.solver = parseFlag<commission::IdentifySolver>("--solver", o.solver);
+  u.options.quantisation_correlation =
+      parseFlag<commission::QuantisationCorrelation>("--quantisation-correlation", o.quantisation);
   std::string why;
   if (!u.options.isValid(&why)) throw io::InputError("options: " + why);
   const bool chunked = o.chunk_seconds > 0.0;
@@ -169,9 +174,12 @@ int runCommission(const CommissionOptions& o) {
     std::fprintf(stderr, "hexapose commission: the identification failed: %s\n", r.message.c_str());
     return 1;
   }
-  std::printf("residual RMS: encoders %.3f um; accel [%.4f %.4f %.4f] m/s^2; gyro [%.2e %.2e %.2e] rad/s\n\n",
+  std::printf("residual RMS: encoders %.3f um; accel [%.4f %.4f %.4f] m/s^2; gyro [%.2e %.2e %.2e] rad/s\n",
               r.encoder_rms * 1e6, r.accel_rms.x(), r.accel_rms.y(), r.accel_rms.z(), r.gyro_rms.x(), r.gyro_rms.y(),
               r.gyro_rms.z());
+  if (!r.sigma_note.empty()) std::printf("%s\n", r.sigma_note.c_str());
+  if (!r.sigma_with_quantisation && !r.sigma_note.empty()) std::cerr << "hexapose commission: " << r.sigma_note << "\n";
+  std::printf("\n");
 
   std::vector<commission::ParameterReport> truth;
   if (u.truth) truth = commission::flattenModel(*u.truth);
@@ -251,6 +259,11 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--encoder-runs", o->encoder_runs,
                  "how N identical readings of a strut (a rest, rests at one pose, the play's crossing) weigh: each "
                  "(default: every reading independent) or one (as one reading: their quantisation error is one)")
+      ->capture_default_str();
+  sub.add_option("--quantisation-correlation", o->quantisation,
+                 "the sigmas' model of the encoders' quantisation error (with a known encoder resolution): travel "
+                 "(decorrelates as the strut travels one count between samples; a rest is one error) or position "
+                 "(decorrelates with the distance between positions: every visit of a position shares its error)")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
   sub.add_flag("--exact-imu", o->exact_imu,

@@ -36,13 +36,7 @@ struct Sink {
   std::string error;
 };
 
-/// Per-thread buffers for one residual block's evaluation.
-struct Scratch {
-  std::vector<double> r;
-  std::vector<std::vector<double>> ambient, tangent;
-  std::vector<double*> jacobians;
-  std::vector<const double*> tangent_of;
-};
+using Scratch = ResidualEvaluation;
 
 /// r^T J per column and the Corrector of Ceres (internal/ceres/corrector.cc): with
 /// D = 1 + 2 |r|^2 rho'' / rho', alpha = 1 - sqrt(D): r <- sqrt(rho') / (1 - alpha) r and
@@ -164,15 +158,14 @@ void addGeneral(const BandedLayout& L, const BandedLayout::Residual& res, int m,
   }
 }
 
-/// Evaluates residual block `res` (with the tangent Jacobians when `sink.h` is set) and adds
-/// it to the sink. `plus[b]`: border block b's PlusJacobian at the current values (ambient x
-/// tangent, row-major), empty without a manifold.
-bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const std::vector<RowMajorMatrix>& plus,
-                 Scratch& s, Sink& sink) {
+}  // namespace
+
+bool evaluateResidual(const BandedLayout& L, const BandedLayout::Residual& res, const std::vector<RowMajorMatrix>& plus,
+                      bool want_jacobian, ResidualEvaluation* scratch, double* cost, std::string* why) {
+  ResidualEvaluation& s = *scratch;
   const int m = res.cost->num_residuals();
   const std::vector<int32_t>& sizes = res.cost->parameter_block_sizes();
   const size_t np = res.parameters.size();
-  const bool want_jacobian = sink.h != nullptr || sink.step != nullptr;
   s.r.resize(static_cast<size_t>(m));
   if (s.ambient.size() < np) {
     s.ambient.resize(np);
@@ -187,21 +180,16 @@ bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const
       s.jacobians[k] = s.ambient[k].data();
     }
   }
-  if (!res.cost->Evaluate(res.parameters.data(), s.r.data(), want_jacobian ? s.jacobians.data() : nullptr)) {
-    sink.error = "a cost function failed to evaluate";
-    return false;
-  }
+  if (!res.cost->Evaluate(res.parameters.data(), s.r.data(), want_jacobian ? s.jacobians.data() : nullptr))
+    return fail(why, "a cost function failed to evaluate");
   Eigen::Map<Eigen::VectorXd> r(s.r.data(), m);
   const double sq = r.squaredNorm();
-  if (!std::isfinite(sq)) {
-    sink.error = "a residual is not finite";
-    return false;
-  }
+  if (!std::isfinite(sq)) return fail(why, "a residual is not finite");
   double sqrt_rho1 = 1.0, alpha_sq_norm = 0.0, residual_scaling = 1.0;
   if (res.loss != nullptr) {
     double rho[3];
     res.loss->Evaluate(sq, rho);
-    sink.cost += 0.5 * rho[0];
+    *cost = 0.5 * rho[0];
     sqrt_rho1 = std::sqrt(rho[1]);
     residual_scaling = sqrt_rho1;
     if (sq > 0.0 && rho[2] > 0.0) {
@@ -210,8 +198,9 @@ bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const
       alpha_sq_norm = alpha / sq;
     }
   } else {
-    sink.cost += 0.5 * sq;
+    *cost = 0.5 * sq;
   }
+  s.sqrt_rho1 = sqrt_rho1;
   if (!want_jacobian) return true;
 
   // Tangent Jacobians (border blocks through their manifold), corrected for the loss.
@@ -234,6 +223,24 @@ bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const
     s.tangent_of[k] = J;
   }
   if (res.loss != nullptr) r *= residual_scaling;
+  return true;
+}
+
+namespace {
+
+/// Evaluates residual block `res` (with the tangent Jacobians when `sink.h` is set) and adds
+/// it to the sink. `plus[b]`: border block b's PlusJacobian at the current values (ambient x
+/// tangent, row-major), empty without a manifold.
+bool addResidual(const BandedLayout& L, const BandedLayout::Residual& res, const std::vector<RowMajorMatrix>& plus,
+                 Scratch& s, Sink& sink) {
+  const int m = res.cost->num_residuals();
+  const size_t np = res.parameters.size();
+  const bool want_jacobian = sink.h != nullptr || sink.step != nullptr;
+  double cost = 0.0;
+  if (!evaluateResidual(L, res, plus, want_jacobian, &s, &cost, &sink.error)) return false;
+  sink.cost += cost;
+  if (!want_jacobian) return true;
+  Eigen::Map<Eigen::VectorXd> r(s.r.data(), m);
 
   if (sink.step != nullptr) {
     // -(J dx).(r + J dx / 2) of this residual (Ceres' model cost change).
@@ -296,6 +303,7 @@ bool makeBandedLayout(const ceres::Problem& problem, const std::vector<double*>&
   std::vector<ceres::ResidualBlockId> ids;
   problem.GetResidualBlocks(&ids);
   L.residuals.resize(ids.size());
+  L.ids = ids;
   std::vector<int> hi(ids.size(), -1);
   for (size_t i = 0; i < ids.size(); ++i) {
     BandedLayout::Residual& res = L.residuals[i];
@@ -396,6 +404,8 @@ bool runResiduals(const BandedLayout& L, int threads, const std::vector<RowMajor
   return true;
 }
 
+}  // namespace
+
 bool plusJacobians(const BandedLayout& L, std::vector<RowMajorMatrix>* plus, std::string* why) {
   plus->assign(L.border.size(), RowMajorMatrix());
   for (size_t b = 0; b < L.border.size(); ++b) {
@@ -406,8 +416,6 @@ bool plusJacobians(const BandedLayout& L, std::vector<RowMajorMatrix>* plus, std
   }
   return true;
 }
-
-}  // namespace
 
 bool modelDecrease(const BandedLayout& L, int threads, const Eigen::VectorXd& step, double* model, std::string* why) {
   std::vector<RowMajorMatrix> plus;

@@ -53,6 +53,7 @@ struct BandedLayout {
   };
   static constexpr int kConstant = -1000000000;
   std::vector<Residual> residuals;
+  std::vector<ceres::ResidualBlockId> ids;  ///< of residuals[i], in Problem::GetResidualBlocks order
   /// residual indices per thread (disjoint chain rows), then a last group run alone (those
   /// straddling two threads' rows and those reaching no chain block)
   std::vector<std::vector<int>> groups;
@@ -87,6 +88,28 @@ struct NormalEquations {
 /// with `out` not null, g and H (else only `cost`). False with `why` when a cost function
 /// fails or returns a non-finite value.
 bool evaluateBanded(const BandedLayout& layout, int threads, NormalEquations* out, double* cost, std::string* why);
+
+/// Buffers of one residual block's evaluation (evaluateResidual; reused block after block).
+struct ResidualEvaluation {
+  std::vector<double> r;  ///< the residual, loss-corrected (as in H) when the Jacobians were asked for
+  /// per parameter its tangent Jacobian (rows x tangent size, row-major; border blocks through
+  /// their manifold; loss-corrected as in H), null for a constant block
+  std::vector<const double*> tangent_of;
+  double sqrt_rho1 = 1.0;  ///< sqrt(rho'(|r|^2)): 1 without a loss or inside Huber's quadratic region
+  std::vector<std::vector<double>> ambient, tangent;
+  std::vector<double*> jacobians;
+};
+
+/// Evaluates one residual block as evaluateBanded does (the same code): its residual, cost
+/// 0.5 rho(|r|^2) and, with `jacobians`, its corrected tangent Jacobians. `plus`: plusJacobians'.
+/// False with `why` when the cost function fails or the residual is not finite.
+bool evaluateResidual(const BandedLayout& layout, const BandedLayout::Residual& residual,
+                      const std::vector<RowMajorMatrix>& plus, bool jacobians, ResidualEvaluation* out, double* cost,
+                      std::string* why);
+
+/// Each border block's PlusJacobian at its current value (ambient x tangent, row-major; empty
+/// without a manifold). False with `why` when a manifold fails.
+bool plusJacobians(const BandedLayout& layout, std::vector<RowMajorMatrix>* plus, std::string* why);
 
 /// Ceres' model cost change along a tangent `step` at the current values, -(J dx).(r + J dx / 2)
 /// summed over the residual blocks (the loss corrected as in H): exact where dx.H.dx of the

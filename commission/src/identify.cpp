@@ -44,6 +44,7 @@ void playSides(std::vector<Sample>* samples, const Vec6& backlash) {
       touched[k] = touched[k] || clamped != play[k];
       play[k] = clamped;
       s.side[k] = (play[k] - s.motor[k]) / half;
+      s.play_position[k] = play[k];
       s.untouched[k] = touched[k] ? 0.0 : 1.0;
     }
   }
@@ -275,6 +276,8 @@ bool IdentifyOptions::isValid(std::string* why) const {
   if (!(knot_spacing > 0.0 && knot_spacing < 0.1)) return fail("knot_spacing must be in (0, 0.1) s");
   if (imu_decimation < 1) return fail("imu_decimation must be >= 1");
   if (!(encoder_sigma > 0.0)) return fail("encoder_sigma must be > 0 m");
+  if (!(encoder_resolution >= 0.0) || !std::isfinite(encoder_resolution))
+    return fail("encoder_resolution must be finite and >= 0 m");
   if (!(accel_sigma.array() > 0.0).all() || !(gyro_sigma.array() > 0.0).all()) return fail("IMU sigmas must be > 0");
   if (!std::isfinite(filter_delay) || std::abs(filter_delay) > 0.05) return fail("filter_delay must be within 50 ms");
   if (!(huber > 0.0)) return fail("huber must be > 0 sigmas");
@@ -388,6 +391,7 @@ std::string parametersJson(const std::vector<ParameterReport>& parameters, const
     const ParameterReport& p = parameters[i];
     js += "  {\"name\": \"" + p.name + "\", \"unit\": \"" + p.unit + "\", \"nominal\": " + jsonNumber(p.nominal) +
           ", \"estimate\": " + jsonNumber(p.estimate) + ", \"sigma\": " + jsonNumber(p.sigma) +
+          ", \"white_sigma\": " + jsonNumber(p.observable ? p.white_sigma : p.sigma) +
           ", \"observable\": " + (p.observable ? "true" : "false");
     if (truth != nullptr && i < truth->size()) js += ", \"truth\": " + jsonNumber((*truth)[i].estimate);
     js += i + 1 < parameters.size() ? "},\n" : "}\n";
@@ -424,7 +428,7 @@ std::vector<ParameterReport> flattenModel(const fusion::MachineModel& model) {
       ParameterReport p;
       p.name = scalarName(r, i, &p.unit);
       p.nominal = p.estimate = p.fitted = r.value[i];
-      p.prior_sigma = p.sigma = p.fitted_sigma = r.sigma[i];
+      p.prior_sigma = p.sigma = p.fitted_sigma = p.white_sigma = r.sigma[i];
       out.push_back(p);
     }
   }
@@ -593,14 +597,77 @@ struct Linearisation {
   std::vector<Eigen::MatrixXd> plus;
   Eigen::VectorXd delta;
   Eigen::MatrixXd information, prior_information;
+  Eigen::MatrixXd excess;  ///< Lambda (Cov - Lambda^-1) Lambda: the quantisation's correlation (0 without)
   Blocks start;
 };
+
+/// The encoders' quantisation as CorrelatedRows (IdentifyOptions::encoder_resolution): per
+/// strut an AR(1) error of variance resolution^2 / 12 along the samples, rho = exp(-|travel| /
+/// resolution) of the play's encoder side between successive samples (1 at rest: one error for
+/// the whole rest), the rest of encoder_sigma^2 white; the run weights, when on, scale it.
+detail::CorrelatedRows quantisationRows(const std::vector<Sample>& samples,
+                                        const std::vector<ceres::ResidualBlockId>& blocks,
+                                        const IdentifyOptions& options) {
+  detail::CorrelatedRows c;
+  c.blocks = blocks;
+  c.rows = 6;
+  const double res = options.encoder_resolution;
+  const double share = res * res / 12.0 / (options.encoder_sigma * options.encoder_sigma);
+  c.correlated_share = share;
+  c.white_share = std::max(0.0, 1.0 - share);
+  const size_t n = samples.size();
+  c.rho.assign(6 * n, 0.0);
+  if (options.quantisation_correlation == QuantisationCorrelation::Travel) {
+    for (size_t i = 1; i < n; ++i)
+      for (int k = 0; k < 6; ++k) {
+        const double travel = samples[i].play_position[k] - samples[i - 1].play_position[k];
+        c.rho[6 * i + static_cast<size_t>(k)] = std::exp(-std::abs(travel) / res);
+      }
+  } else {
+    // exp(-|x_i - x_j| / resolution) between any two samples is Markov along the sorted x.
+    c.order.assign(6, std::vector<int>(n));
+    for (int k = 0; k < 6; ++k) {
+      std::vector<int>& o = c.order[static_cast<size_t>(k)];
+      for (size_t i = 0; i < n; ++i) o[i] = static_cast<int>(i);
+      std::stable_sort(o.begin(), o.end(), [&](int a, int b) {
+        return samples[static_cast<size_t>(a)].play_position[k] < samples[static_cast<size_t>(b)].play_position[k];
+      });
+      for (size_t q = 1; q < n; ++q) {
+        const double d = samples[static_cast<size_t>(o[q])].play_position[k] -
+                         samples[static_cast<size_t>(o[q - 1])].play_position[k];
+        c.rho[6 * q + static_cast<size_t>(k)] = std::exp(-d / res);
+      }
+    }
+  }
+  if (options.weigh_encoder_runs) {
+    c.scale.resize(6 * samples.size());
+    for (size_t i = 0; i < samples.size(); ++i)
+      for (int k = 0; k < 6; ++k) c.scale[6 * i + static_cast<size_t>(k)] = samples[i].encoder_weight[k];
+  }
+  return c;
+}
+
+std::string quantisationNote(const IdentifyOptions& options, bool with) {
+  char text[200];
+  if (with) {
+    std::snprintf(text, sizeof text, "sigmas with the encoders' quantisation (%.3g m counts) correlated in %s",
+                  options.encoder_resolution,
+                  options.quantisation_correlation == QuantisationCorrelation::Travel ? "each strut's travel"
+                                                                                      : "each strut's position");
+  } else {
+    std::snprintf(text, sizeof text,
+                  "note: no encoder resolution known: the sigmas treat the encoder residuals as white noise "
+                  "(too small where a strut rests)");
+  }
+  return text;
+}
 
 /// Writes `values` and their ambient sigmas (per blockRefs entry; used when have_cov) into
 /// result->model and result->parameters; a parameter whose sigma is not below
 /// unobservable_ratio times its prior's is reported at its prior.
-void writeReport(Blocks& values, const std::vector<std::vector<double>>& sig, bool have_cov,
-                 const fusion::MachineModel& prior, const IdentifyOptions& options, IdentifyResult* result) {
+void writeReport(Blocks& values, const std::vector<std::vector<double>>& sig,
+                 const std::vector<std::vector<double>>& sig_white, bool have_cov, const fusion::MachineModel& prior,
+                 const IdentifyOptions& options, IdentifyResult* result) {
   fusion::MachineModel& model = result->model;
   model = prior;
   fusion::MachineModel prior_model = prior;
@@ -617,7 +684,10 @@ void writeReport(Blocks& values, const std::vector<std::vector<double>>& sig, bo
       p.prior_sigma = prior_out[r].sigma[i];
       p.fitted = ref.x[i];
       p.fitted_sigma = have_cov && !sig[r].empty() ? sig[r][static_cast<size_t>(i)] : p.prior_sigma;
-      p.observable = p.prior_sigma > 0.0 && have_cov && p.fitted_sigma < options.unobservable_ratio * p.prior_sigma;
+      p.white_sigma = have_cov && !sig_white[r].empty() ? sig_white[r][static_cast<size_t>(i)] : p.prior_sigma;
+      // Observability is the information's (the white sigma), not the noise model's: the
+      // quantisation's correlation changes the sigmas, never which parameters are estimated.
+      p.observable = p.prior_sigma > 0.0 && have_cov && p.white_sigma < options.unobservable_ratio * p.prior_sigma;
       p.estimate = p.observable ? p.fitted : p.nominal;
       p.sigma = p.observable ? p.fitted_sigma : p.prior_sigma;
       ref.value[i] = p.estimate;
@@ -656,15 +726,17 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
   ceres::LossFunction* loss = new ceres::HuberLoss(options.huber);
   const double inv_enc = 1.0 / options.encoder_sigma;
   Blocks& b = P.blocks;
+  std::vector<ceres::ResidualBlockId> encoder_blocks;
+  encoder_blocks.reserve(n);
   for (size_t i = 0; i < n; ++i) {
     double u;
     const size_t j = encoderSegment(P.spline, rec.t[i], &u);
     auto* cost = new detail::EncoderCost(
         detail::EncoderResidual{&P.samples[i], P.spline.h, u, inv_enc, options.load_angular_acceleration,
                                 options.weigh_encoder_runs ? P.samples[i].encoder_weight : Vec6::Ones()});
-    problem.AddResidualBlock(cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(),
-                             P.control[j + 3].data(), b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(),
-                             b.backlash.data(), b.initial_play.data());
+    encoder_blocks.push_back(problem.AddResidualBlock(
+        cost, loss, P.control[j].data(), P.control[j + 1].data(), P.control[j + 2].data(), P.control[j + 3].data(),
+        b.mk.data(), b.G.data(), b.cg.data(), b.tau.data(), b.backlash.data(), b.initial_play.data()));
   }
   for (size_t i = 0; i < n; i += static_cast<size_t>(options.imu_decimation)) {
     if (fullFilter(options)) {
@@ -867,7 +939,7 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
   // The 1-sigmas (ambient, through each block's manifold), then the model and the reports.
   fusion::MachineModel prior_copy3 = prior;
   const std::vector<BlockRef> out_refs = blockRefs(P.blocks, prior_copy3);
-  std::vector<std::vector<double>> sig(out_refs.size());
+  std::vector<std::vector<double>> sig(out_refs.size()), sig_white(out_refs.size());
   bool have_cov = false;
   if (options.covariance && !covariance_blocks.empty()) {
     const auto cov_start = Clock::now();
@@ -878,16 +950,27 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     for (const double* x : covariance_blocks) wanted.push_back(const_cast<double*>(x));
     detail::BandedCovariance cov;
     std::string why;
-    if (detail::bandedCovariance(problem, chain, wanted, copt, &cov, &why,
-                                 information.n > 0 ? &information : nullptr)) {
+    const bool quantisation = options.encoder_resolution > 0.0 && !encoder_blocks.empty();
+    const detail::CorrelatedRows correlated =
+        quantisation ? quantisationRows(P.samples, encoder_blocks, options) : detail::CorrelatedRows{};
+    if (detail::bandedCovariance(problem, chain, wanted, copt, &cov, &why, information.n > 0 ? &information : nullptr,
+                                 quantisation ? &correlated : nullptr)) {
       have_cov = true;
+      result.sigma_with_quantisation = quantisation;
+      result.sigma_note = quantisationNote(options, quantisation);
       for (size_t r = 0; r < out_refs.size(); ++r) {
         const BlockRef& ref = out_refs[r];
         const auto it = std::find(covariance_blocks.begin(), covariance_blocks.end(), ref.x);
         if (it == covariance_blocks.end()) continue;
-        const Eigen::MatrixXd& c = cov.ambient[static_cast<size_t>(it - covariance_blocks.begin())];
+        const size_t w = static_cast<size_t>(it - covariance_blocks.begin());
+        const Eigen::MatrixXd& c = cov.ambient[w];
+        const Eigen::MatrixXd& c_white = cov.white_ambient[w];
         sig[r].assign(static_cast<size_t>(ref.size), 0.0);
-        for (int i = 0; i < ref.size; ++i) sig[r][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c(i, i)));
+        sig_white[r].assign(static_cast<size_t>(ref.size), 0.0);
+        for (int i = 0; i < ref.size; ++i) {
+          sig[r][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c(i, i)));
+          sig_white[r][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c_white(i, i)));
+        }
         if (lin == nullptr) continue;
         const int t = problem.ParameterBlockTangentSize(ref.x);
         Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> plus(ref.size, t);
@@ -912,7 +995,12 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
         lin->prior_information.bottomRightCorner(t, t) = plus.transpose() * inv_var.asDiagonal() * plus;
       }
       if (lin != nullptr) {
-        lin->information = cov.tangent.ldlt().solve(Eigen::MatrixXd::Identity(cov.tangent.rows(), cov.tangent.cols()));
+        // The chunks are combined by the white information (so the estimate is the same with
+        // or without the quantisation's correlation); the correlation adds its excess
+        // Lambda (Cov - Lambda^-1) Lambda, which identifyInChunks sums over the chunks.
+        const Eigen::MatrixXd identity = Eigen::MatrixXd::Identity(cov.tangent.rows(), cov.tangent.cols());
+        lin->information = cov.white_tangent.ldlt().solve(identity);
+        lin->excess = lin->information * (cov.tangent - cov.white_tangent) * lin->information;
         lin->start = start_blocks;
       }
     } else {
@@ -921,7 +1009,7 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     }
     result.covariance_seconds = secondsSince(cov_start);
   }
-  writeReport(P.blocks, sig, have_cov, prior, options, &result);
+  writeReport(P.blocks, sig, sig_white, have_cov, prior, options, &result);
   result.deviation = P.spline;
   for (size_t j = 0; j < P.control.size(); ++j)
     result.deviation.control[j] = Eigen::Map<const Vec6>(P.control[j].data());
@@ -944,7 +1032,7 @@ IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineMo
   total.model = prior;
   total.status = IdentifyStatus::Converged;
   total.chunks = 0;
-  Eigen::MatrixXd information;
+  Eigen::MatrixXd information, excess;
   Eigen::VectorXd rhs;
   Linearisation first;
   CommissioningRecord chunk;
@@ -975,13 +1063,17 @@ IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineMo
     if (total.chunks == 0) {
       first = lin;
       information = Eigen::MatrixXd::Zero(lin.information.rows(), lin.information.cols());
+      excess = Eigen::MatrixXd::Zero(lin.information.rows(), lin.information.cols());
       rhs = Eigen::VectorXd::Zero(lin.delta.size());
+      total.sigma_with_quantisation = r.sigma_with_quantisation;
+      total.sigma_note = r.sigma_note;
     } else if (lin.refs != first.refs || lin.delta.size() != rhs.size()) {
       return failed(where + ": its free parameters differ from the first chunk's");
     }
     // Each chunk's posterior holds the prior once: its data's share is the rest.
     information += lin.information - lin.prior_information;
     rhs += lin.information * lin.delta;
+    excess += lin.excess;  // the chunks' encoder errors are independent of each other's
     if (r.status == IdentifyStatus::NoConvergence) total.status = IdentifyStatus::NoConvergence;
     ++total.chunks;
     total.samples += r.samples;
@@ -1007,22 +1099,29 @@ IdentifyResult identifyInChunks(const ChunkSource& next, const fusion::MachineMo
   const Eigen::MatrixXd cov =
       eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
   const Eigen::VectorXd delta = cov * rhs;
+  // The combined estimate's sandwich: Lambda^-1 + Lambda^-1 (sum of the chunks' excess) Lambda^-1.
+  const Eigen::MatrixXd sandwich = cov + cov * excess * cov;
   Blocks values = first.start;
   fusion::MachineModel scratch = prior;
   const std::vector<BlockRef> refs = blockRefs(values, scratch);
-  std::vector<std::vector<double>> sig(refs.size());
+  std::vector<std::vector<double>> sig(refs.size()), sig_white(refs.size());
   long offset = 0;
   for (size_t q = 0; q < first.refs.size(); ++q) {
     const BlockRef& ref = refs[first.refs[q]];
     const Eigen::MatrixXd& plus = first.plus[q];
     const long t = plus.cols();
     Eigen::Map<Eigen::VectorXd>(ref.x, ref.size) += plus * delta.segment(offset, t);
-    const Eigen::MatrixXd c = plus * cov.block(offset, offset, t, t) * plus.transpose();
+    const Eigen::MatrixXd c = plus * sandwich.block(offset, offset, t, t) * plus.transpose();
+    const Eigen::MatrixXd c_white = plus * cov.block(offset, offset, t, t) * plus.transpose();
     sig[first.refs[q]].resize(static_cast<size_t>(ref.size));
-    for (int i = 0; i < ref.size; ++i) sig[first.refs[q]][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c(i, i)));
+    sig_white[first.refs[q]].resize(static_cast<size_t>(ref.size));
+    for (int i = 0; i < ref.size; ++i) {
+      sig[first.refs[q]][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c(i, i)));
+      sig_white[first.refs[q]][static_cast<size_t>(i)] = std::sqrt(std::max(0.0, c_white(i, i)));
+    }
     offset += t;
   }
-  writeReport(values, sig, true, prior, options, &total);
+  writeReport(values, sig, sig_white, true, prior, options, &total);
   const double n = static_cast<double>(total.samples);
   total.encoder_rms = std::sqrt(enc2 / n);
   total.accel_rms = (f2 / n).cwiseSqrt();

@@ -29,6 +29,9 @@ struct Sample {
   Vec6 untouched = Vec6::Zero();  ///< 1 while the motor has not yet reached a flank of the play (unknown start)
   Vec6 load_rate = Vec6::Zero();  ///< d/dt of J^-T (load / m), from the measured IMU [m/s^3]
   Vec6 motor = Vec6::Zero();      ///< l_c + sag, where the play runs [m]
+  /// The encoder side of the play (motor + play offset, playSides' hysteresis): what the counts
+  /// quantise; its travel decorrelates the quantisation error (IdentifyOptions::encoder_resolution) [m]
+  Vec6 play_position = Vec6::Zero();
   /// Per strut 1 / sqrt(N) on each of N samples with the same reading at the same commanded
   /// length (prepare): one quantisation error for all of them, so they weigh as one reading.
   Vec6 encoder_weight = Vec6::Ones();

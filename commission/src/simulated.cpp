@@ -105,6 +105,7 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
     for (double& h : o.imu_filter) h /= sum;
   }
   o.encoder_sigma = std::max(encoder_resolution, 1e-9) / std::sqrt(12.0);
+  o.encoder_resolution = encoder_resolution;  // the sigmas with the quantisation's correlation
   o.load_angular_acceleration = o.gyro_sigma.maxCoeff() / o.knot_spacing < kLoadPhiDdMaxNoise;
   return o;
 }

@@ -30,9 +30,13 @@ struct Case {
   commission::IdentifyOptions options;
 };
 
-Case exactCase(int cycles, bool reversals, const fusion::MachineModel* truth = nullptr, double knot_spacing = 0.002) {
+/// `dwell` >= 0 replaces every move's rest after it [s].
+Case exactCase(int cycles, bool reversals, const fusion::MachineModel* truth = nullptr, double knot_spacing = 0.002,
+               double dwell = -1.0) {
   Case c;
   c.scenario = excitationScenario(cycles, reversals);
+  if (dwell >= 0.0)
+    for (sim::TcpMove& m : c.scenario.moves) m.dwell = dwell;
   c.record = commandedRecord(c.scenario);
   c.prior = testPrior(c.scenario);
   c.truth = truth != nullptr ? *truth : perturbedTruth(c.prior);
@@ -146,6 +150,45 @@ TEST(Identify, BacklashWithoutReversalsIsUnobservable) {
         EXPECT_EQ(r.model.backlash[k], c.prior.backlash[k]);
       }
     }
+  }
+}
+
+// The quantisation's correlation in the sigmas (IdentifyOptions::encoder_resolution) changes
+// the sigmas, not the estimate: with and without a resolution the estimate, the observability
+// and the white sigma are the same bit for bit; without one the sigma is the white one (and
+// the note says so), with one the backlash's (which the play crossings inform, where a strut's
+// encoder side stands while its motor reverses: one count for all of the crossing's samples)
+// is not. (That a rest is one error however long: BandedCovariance.ARestIsOneErrorHoweverLong.)
+TEST(Identify, QuantisationChangesTheSigmasNotTheEstimate) {
+  Case c = exactCase(1, true, nullptr, 0.004);
+  c.options.encoder_sigma = 1e-6 / std::sqrt(12.0);
+  c.options.accel_sigma.setConstant(1.3e-2);
+  c.options.gyro_sigma.setConstant(8e-4);
+  c.options.backlash_passes = 1;
+  c.options.encoder_resolution = 1e-6;
+  const commission::IdentifyResult with = commission::identifyMachine(c.record, c.prior, c.options);
+  c.options.encoder_resolution = 0.0;
+  const commission::IdentifyResult without = commission::identifyMachine(c.record, c.prior, c.options);
+  ASSERT_TRUE(with.usable()) << with.message;
+  ASSERT_TRUE(without.usable()) << without.message;
+  EXPECT_TRUE(with.sigma_with_quantisation);
+  EXPECT_FALSE(without.sigma_with_quantisation);
+  EXPECT_NE(without.sigma_note.find("no encoder resolution"), std::string::npos) << without.sigma_note;
+  ASSERT_EQ(with.parameters.size(), without.parameters.size());
+  for (size_t i = 0; i < with.parameters.size(); ++i) {
+    const commission::ParameterReport &p = with.parameters[i], &q = without.parameters[i];
+    EXPECT_EQ(p.fitted, q.fitted) << p.name;  // the estimate: bit for bit
+    EXPECT_EQ(p.estimate, q.estimate) << p.name;
+    EXPECT_EQ(p.observable, q.observable) << p.name;
+    EXPECT_EQ(p.white_sigma, q.white_sigma) << p.name;
+    EXPECT_EQ(q.fitted_sigma, q.white_sigma) << p.name;  // no resolution: the white sigma
+  }
+  for (int k = 0; k < 6; ++k) {
+    const commission::ParameterReport* b = find(with, "backlash[" + std::to_string(k) + "]");
+    ASSERT_NE(b, nullptr);
+    std::printf("%s: white %.4g um, with the quantisation's correlation %.4g um\n", b->name.c_str(),
+                b->white_sigma * 1e6, b->fitted_sigma * 1e6);
+    EXPECT_GT(std::abs(b->fitted_sigma / b->white_sigma - 1.0), 0.01) << b->name;
   }
 }
 

@@ -124,6 +124,25 @@ inline constexpr EnumName<IdentifySolver> kIdentifySolverNames[] = {
 };
 HEXAPOSE_ENUM_TABLE(IdentifySolver, kIdentifySolverNames, Ceres);
 
+/// Along what the encoders' quantisation error decorrelates in the sigmas
+/// (IdentifyOptions::encoder_resolution): rho = exp(-d / resolution) with d
+enum class QuantisationCorrelation {
+  /// the length the strut's encoder side travelled between successive samples (a Gauss-Markov
+  /// error along the record, as the estimator's consider analysis): one error for a whole
+  /// rest, independent errors for two rests apart in time even at one position
+  Travel,
+  /// the distance between the two samples' encoder-side positions, whenever they were taken:
+  /// every visit of one position reads one count, so rests at one pose share one error
+  /// (the quantisation error is a function of the position; the exponential stands for its
+  /// sawtooth's correlation over the fraction of a count)
+  Position,
+};
+inline constexpr EnumName<QuantisationCorrelation> kQuantisationCorrelationNames[] = {
+    {QuantisationCorrelation::Travel, "travel"},
+    {QuantisationCorrelation::Position, "position"},
+};
+HEXAPOSE_ENUM_TABLE(QuantisationCorrelation, kQuantisationCorrelationNames, Position);
+
 /// The largest gyro sigma per sample over the knot spacing [rad/s^2] at which
 /// commission::optionsFor lets the flex load take the deviation's phi''
 /// (IdentifyOptions::load_angular_acceleration): the navigation-grade gyro (1.8e-5 rad/s at 1
@@ -134,9 +153,21 @@ struct IdentifyOptions {
   double knot_spacing = 0.002;                       ///< [s] of the deviation spline
   int imu_decimation = 2;                            ///< use every n-th IMU sample (its noise is band-limited)
   double encoder_sigma = 1e-6 / 3.4641016151377544;  ///< [m]: resolution / sqrt(12)
-  Vec3 accel_sigma = Vec3::Constant(1e-2);           ///< per sample [m/s^2]
-  Vec3 gyro_sigma = Vec3::Constant(1e-4);            ///< per sample [rad/s]
-  double filter_delay = 0.0;                         ///< the IMU's known band-limit group delay [s]
+  /// The encoders' resolution, one count [m] (the prior's data-sheet encoder_resolution), 0 when
+  /// unknown. With > 0 the sigmas are the sandwich of the fit with the quantisation's
+  /// correlation (the estimate is the same): each strut's quantisation error, variance
+  /// resolution^2 / 12, stands while its encoder side stands and decorrelates as it travels,
+  /// rho = exp(-|travel| / resolution) between successive samples (a Gauss-Markov error in
+  /// travelled length, as the estimator's consider analysis, fusion StrutEkf); the rest of
+  /// encoder_sigma^2 white. The fit weighs every sample as an independent reading, so a rest
+  /// of N samples counted as N readings of one error: the white sigmas of what the rests
+  /// inform (the backlash) were too small (commission/src/banded_covariance.hpp). 0: the white
+  /// sigmas, (J^T J)^-1, with IdentifyResult::sigma_note saying so.
+  double encoder_resolution = 0.0;
+  QuantisationCorrelation quantisation_correlation = QuantisationCorrelation::Travel;
+  Vec3 accel_sigma = Vec3::Constant(1e-2);  ///< per sample [m/s^2]
+  Vec3 gyro_sigma = Vec3::Constant(1e-4);   ///< per sample [rad/s]
+  double filter_delay = 0.0;                ///< the IMU's known band-limit group delay [s]
   /// The IMU's band limit as its impulse response per sample (h_0..h_M, sum 1), for
   /// band_limit (empty: GroupDelay whatever band_limit says).
   std::vector<double> imu_filter;
@@ -198,6 +229,9 @@ struct ParameterReport {
   double sigma = 0.0;     ///< the prior sigma when unobservable
   double fitted = 0.0;    ///< what the solver returned (also for unobservable ones)
   double fitted_sigma = 0.0;
+  /// the fit's sigma with every residual white, (J^T J)^-1 (= fitted_sigma without a known
+  /// encoder resolution); `observable` is decided on it (the information, not the noise model)
+  double white_sigma = 0.0;
   bool observable = true;
 };
 
@@ -219,6 +253,10 @@ struct IdentifyResult {
   size_t samples_skipped = 0;
   std::vector<double> chunk_starts;
   std::string message;
+  /// What the sigmas are: with the quantisation's correlation (IdentifyOptions::encoder_resolution)
+  /// or, without a known resolution, the white ones (a note saying so); empty without a covariance.
+  std::string sigma_note;
+  bool sigma_with_quantisation = false;
   std::string solver_report;  ///< the solver's report of the last pass
   bool usable() const { return status == IdentifyStatus::Converged || status == IdentifyStatus::CovarianceFailed; }
 };
