@@ -45,7 +45,7 @@ struct CommissionOptions : RecordedFiles {
   std::string solver = "banded";
   std::string angular_acceleration = "auto";
   std::string encoder_runs = "each";
-  std::string quantisation = "travel";
+  std::string quantisation = "white";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -261,8 +261,9 @@ Runner setup(CLI::App& sub) {
                  "(default: every reading independent) or one (as one reading: their quantisation error is one)")
       ->capture_default_str();
   sub.add_option("--quantisation-correlation", o->quantisation,
-                 "the sigmas' model of the encoders' quantisation error (with a known encoder resolution): travel "
-                 "(decorrelates as the strut travels one count between samples; a rest is one error) or position "
+                 "the sigmas' model of the encoders' quantisation error: white (default: every reading independent), "
+                 "or, with a known encoder resolution, the sandwich with its correlation: travel (decorrelates as the "
+                 "strut travels one count between samples; a rest is one error) or position "
                  "(decorrelates with the distance between positions: every visit of a position shares its error)")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");

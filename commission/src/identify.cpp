@@ -950,14 +950,16 @@ IdentifyResult identifyOne(const CommissioningRecord& rec, const fusion::Machine
     for (const double* x : covariance_blocks) wanted.push_back(const_cast<double*>(x));
     detail::BandedCovariance cov;
     std::string why;
-    const bool quantisation = options.encoder_resolution > 0.0 && !encoder_blocks.empty();
+    const bool quantisation = options.quantisation_correlation != QuantisationCorrelation::White &&
+                              options.encoder_resolution > 0.0 && !encoder_blocks.empty();
     const detail::CorrelatedRows correlated =
         quantisation ? quantisationRows(P.samples, encoder_blocks, options) : detail::CorrelatedRows{};
     if (detail::bandedCovariance(problem, chain, wanted, copt, &cov, &why, information.n > 0 ? &information : nullptr,
                                  quantisation ? &correlated : nullptr)) {
       have_cov = true;
       result.sigma_with_quantisation = quantisation;
-      result.sigma_note = quantisationNote(options, quantisation);
+      if (options.quantisation_correlation != QuantisationCorrelation::White)
+        result.sigma_note = quantisationNote(options, quantisation);
       for (size_t r = 0; r < out_refs.size(); ++r) {
         const BlockRef& ref = out_refs[r];
         const auto it = std::find(covariance_blocks.begin(), covariance_blocks.end(), ref.x);

@@ -166,14 +166,24 @@ TEST(Identify, QuantisationChangesTheSigmasNotTheEstimate) {
   c.options.gyro_sigma.setConstant(8e-4);
   c.options.backlash_passes = 1;
   c.options.encoder_resolution = 1e-6;
+  // the default (White) is the white sigma even with a resolution, and says nothing
+  const commission::IdentifyResult white = commission::identifyMachine(c.record, c.prior, c.options);
+  c.options.quantisation_correlation = commission::QuantisationCorrelation::Travel;
   const commission::IdentifyResult with = commission::identifyMachine(c.record, c.prior, c.options);
   c.options.encoder_resolution = 0.0;
   const commission::IdentifyResult without = commission::identifyMachine(c.record, c.prior, c.options);
+  ASSERT_TRUE(white.usable()) << white.message;
   ASSERT_TRUE(with.usable()) << with.message;
   ASSERT_TRUE(without.usable()) << without.message;
+  EXPECT_FALSE(white.sigma_with_quantisation);
+  EXPECT_TRUE(white.sigma_note.empty()) << white.sigma_note;
   EXPECT_TRUE(with.sigma_with_quantisation);
   EXPECT_FALSE(without.sigma_with_quantisation);
   EXPECT_NE(without.sigma_note.find("no encoder resolution"), std::string::npos) << without.sigma_note;
+  ASSERT_EQ(white.parameters.size(), without.parameters.size());
+  for (size_t i = 0; i < white.parameters.size(); ++i) {
+    EXPECT_EQ(white.parameters[i].fitted_sigma, without.parameters[i].white_sigma) << white.parameters[i].name;
+  }
   ASSERT_EQ(with.parameters.size(), without.parameters.size());
   for (size_t i = 0; i < with.parameters.size(); ++i) {
     const commission::ParameterReport &p = with.parameters[i], &q = without.parameters[i];

@@ -127,6 +127,11 @@ HEXAPOSE_ENUM_TABLE(IdentifySolver, kIdentifySolverNames, Ceres);
 /// Along what the encoders' quantisation error decorrelates in the sigmas
 /// (IdentifyOptions::encoder_resolution): rho = exp(-d / resolution) with d
 enum class QuantisationCorrelation {
+  /// none (the default): every encoder residual independent, the sigmas (J^T J)^-1 as before
+  /// the sandwich; on 13 seeds of commissioning.yaml, 36 of the 53 observable parameters within
+  /// 3 sigma in >= 95 % of the runs, against 34 with Travel and 43 with Position
+  /// (docs/commissioning.md, last section): the default until a full sweep decides
+  White,
   /// the length the strut's encoder side travelled between successive samples (a Gauss-Markov
   /// error along the record, as the estimator's consider analysis): one error for a whole
   /// rest, independent errors for two rests apart in time even at one position
@@ -138,6 +143,7 @@ enum class QuantisationCorrelation {
   Position,
 };
 inline constexpr EnumName<QuantisationCorrelation> kQuantisationCorrelationNames[] = {
+    {QuantisationCorrelation::White, "white"},
     {QuantisationCorrelation::Travel, "travel"},
     {QuantisationCorrelation::Position, "position"},
 };
@@ -154,17 +160,16 @@ struct IdentifyOptions {
   int imu_decimation = 2;                            ///< use every n-th IMU sample (its noise is band-limited)
   double encoder_sigma = 1e-6 / 3.4641016151377544;  ///< [m]: resolution / sqrt(12)
   /// The encoders' resolution, one count [m] (the prior's data-sheet encoder_resolution), 0 when
-  /// unknown. With > 0 the sigmas are the sandwich of the fit with the quantisation's
-  /// correlation (the estimate is the same): each strut's quantisation error, variance
-  /// resolution^2 / 12, stands while its encoder side stands and decorrelates as it travels,
-  /// rho = exp(-|travel| / resolution) between successive samples (a Gauss-Markov error in
-  /// travelled length, as the estimator's consider analysis, fusion StrutEkf); the rest of
-  /// encoder_sigma^2 white. The fit weighs every sample as an independent reading, so a rest
-  /// of N samples counted as N readings of one error: the white sigmas of what the rests
-  /// inform (the backlash) were too small (commission/src/banded_covariance.hpp). 0: the white
-  /// sigmas, (J^T J)^-1, with IdentifyResult::sigma_note saying so.
+  /// unknown. With > 0 and a quantisation_correlation other than White the sigmas are the sandwich of the fit with the
+  /// quantisation's correlation (the estimate is the same): each strut's quantisation error, variance resolution^2 /
+  /// 12, stands while its encoder side stands and decorrelates as it travels, rho = exp(-|travel| / resolution) between
+  /// successive samples (a Gauss-Markov error in travelled length, as the estimator's consider analysis, fusion
+  /// StrutEkf); the rest of encoder_sigma^2 white. The fit weighs every sample as an independent reading, so a rest of
+  /// N samples counted as N readings of one error: the white sigmas of what the rests inform (the backlash) were too
+  /// small (commission/src/banded_covariance.hpp). 0: the white sigmas, (J^T J)^-1, with IdentifyResult::sigma_note
+  /// saying so.
   double encoder_resolution = 0.0;
-  QuantisationCorrelation quantisation_correlation = QuantisationCorrelation::Travel;
+  QuantisationCorrelation quantisation_correlation = QuantisationCorrelation::White;
   Vec3 accel_sigma = Vec3::Constant(1e-2);  ///< per sample [m/s^2]
   Vec3 gyro_sigma = Vec3::Constant(1e-4);   ///< per sample [rad/s]
   double filter_delay = 0.0;                ///< the IMU's known band-limit group delay [s]
