@@ -81,9 +81,14 @@ TEST(ForwardKinematics, AllocatesNothing) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(test::allocationCount() - before, 0u);
   EXPECT_TRUE(s.converged());
-  // the counter itself works: a vector allocates (operator new) ...
+  // the counter itself works: a vector allocates (operator new) ... once its storage escapes:
+  // an allocation nothing observes may be elided ([expr.new]; clang -O1 does, in the sanitizer
+  // tree without UBSan's per-access checks)
   const std::size_t mark = test::allocationCount();
   std::vector<double> v(10);
+  static volatile double* escaped = nullptr;
+  escaped = v.data();
+  EXPECT_NE(escaped, nullptr);
   EXPECT_GT(test::allocationCount(), mark);
 }
 
