@@ -29,7 +29,7 @@ struct EstimateOptions : RecordedFiles {
   std::string out, sensor, machine, json;
   long long seed = -1;
   double strut_sigma = 0.0, platform_mass = 0.0, strut_stiffness = 0.0, process_force_sigma = 0.0;
-  bool no_compliance = false, smooth = false;
+  bool no_compliance = false, smooth = false, band_limit_inverse = false;
 };
 
 experiments::SimulatedEstimate simulated(const EstimateOptions& o) {
@@ -73,7 +73,8 @@ int runEstimate(const EstimateOptions& o) {
     setup = sim.setup;
   }
   if (!(o.process_force_sigma >= 0.0)) throw io::InputError("--process-force-sigma must be >= 0 N");
-  experiments::EstimateChoices choices{{}, o.no_compliance, o.strut_sigma, o.smooth, o.process_force_sigma};
+  experiments::EstimateChoices choices{{},       o.no_compliance,       o.strut_sigma,
+                                       o.smooth, o.process_force_sigma, o.band_limit_inverse};
   if (!o.machine.empty()) choices.machine = io::loadMachine(o.machine);
   const fusion::CorrectorOptions options = experiments::estimateCorrectorOptions(setup, choices);
   std::string why;
@@ -168,6 +169,9 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--process-force-sigma", o->process_force_sigma,
                  "a process force on the tool you expect (a cut) [N, 1-sigma per axis of b]: its strut flex enters "
                  "the readings' noise (CorrectorOptions::process_force_sigma; default 0: none)");
+  sub.add_flag("--band-limit-inverse", o->band_limit_inverse,
+               "undo the IMU's band limit with a 3-tap FIR designed from the sensor file's filter instead of the "
+               "first-order lead (CorrectorOptions::imu_band_limit_inverse)");
   sub.add_option("--machine", o->machine,
                  "machine file (hexapose commission, docs/formats.md): flex, backlash, IMU calibration and priors "
                  "(default: the nominal model from the drawing)");

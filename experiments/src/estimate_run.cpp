@@ -53,6 +53,9 @@ fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, co
   fusion::CorrectorOptions options;
   options.ekf = fusion::ekfOptionsFromImuModel(setup.imu_model, setup.rate_hz);
   options.imu_delay = fusion::imuGroupDelay(setup.imu_model, setup.rate_hz);
+  if (choices.band_limit_inverse) {
+    options.imu_band_limit_inverse = fusion::imuBandLimitInverse(setup.imu_model, setup.rate_hz);
+  }
   options.accel_range = setup.imu_model.accelerometer.range;
   options.gyro_range = setup.imu_model.gyroscope.range;
   options.machine = choices.machine ? *choices.machine : setup.nominal;

@@ -486,4 +486,8 @@ double imuGroupDelay(const imu::ImuModel& model, double rate_hz) {
   return imu::bandLimitGroupDelay(model.accelerometer, rate_hz);
 }
 
+std::array<double, 3> imuBandLimitInverse(const imu::ImuModel& model, double rate_hz) {
+  return imu::bandLimitInverseFir(model.accelerometer, rate_hz);
+}
+
 }  // namespace hexapose::fusion

@@ -74,6 +74,9 @@ bool CorrectorOptions::isValid(std::string* why) const {
          HEXAPOSE_OPTION_NON_NEGATIVE(frozen_encoder_travel) && HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_position) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(fallback_max_rotation) && HEXAPOSE_OPTION_POSITIVE(fallback_rate) &&
          HEXAPOSE_OPTION_POSITIVE(max_time_gap) && HEXAPOSE_OPTION_IN_RANGE(imu_delay, 0.0, 0.1, "in [0, 0.1) s") &&
+         ((std::isfinite(imu_band_limit_inverse[0]) && std::isfinite(imu_band_limit_inverse[1]) &&
+           std::isfinite(imu_band_limit_inverse[2])) ||
+          detail::optionFailed(why, "imu_band_limit_inverse", "finite", imu_band_limit_inverse[0])) &&
          HEXAPOSE_OPTION_POSITIVE(strut_length_sigma) && HEXAPOSE_OPTION_POSITIVE(max_strut_correction) &&
          HEXAPOSE_OPTION_NON_NEGATIVE(encoder_resolution) && HEXAPOSE_OPTION_NON_NEGATIVE(process_force_sigma) &&
          (process_force_sigma == 0.0 || (machine.flex.enabled() && machine.sag.mass > 0.0) ||
@@ -180,6 +183,8 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   A_accel_ = R_mount * (Mat3::Identity() + model_.imu.accel_scale_misalignment).inverse();
   A_gyro_ = R_mount * (Mat3::Identity() + model_.imu.gyro_scale_misalignment).inverse();
   lead_ = options_.imu_delay + model_.imu.time_offset;
+  const std::array<double, 3>& c = options_.imu_band_limit_inverse;
+  band_limit_inverse_ = c[0] != 0.0 || c[1] != 0.0 || c[2] != 0.0;
   // step() is noexcept, and so is every helper of this file it calls: a helper that loses its
   // noexcept stops the build here (step's callees elsewhere: tests/fusion/outcome_test.cpp)
   static_assert(noexcept(calibrated(last_raw_)));
@@ -192,9 +197,21 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   static_assert(noexcept(clampNorm(g_b_, 0.0)));
 }
 
-imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const noexcept {
-  if (lead_ == 0.0) return sample;
+imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample, bool fresh) const noexcept {
   const double dt = sample.t - last_good_.t;
+  if (band_limit_inverse_ && fresh && dt > 0.0) {
+    // The FIR needs three samples one period apart (its design): else the lead below.
+    const double dt_before = last_good_.t - last_good2_.t;
+    if (dt_before > 0.0 && std::abs(dt - dt_before) <= 0.01 * dt) {
+      const std::array<double, 3>& c = options_.imu_band_limit_inverse;
+      const double k = model_.imu.time_offset / dt;
+      imu::ImuSample s = sample;
+      s.f_i = c[0] * sample.f_i + c[1] * last_good_.f_i + c[2] * last_good2_.f_i + k * (sample.f_i - last_good_.f_i);
+      s.w_i = c[0] * sample.w_i + c[1] * last_good_.w_i + c[2] * last_good2_.w_i + k * (sample.w_i - last_good_.w_i);
+      return s;
+    }
+  }
+  if (lead_ == 0.0) return sample;
   if (!(dt > 0.0)) return sample;
   const double k = lead_ / dt;
   imu::ImuSample s = sample;
@@ -275,6 +292,7 @@ CorrectorStatus PoseCorrector::reset(const imu::ImuSample& sample, const StrutLe
       AnalysisPriors{compliance_sigma, model_.sigma.p_p_cg, model_.sigma.inertia_over_mass, model_.sigma.damping_time});
   last_raw_ = sample;
   last_good_ = sample;
+  last_good2_ = sample;
   last_T_b_p_ = T_b_p;
   last_w_p_ = geometry_.T_p_i.R * (cal.w_i - b.b_g);
   dw_p_.setZero();
@@ -427,9 +445,12 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     raise(&status, CorrectorStatus::ImuSaturated, &out->status_flags);
     q_scale = std::max(q_scale, 100.0);
   }
-  const imu::ImuSample sample = calibrated(leadCompensated(input));
+  const imu::ImuSample sample = calibrated(leadCompensated(input, imu_finite));
   last_raw_ = raw_sample;
-  if (imu_finite) last_good_ = raw_sample;
+  if (imu_finite) {
+    last_good2_ = last_good_;
+    last_good_ = raw_sample;
+  }
 
   // --- frozen encoders: a reading that does not move while its strut is commanded to travel
   StrutLengths lengths = measured_lengths;

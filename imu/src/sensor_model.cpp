@@ -176,4 +176,22 @@ double bandLimitGroupDelay(const SensorModel& model, double rate_hz) {
   return std::max(0.0, samples) / rate_hz;
 }
 
+std::array<double, 3> bandLimitInverseFir(const SensorModel& model, double rate_hz) {
+  if (!(model.band_limit_hz > 0.0) || !(rate_hz > 0.0) || !(model.band_limit_hz < 0.5 * rate_hz))
+    return {1.0, 0.0, 0.0};
+  const Biquad f = butterworthBiquad(model.band_limit_hz, rate_hz);
+  // Moments m_j = sum_n n^j x_n of B = {b0, b1, b2} and A = {1, a1, a2}: x(e^jw) = m0 - j w m1
+  // - w^2 / 2 m2 + O(w^3). G = 1 / H = A / B as a formal series in w: A = G * B gives
+  // A0 = G0 B0, A1 = G1 B0 + G0 B1, A2 = G2 B0 + 2 G1 B1 + G0 B2.
+  const double B0 = f.b0 + f.b1 + f.b2, B1 = f.b1 + 2.0 * f.b2, B2 = f.b1 + 4.0 * f.b2;
+  const double A0 = 1.0 + f.a1 + f.a2, A1 = f.a1 + 2.0 * f.a2, A2 = f.a1 + 4.0 * f.a2;
+  const double G0 = A0 / B0;
+  const double G1 = (A1 - G0 * B1) / B0;
+  const double G2 = (A2 - 2.0 * G1 * B1 - G0 * B2) / B0;
+  // The FIR with these three moments: c0 + c1 + c2 = G0, c1 + 2 c2 = G1, c1 + 4 c2 = G2.
+  const double c2 = 0.5 * (G2 - G1);
+  const double c1 = G1 - 2.0 * c2;
+  return {G0 - c1 - c2, c1, c2};
+}
+
 }  // namespace hexapose::imu

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -72,6 +73,36 @@ TEST(Pipeline, GroupDelayIsTheSensorModelsLag) {
   imu::ImuModel slow;
   slow.accelerometer.band_limit_hz = 5.0;  // f_c << rate: the analog sqrt(2) / (2 pi f_c)
   EXPECT_NEAR(fusion::imuGroupDelay(slow, rate), std::sqrt(2.0) / (2.0 * std::numbers::pi * 5.0), 4.5e-5);  // 0.1 %
+}
+
+TEST(Pipeline, BandLimitInverseUndoesTheBiquadBetterThanTheLead) {
+  // A 40 Hz sinusoid through the MEMS file's band limit (200 Hz at 1 kHz), then compensated:
+  // the 3-tap FIR leaves about 1.1 % of the amplitude (|H C - 1|), the first-order lead 6.1 %.
+  const double rate = 1000.0, f = 40.0, w = 2.0 * std::numbers::pi * f;
+  imu::ImuModel model;
+  model.accelerometer.band_limit_hz = 200.0;
+  imu::Sensor sensor(model.accelerometer, rate, 1);
+  const std::array<double, 3> c = fusion::imuBandLimitInverse(model, rate);
+  const double tau = fusion::imuGroupDelay(model, rate);
+  double y1 = 0.0, y2 = 0.0, fir_max = 0.0, lead_max = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    const double t = k / rate, y = sensor.sample(t, Vec3(std::sin(w * t), 0.0, 0.0)).x();
+    if (k >= 500) {  // the biquad's transient has died out
+      fir_max = std::max(fir_max, std::abs(c[0] * y + c[1] * y1 + c[2] * y2 - std::sin(w * t)));
+      lead_max = std::max(lead_max, std::abs(y + tau * rate * (y - y1) - std::sin(w * t)));
+    }
+    y2 = y1;
+    y1 = y;
+  }
+  EXPECT_GT(lead_max, 0.05);
+  EXPECT_LT(fir_max, 0.015);
+  EXPECT_NEAR(c[0] + c[1] + c[2], 1.0, 1e-12);  // DC gain 1
+  // without a band limit (or at Nyquist: no filter) the FIR is the identity
+  const std::array<double, 3> identity{1.0, 0.0, 0.0};
+  EXPECT_EQ(fusion::imuBandLimitInverse(imu::ImuModel{}, rate), identity);
+  imu::ImuModel nyquist;
+  nyquist.accelerometer.band_limit_hz = 500.0;
+  EXPECT_EQ(fusion::imuBandLimitInverse(nyquist, rate), identity);
 }
 
 TEST(Pipeline, TooFewSamplesAreRefused) {

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <limits>
 #include <random>
 
 #include "alloc_counter.hpp"
@@ -134,6 +136,7 @@ TEST(PoseCorrector, StepAllocatesNothing) {
   fusion::CorrectorOptions options;  // every optional stage on
   options.compliance = {60.0, 1.5e7};
   options.imu_delay = 1e-3;
+  options.imu_band_limit_inverse = {2.93, -2.89, 0.96};
   fusion::PoseCorrector corrector(g, options);
   const double t0 = 0.25;
   ASSERT_EQ(corrector.reset(imu::exactImuSample(t0, traj.motion(t0), mount, g_b), inverseKinematics(g, traj.pose(t0)),
@@ -149,6 +152,47 @@ TEST(PoseCorrector, StepAllocatesNothing) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_EQ(test::allocationCount() - before, 0u);
   EXPECT_EQ(status, fusion::CorrectorStatus::Ok);
+}
+
+TEST(PoseCorrector, BandLimitInverseKeepsTwoSamplesAndFallsBackToTheLead) {
+  // The lead x + tau (x - x_prev) / dt written as the FIR {1 + tau / dt, -tau / dt, 0} must
+  // step exactly as the lead does (the FIR sees the right samples), through a NaN IMU sample
+  // and a missed sample (where the FIR falls back to the lead); a real inverse FIR changes
+  // the steps.
+  const Geometry g = defaultMachineToolGeometry();
+  const Vec3 g_b = imu::gravityInBase(g.site.latitude_rad, g.site.height_m);
+  test::AnalyticTrajectory traj;
+  traj.T0 = g.T_b_p_home;
+  const imu::ImuMount mount{g.T_p_i.R, g.T_p_i.p};
+  const double dt = 1e-3, tau = 0.97e-3;
+  fusion::CorrectorOptions lead;
+  lead.imu_delay = tau;
+  fusion::CorrectorOptions as_fir = lead;
+  as_fir.imu_band_limit_inverse = {1.0 + tau / dt, -tau / dt, 0.0};
+  fusion::CorrectorOptions inverse = lead;
+  inverse.imu_band_limit_inverse = {2.93, -2.89, 0.96};
+  fusion::PoseCorrector with_lead(g, lead), with_fir(g, as_fir), with_inverse(g, inverse);
+  const std::array<fusion::PoseCorrector*, 3> correctors{&with_lead, &with_fir, &with_inverse};
+  const double t0 = 0.25;
+  for (fusion::PoseCorrector* c : correctors) {
+    ASSERT_EQ(c->reset(imu::exactImuSample(t0, traj.motion(t0), mount, g_b), inverseKinematics(g, traj.pose(t0)),
+                       g.T_b_p_home),
+              fusion::CorrectorStatus::Ok);
+  }
+  double fir_vs_lead = 0.0, inverse_vs_lead = 0.0;
+  for (int k = 1; k <= 120; ++k) {
+    if (k == 60) continue;  // a missed sample
+    const double t = t0 + k * dt;
+    imu::ImuSample s = imu::exactImuSample(t, traj.motion(t), mount, g_b);
+    if (k == 30) s.f_i.x() = std::numeric_limits<double>::quiet_NaN();
+    const StrutLengths l = inverseKinematics(g, traj.pose(t));
+    std::array<fusion::CorrectorOutput, 3> out;
+    for (std::size_t i = 0; i < correctors.size(); ++i) correctors[i]->step(s, l, traj.pose(t), &out[i]);
+    fir_vs_lead = std::max(fir_vs_lead, (out[1].T_b_p_fused.p - out[0].T_b_p_fused.p).norm());
+    inverse_vs_lead = std::max(inverse_vs_lead, (out[2].T_b_p_fused.p - out[0].T_b_p_fused.p).norm());
+  }
+  EXPECT_LT(fir_vs_lead, 1e-12);
+  EXPECT_GT(inverse_vs_lead, 1e-10);
 }
 
 TEST(PoseCorrector, BadInputsGiveAStatus) {

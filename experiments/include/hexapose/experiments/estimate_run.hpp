@@ -75,6 +75,7 @@ struct EstimateChoices {
   double strut_sigma = 0.0;  ///< [m]; 0: resolution / sqrt(12) with the flex model, the default without
   bool smooth = false;       ///< keep the filter's priors for the smoother (CorrectorOptions::keep_filter_prior)
   double process_force_sigma = 0.0;  ///< [N] CorrectorOptions::process_force_sigma; 0: none
+  bool band_limit_inverse = false;   ///< CorrectorOptions::imu_band_limit_inverse from the sensor's band limit
 };
 
 /// The corrector options of an estimate: EKF noise and the IMU group delay from the IMU

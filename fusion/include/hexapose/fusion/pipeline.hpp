@@ -189,4 +189,8 @@ EkfOptions ekfOptionsFromImuModel(const imu::ImuModel& model, double rate_hz);
 /// (imu::bandLimitGroupDelay), the value for CorrectorOptions::imu_delay.
 double imuGroupDelay(const imu::ImuModel& model, double rate_hz);
 
+/// The 3-tap FIR that undoes the accelerometer's band limit (imu::bandLimitInverseFir), the
+/// value for CorrectorOptions::imu_band_limit_inverse.
+std::array<double, 3> imuBandLimitInverse(const imu::ImuModel& model, double rate_hz);
+
 }  // namespace hexapose::fusion

@@ -17,6 +17,7 @@
 ///   5. pose error xi with T_fused = T_commanded * Exp(xi) (right perturbation, pose.hpp);
 ///   6. strut corrections dl = IK(T_commanded * Exp(-xi)) - IK(T_commanded), clamped.
 /// step() allocates nothing, throws nothing and logs nothing.
+#include <array>
 #include <cstdint>
 #include <string>
 
@@ -152,6 +153,13 @@ struct CorrectorOptions {
   /// and the compliance model see the motion of now, not of `delay` ago. A 2nd-order
   /// Butterworth at f_c delays by sqrt(2) / (2 pi f_c) (fusion::imuGroupDelay). 0 = off.
   double imu_delay = 0.0;
+  /// A causal FIR c0 + c1 z^-1 + c2 z^-2 applied to each IMU sample in place of the lead of
+  /// imu_delay (fusion::imuBandLimitInverse: the band limit's inverse through second order in
+  /// frequency, 0.5 % gain error at 40 Hz for 200 Hz at 1 kHz where the lead leaves 5.8 %).
+  /// Designed for the sensor's fixed rate: a sample after a gap, a non-finite one, or one of
+  /// the first two after reset takes the lead of imu_delay instead. The machine's time_offset
+  /// is still led first-order on top. All zero (the default) = off.
+  std::array<double, 3> imu_band_limit_inverse = {0.0, 0.0, 0.0};
   /// 1-sigma of each encoder reading against the machine model's prediction [m]: the
   /// encoder's resolution / sqrt(12) when the flex model is on; without one, the unmodelled
   /// flex too (the default).
@@ -329,7 +337,8 @@ class PoseCorrector {
   /// The play operator of strut k for a motor step [m]: true while the strut is inside its dead band.
   bool playBacklash(int k, double motor_step) noexcept;
   Pose platformFromImu(const imu::NavState& x) const noexcept;
-  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const noexcept;
+  /// `fresh`: the sample is the IMU's (not the held last good one a non-finite sample is replaced by).
+  imu::ImuSample leadCompensated(const imu::ImuSample& sample, bool fresh = true) const noexcept;
   imu::ImuSample calibrated(const imu::ImuSample& sample) const noexcept;
   void fillHeld(CorrectorOutput* out) const noexcept;
   bool filterMoreCertain(const Mat66& J, const StrutLengths& variance, const StrutLengths& dynamic_flex) const noexcept;
@@ -347,7 +356,9 @@ class PoseCorrector {
   Pose last_T_fk_;                ///< last converged encoder FK
   Vec3 v_b_i_fk_ = Vec3::Zero();  ///< IMU velocity from the last two converged encoder FKs [m/s]
   imu::ImuSample last_raw_, last_good_;
-  double period_ = 0.0;  ///< nominal sample period, from the first step [s]
+  imu::ImuSample last_good2_;        ///< the good sample before last_good_ (imu_band_limit_inverse)
+  bool band_limit_inverse_ = false;  ///< imu_band_limit_inverse is not all zero
+  double period_ = 0.0;              ///< nominal sample period, from the first step [s]
   Vec3 last_w_p_ = Vec3::Zero(), dw_p_ = Vec3::Zero();
   Vec3 last_a_i_ = Vec3::Zero(), accel_rate_ = Vec3::Zero();  ///< kinematic acceleration in i and its rate
   /// The commanded attitude's last value, rate and (low-passed) angular acceleration in p.

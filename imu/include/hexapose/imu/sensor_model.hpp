@@ -82,6 +82,18 @@ SensorModel idealSensor(int axes = 3);
 /// f_c = rate / 2 and without a band limit. A filter can undo it with a lead.
 double bandLimitGroupDelay(const SensorModel& model, double rate_hz);
 
+/// A causal 3-tap FIR c0 + c1 z^-1 + c2 z^-2 that undoes the model's band limit as Sensor
+/// samples it at rate_hz: its response matches 1 / H(e^jw) of the bilinear biquad through
+/// second order in w (DC gain 1, the biquad's group delay as an advance, its curvature).
+/// The exact inverse is unusable (the biquad's double zero at z = -1 becomes a double pole).
+/// Without a band limit (or at f_c >= rate / 2): {1, 0, 0}.
+/// 200 Hz at 1 kHz (config/sensors/mems-industrial.yaml): c = {2.933, -2.894, 0.960}; the
+/// residual of H C at 40 Hz is 0.51 % in gain and +0.58 deg (|HC - 1| = 1.1 %), against
+/// 5.8 % and -1.0 deg (6.1 %) for the first-order lead x + tau (x - x_prev) with tau the
+/// group delay; white noise added after the filter is amplified by sum c_k^2 = 17.9
+/// (the lead: 4.84), 2.9 % gain error at 60 Hz, 16 % at 100 Hz (the lead: 12 %, 29 %).
+std::array<double, 3> bandLimitInverseFir(const SensorModel& model, double rate_hz);
+
 /// A running sensor: the model plus its state (random generator, slow biases, filter).
 /// sample() allocates nothing and throws nothing.
 class Sensor {
