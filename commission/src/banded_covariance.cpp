@@ -6,7 +6,6 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <thread>
 #include <unordered_map>
 
 #include "banded_normal.hpp"
@@ -23,8 +22,8 @@ bool fail(std::string* why, const std::string& message) {
 /// on P columns, a range of them per thread.
 void backSubstitute(NormalEquations& h, int threads) {
   const int n = h.n, bw = h.bandwidth, P = h.P;
-  auto columns = [&](int c0, int c1) {
-    const int w = c1 - c0;
+  auto columns = [&](int, long c0, long c1) {
+    const long w = c1 - c0;
     for (int j = n - 1; j >= 0; --j) {
       auto Xj = h.B.block(6L * j, c0, 6, w);
       const int reach = std::min(bw, n - 1 - j);
@@ -32,11 +31,7 @@ void backSubstitute(NormalEquations& h, int threads) {
       h.a(j, 0).triangularView<Eigen::Lower>().transpose().solveInPlace(Xj);
     }
   };
-  const int T = std::clamp(threads, 1, std::max(1, P / 8));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < T; ++t) pool.emplace_back(columns, P * t / T, P * (t + 1) / T);
-  columns(0, P / T);
-  for (std::thread& th : pool) th.join();
+  forEachPart(P, std::clamp(threads, 1, std::max(1, P / 8)), columns);
 }
 
 /// Delta of bandedCovariance's derivation (P x P) for the correlated rows, with h factored and
@@ -99,12 +94,10 @@ bool correlatedExcess(const BandedLayout& L, const NormalEquations& h, const Cor
         out.middleCols(static_cast<long>(i - b0) * rows, rows) = e.sqrt_rho1 * Mt.transpose();
       }
     };
-    const int T = std::clamp(threads, 1, static_cast<int>(b1 - b0));
-    std::vector<std::thread> pool;
-    for (int t = 1; t < T; ++t)
-      pool.emplace_back(part, b0 + (b1 - b0) * t / T, b0 + (b1 - b0) * (t + 1) / T, &errors[static_cast<size_t>(t)]);
-    part(b0, b0 + (b1 - b0) / T, &errors[0]);
-    for (std::thread& th : pool) th.join();
+    forEachPart(static_cast<long>(b1 - b0), std::clamp(threads, 1, static_cast<int>(b1 - b0)),
+                [&](int t, long i0, long i1) {
+                  part(b0 + static_cast<size_t>(i0), b0 + static_cast<size_t>(i1), &errors[static_cast<size_t>(t)]);
+                });
     for (const std::string& e : errors)
       if (!e.empty()) return fail(why, e);
     return true;

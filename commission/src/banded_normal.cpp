@@ -485,8 +485,8 @@ bool factorChain(NormalEquations* hp, int threads, std::string* why, double* min
   if (P == 0) return true;
   // The border, a range of its columns per thread: U^T V = B (B becomes V); then, once every
   // column is done (the product reads B's rows whole), C(:, cols) -= V^T V(:, cols).
-  auto substitute = [&](int c0, int c1) {
-    const int w = c1 - c0;
+  auto substitute = [&](int, long c0, long c1) {
+    const long w = c1 - c0;
     for (int j = 0; j < n; ++j) {
       auto V = h.B.block(6L * j, c0, 6, w);
       h.a(j, 0).triangularView<Eigen::Lower>().solveInPlace(V);
@@ -495,17 +495,12 @@ bool factorChain(NormalEquations* hp, int threads, std::string* why, double* min
         h.B.block(6L * (j + d), c0, 6, w).noalias() -= h.a(j, d).transpose().lazyProduct(V);
     }
   };
-  auto schur = [&](int c0, int c1) {
+  auto schur = [&](int, long c0, long c1) {
     h.C.middleCols(c0, c1 - c0).noalias() -= h.B.transpose() * h.B.middleCols(c0, c1 - c0);
   };
   const int T = std::clamp(threads, 1, std::max(1, P / 8));
-  auto range = [&](int t) { return std::pair<int, int>(P * t / T, P * (t + 1) / T); };
-  for (auto step : {std::function<void(int, int)>(substitute), std::function<void(int, int)>(schur)}) {
-    std::vector<std::thread> pool;
-    for (int t = 1; t < T; ++t) pool.emplace_back(step, range(t).first, range(t).second);
-    step(range(0).first, range(0).second);
-    for (std::thread& th : pool) th.join();
-  }
+  forEachPart(P, T, substitute);
+  forEachPart(P, T, schur);
   return true;
 }
 

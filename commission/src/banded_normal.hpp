@@ -25,6 +25,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace hexapose::commission::detail {
@@ -88,6 +89,18 @@ struct NormalEquations {
 /// with `out` not null, g and H (else only `cost`). False with `why` when a cost function
 /// fails or returns a non-finite value.
 bool evaluateBanded(const BandedLayout& layout, int threads, NormalEquations* out, double* cost, std::string* why);
+
+/// Runs body(part, begin, end) on `parts` contiguous pieces of [0, n), piece t = [n t / parts,
+/// n (t + 1) / parts): piece 0 on the calling thread, each other on a thread of its own;
+/// returns when all are done. The split of the Schur complement's columns, the covariance's
+/// back substitution and its residual influences.
+template <class Body>
+void forEachPart(long n, int parts, const Body& body) {
+  std::vector<std::thread> pool;
+  for (int t = 1; t < parts; ++t) pool.emplace_back(body, t, n * t / parts, n * (t + 1) / parts);
+  body(0, 0L, n / parts);
+  for (std::thread& th : pool) th.join();
+}
 
 /// Buffers of one residual block's evaluation (evaluateResidual; reused block after block).
 struct ResidualEvaluation {

@@ -335,7 +335,9 @@ TEST(BandedCovariance, ARestIsOneErrorHoweverLong) {
     EXPECT_NEAR(cov.white_tangent(0, 0), 1.0 / info, 1e-12 / info) << N;
     const double standing = (static_cast<double>(N) * N + 1.0 / (p * p)) / (info * info);
     EXPECT_NEAR(cov.tangent(0, 0), standing, 1e-12 * standing) << N;
-    if (N >= 100) EXPECT_GT(cov.tangent(0, 0), 0.9) << N;  // about one reading's variance, not 1 / N
+    if (N >= 100) {
+      EXPECT_GT(cov.tangent(0, 0), 0.9) << N;  // about one reading's variance, not 1 / N
+    }
     rest.rho.assign(static_cast<size_t>(N), 0.0);
     ASSERT_TRUE(bandedCovariance(problem, chain, {b.data()}, opt, &cov, &why, nullptr, &rest)) << why;
     EXPECT_NEAR(cov.tangent(0, 0), cov.white_tangent(0, 0), 1e-12 / info) << N;
