@@ -5,6 +5,7 @@
 #include "hexapose/c_api.h"
 
 #include <sys/stat.h>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -147,6 +148,18 @@ hexapose_status createCorrector(const hexapose_geometry* geometry, const char* m
     hexapose_corrector_options_default(&c);
   }
   hexapose::fusion::CorrectorOptions o = correctorOptionsFrom(c);
+  if (c.band_limit_inverse != 0) {
+    if (!(c.imu_band_limit_hz >= 0.0) || !std::isfinite(c.imu_band_limit_hz) || !(c.imu_rate_hz >= 0.0) ||
+        !std::isfinite(c.imu_rate_hz) || (c.imu_band_limit_hz > 0.0 && !(c.imu_rate_hz > 0.0))) {
+      return fail(HEXAPOSE_ERROR_INVALID_ARGUMENT,
+                  "corrector options: band_limit_inverse needs imu_band_limit_hz >= 0 and, with a band limit, "
+                  "imu_rate_hz > 0 (hexapose_corrector_options_from_sensor sets both)");
+    }
+    // estimate's derivation (experiments::estimateCorrectorOptions): the FIR of the sensor's band limit at its rate
+    hexapose::imu::ImuModel model;
+    model.accelerometer.band_limit_hz = c.imu_band_limit_hz;
+    o.imu_band_limit_inverse = hexapose::fusion::imuBandLimitInverse(model, c.imu_rate_hz);
+  }
   if (machine_yaml_path != nullptr) o.machine = hexapose::io::loadMachine(machine_yaml_path);
   // estimate's derivation (experiments::estimateCorrectorOptions): the sigma, then the gyro test that uses it
   hexapose::fusion::deriveEncoderNoise(geometry->geometry, o.machine.encoder_resolution, c.strut_length_sigma, &o);
@@ -312,6 +325,9 @@ void hexapose_corrector_options_default(hexapose_corrector_options* options) {
   options->accel_range = d.accel_range;
   options->gyro_range = d.gyro_range;
   options->process_force_sigma = d.process_force_sigma;
+  options->imu_band_limit_hz = 0.0;  // no sensor: an ideal IMU (hexapose_corrector_options_from_sensor)
+  options->imu_rate_hz = 0.0;
+  options->band_limit_inverse = 0;
 }
 
 hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_path, double rate_hz,
@@ -340,6 +356,8 @@ hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_p
     options->imu_delay = hexapose::fusion::imuGroupDelay(sensor.imu, rate_hz);
     options->accel_range = sensor.imu.accelerometer.range;
     options->gyro_range = sensor.imu.gyroscope.range;
+    options->imu_band_limit_hz = sensor.imu.accelerometer.band_limit_hz;
+    options->imu_rate_hz = rate_hz;
     return HEXAPOSE_OK;
   });
 }

@@ -271,3 +271,49 @@ TEST(CApi, ProcessForceSigmaReachesTheCorrector) {
 }
 
 }  // namespace
+
+// The band-limit inverse reaches the corrector through the options struct's flag: the C API
+// designs the FIR from the sensor file's band limit at its rate as `hexapose estimate
+// --band-limit-inverse` does (experiments::estimateCorrectorOptions), the same steps bit for
+// bit; off, the steps are today's (estimate without the flag); on and off differ.
+TEST(CApi, BandLimitInverseReachesTheCorrector) {
+  const Geometry geometry = defaultMachineToolGeometry();
+  const std::string sensor = HEXAPOSE_SOURCE_DIR "/config/sensors/mems-industrial.yaml";  // 200 Hz band limit
+  const double rate = 1000.0;
+  experiments::EstimateChoices choices;
+  const experiments::EstimateSetup setup = experiments::recordedSetup(geometry, io::loadSixAxisImu(sensor), rate);
+  const fusion::CorrectorOptions off_options = experiments::estimateCorrectorOptions(setup, choices);
+  choices.band_limit_inverse = true;
+  const fusion::CorrectorOptions on_options = experiments::estimateCorrectorOptions(setup, choices);
+  ASSERT_NE(on_options.imu_band_limit_inverse, off_options.imu_band_limit_inverse) << "the sensor has a band limit";
+
+  hexapose_corrector_options options;
+  hexapose_corrector_options_default(&options);
+  EXPECT_EQ(options.band_limit_inverse, 0) << "off by default";
+  ASSERT_EQ(hexapose_corrector_options_from_sensor(sensor.c_str(), rate, &options), HEXAPOSE_OK);
+  hexapose_geometry* g = nullptr;
+  ASSERT_EQ(hexapose_geometry_default(&g), HEXAPOSE_OK);
+  hexapose_corrector* off = nullptr;
+  ASSERT_EQ(hexapose_corrector_create(g, &options, &off), HEXAPOSE_OK) << hexapose_last_error_message();
+  options.band_limit_inverse = 1;
+  hexapose_corrector* on = nullptr;
+  ASSERT_EQ(hexapose_corrector_create(g, &options, &on), HEXAPOSE_OK) << hexapose_last_error_message();
+
+  fusion::PoseCorrector on_reference(geometry, on_options), off_reference(geometry, off_options);
+  expectSameSteps(on, &on_reference, geometry, 100, 3e-7);
+  expectSameSteps(off, &off_reference, geometry, 100, 3e-7);
+  // ... and the FIR changes the steps (a test that could see it missing).
+  fusion::PoseCorrector other(geometry, off_options);
+  EXPECT_GT(stepBoth(on, &other, geometry, 100, 3e-7), 0.0);
+  hexapose_corrector_free(on);
+  hexapose_corrector_free(off);
+
+  // A band limit without the rate it was sampled at cannot be inverted: refused by name.
+  options.imu_rate_hz = 0.0;
+  hexapose_corrector* c = nullptr;
+  EXPECT_EQ(hexapose_corrector_create(g, &options, &c), HEXAPOSE_ERROR_INVALID_ARGUMENT);
+  EXPECT_EQ(c, nullptr);
+  EXPECT_NE(std::string(hexapose_last_error_message()).find("band_limit_inverse"), std::string::npos)
+      << hexapose_last_error_message();
+  hexapose_geometry_free(g);
+}

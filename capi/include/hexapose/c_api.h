@@ -154,11 +154,23 @@ typedef struct hexapose_corrector_options {
   /// A process force on the tool (a cut) [N, 1-sigma per axis of b]: its strut flex enters the
   /// readings' noise (needs a machine file's flex model); 0 (the default): none.
   double process_force_sigma;
+  /// The accelerometer's band limit as the sensor file states it [Hz] (its -3 dB frequency; 0:
+  /// none) and the IMU rate the noise terms were derived for [Hz] (0: none given): what
+  /// band_limit_inverse designs its FIR from. hexapose_corrector_options_from_sensor sets both.
+  double imu_band_limit_hz;
+  double imu_rate_hz;
+  /// Nonzero: each IMU sample passes through the FIR that undoes the sensor's band limit
+  /// (fusion::imuBandLimitInverse of imu_band_limit_hz at imu_rate_hz, designed by
+  /// hexapose_corrector_create) in place of imu_delay's first-order lead, as `hexapose estimate
+  /// --band-limit-inverse` (CorrectorOptions::imu_band_limit_inverse); without a band limit the
+  /// FIR is the identity. 0 (the default): off.
+  int band_limit_inverse;
 } hexapose_corrector_options;
 
 void hexapose_corrector_options_default(hexapose_corrector_options* options);
-/// Sets the EKF noise terms, imu_delay and the IMU ranges from a six-axis sensor YAML at
-/// `rate_hz` [Hz], as `hexapose estimate --sensor` does; other fields are left as they are.
+/// Sets the EKF noise terms, imu_delay, the IMU ranges, imu_band_limit_hz and imu_rate_hz from
+/// a six-axis sensor YAML at `rate_hz` [Hz], as `hexapose estimate --sensor` does; other fields
+/// (band_limit_inverse among them) are left as they are.
 hexapose_status hexapose_corrector_options_from_sensor(const char* sensor_yaml_path, double rate_hz,
                                                        hexapose_corrector_options* options);
 
