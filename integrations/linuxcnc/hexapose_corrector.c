@@ -4,7 +4,7 @@
  * joint (strut length) feedbacks and the commanded pose in; the fused platform pose, the six
  * strut corrections, the status and the FK iterations out.
  *
- *   loadrt hexapose_corrector geometry=hexapod.yaml [sensor=imu.yaml rate_hz=1000]
+ *   loadrt hexapose_corrector geometry=hexapod.yaml [sensor=imu.yaml rate_hz=1000 [band_limit_inverse=1]]
  *          [machine=machine.yaml [process_force_sigma=25]] [length_scale=1000] [angle_scale=57.29577951308232]
  *   addf hexapose-corrector.update servo-thread
  *
@@ -43,6 +43,8 @@ HEXAPOSE_MP_STRING(geometry, "", "hexapod geometry YAML (default: hexapose's mac
 HEXAPOSE_MP_STRING(sensor, "",
                    "six-axis IMU sensor YAML for the EKF noise and filter delay (default: library defaults)");
 HEXAPOSE_MP_STRING(rate_hz, "1000", "IMU sample rate for the sensor file's noise terms [Hz]");
+HEXAPOSE_MP_STRING(band_limit_inverse, "0",
+                   "1: undo the sensor's band limit by its inverse FIR, not a first-order lead (needs sensor=)");
 HEXAPOSE_MP_STRING(machine, "", "machine.yaml from hexapose commission (optional)");
 HEXAPOSE_MP_STRING(process_force_sigma, "0",
                    "a process force on the tool while cutting [N, 1-sigma per axis of b; needs machine=]");
@@ -158,6 +160,14 @@ static int loadCorrector(void) {
     rtapi_print_msg(RTAPI_MSG_ERR,
                     "hexapose_corrector: parameter process_force_sigma: expected a number >= 0 N, got '%s'\n",
                     process_force_sigma);
+    hexapose_geometry_free(g);
+    return -EINVAL;
+  }
+  if (!hexapose_parse_flag(band_limit_inverse, &options.band_limit_inverse) ||
+      (options.band_limit_inverse && (sensor == NULL || *sensor == '\0'))) {
+    rtapi_print_msg(RTAPI_MSG_ERR,
+                    "hexapose_corrector: parameter band_limit_inverse: expected 0 or 1 (1 needs sensor=), got '%s'\n",
+                    band_limit_inverse);
     hexapose_geometry_free(g);
     return -EINVAL;
   }

@@ -29,6 +29,13 @@ static inline int hexapose_parse_non_negative(const char* text, double* value) {
   return 1;
 }
 
+/* An on/off module parameter: "0" or "1"; returns 0 and leaves *value when the text is neither. */
+static inline int hexapose_parse_flag(const char* text, int* value) {
+  if (text == NULL || (text[0] != '0' && text[0] != '1') || text[1] != '\0') return 0;
+  *value = text[0] == '1';
+  return 1;
+}
+
 /* Parses a positive, finite scale such as "1000" (machine units per metre); 0 on error. */
 static inline double hexapose_parse_scale(const char* text) {
   double value = 0.0;

@@ -5,6 +5,7 @@
 //     the component's units, %.17g) from a simulate record; commanded strut lengths become
 //     commanded poses by FK (each row seeded by the previous), as a controller knows them.
 //   hal_replay compare STREAM.txt SAMPLED.txt GEOMETRY.yaml SENSOR.yaml|- RATE_HZ LENGTH_SCALE ANGLE_SCALE PERIOD_NS
+//              [BAND_LIMIT_INVERSE (0|1, the component's band_limit_inverse=; default 0)]
 //     runs the same C API calls the component makes on each stream row (reset on the first
 //     cycle, then step, t = cycle * period) and compares them with what halsampler captured:
 //     corrections and fused pose within 1e-9 m / 1e-9 rad, status and FK iterations equal,
@@ -151,7 +152,7 @@ double tscHz() {
   return static_cast<double>(t1 - t0) / ((b.tv_sec - a.tv_sec) + (b.tv_nsec - a.tv_nsec) * 1e-9);
 }
 
-int compare(char** argv) {
+int compare(int argc, char** argv) {
   const auto in = readTable(argv[2]), sampled = readTable(argv[3]);
   hexapose_geometry* g = loadGeometry(argv[4]);
   const std::string sensor = argv[5];
@@ -162,6 +163,7 @@ int compare(char** argv) {
   if (sensor != "-" && hexapose_corrector_options_from_sensor(sensor.c_str(), rate, &options) != HEXAPOSE_OK) {
     die(hexapose_last_error_message());
   }
+  options.band_limit_inverse = argc > 10 ? std::atoi(argv[10]) : 0;
   hexapose_corrector* c = nullptr;
   if (hexapose_corrector_create(g, &options, &c) != HEXAPOSE_OK) die(hexapose_last_error_message());
   if (sampled.size() < in.size()) {
@@ -308,13 +310,14 @@ int compareEstimate(char** argv) {
 int main(int argc, char** argv) {
   const std::string command = argc > 1 ? argv[1] : "";
   if (command == "stream" && argc == 10) return stream(argv);
-  if (command == "compare" && argc == 10) return compare(argv);
+  if (command == "compare" && (argc == 10 || argc == 11)) return compare(argc, argv);
   if (command == "compare-estimate" && argc == 6) return compareEstimate(argv);
   std::fprintf(
       stderr,
       "usage: hal_replay stream IMU.csv ENCODERS.csv COMMANDED.csv GEOMETRY.yaml LENGTH_SCALE ANGLE_SCALE ROWS "
       "OUT.txt\n       hal_replay compare STREAM.txt SAMPLED.txt GEOMETRY.yaml SENSOR.yaml|- RATE_HZ "
-      "LENGTH_SCALE ANGLE_SCALE PERIOD_NS\n       hal_replay compare-estimate SAMPLED.txt ESTIMATE.csv LENGTH_SCALE "
+      "LENGTH_SCALE ANGLE_SCALE PERIOD_NS [BAND_LIMIT_INVERSE]\n       hal_replay compare-estimate SAMPLED.txt "
+      "ESTIMATE.csv LENGTH_SCALE "
       "ANGLE_SCALE\n");
   return 2;
 }

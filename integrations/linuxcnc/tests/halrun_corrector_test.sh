@@ -2,12 +2,15 @@
 # SPDX-License-Identifier: GPL-2.0-or-later
 # A real halrun session with hexapose_corrector (ctest label linuxcnc):
 #   1. loading with a missing and with an invalid geometry file fails at load time, naming the
-#      file (and the key), and the session goes on;
+#      file (and the key), and so do a negative process_force_sigma and a band_limit_inverse
+#      that is not 0 or 1 (or 1 without a sensor), naming the parameter; the session goes on;
 #   2. threads at 1 kHz run streamer -> hexapose_corrector -> sampler over a `hexapose simulate`
 #      record (hexapod-100mm, 2000 cycles); hal_replay compares every captured sample with the
 #      same C API calls made on the same record (corrections and fused pose within 1e-9 m and
 #      1e-9 rad, status and FK iterations equal) and prints the thread function time p99; the
-#      capture is also compared with `hexapose estimate` on the same files (estimate.csv);
+#      capture is also compared with `hexapose estimate` on the same files (estimate.csv); the
+#      component runs with band_limit_inverse=1 (the replay and estimate with it too:
+#      --band-limit-inverse), so the parameter is accepted and reaches the corrector;
 # The component is copied into LinuxCNC's module directory (rtapi_app loads modules from there
 # only); exit code 77 (skipped) when that directory is not writable.
 #   3. hexaposekins loads in the same session where genhexkins would (loadrt), with its pins.
@@ -19,6 +22,7 @@ length_scale=1e9   # nm: halsampler prints 6 decimals, so the capture resolves 1
 angle_scale=1e9    # nrad
 geometry=$src/config/hexapods/machine-tool.yaml
 sensor=$src/config/sensors/mems-industrial.yaml
+band_limit_inverse=1   # the component, the replay and estimate all undo the sensor's 200 Hz band limit
 
 if [ ! -w "$moddir" ]; then
   echo "SKIP: $moddir is not writable; install hexapose_corrector.so there to run this test"
@@ -47,7 +51,9 @@ chmod +x "$work/feed.sh" "$work/capture.sh"
   echo "loadrt hexapose_corrector geometry=$work/missing.yaml"
   echo "loadrt hexapose_corrector geometry=$work/bad-geometry.yaml"
   echo "loadrt hexapose_corrector geometry=$geometry process_force_sigma=-3"
-  echo "loadrt hexapose_corrector geometry=$geometry sensor=$sensor rate_hz=1000 length_scale=$length_scale angle_scale=$angle_scale"
+  echo "loadrt hexapose_corrector geometry=$geometry sensor=$sensor band_limit_inverse=yes"
+  echo "loadrt hexapose_corrector geometry=$geometry band_limit_inverse=1"
+  echo "loadrt hexapose_corrector geometry=$geometry sensor=$sensor rate_hz=1000 band_limit_inverse=$band_limit_inverse length_scale=$length_scale angle_scale=$angle_scale"
   echo "loadrt threads name1=servo period1=1000000"
   echo "loadrt streamer depth=$((rows + 16)) cfg=ffffffffffffffffff"
   echo "loadrt sampler depth=$((rows + 16)) cfg=ffffffffffffsss"
@@ -73,7 +79,7 @@ chmod +x "$work/feed.sh" "$work/capture.sh"
   fi
   echo "show param hexapose-corrector.update"
 } > "$work/session.hal"
-# -k: keep going after the three failing loads (that the session stays usable is the point)
+# -k: keep going after the five failing loads (that the session stays usable is the point)
 timeout 240 halrun -k -f "$work/session.hal" > "$work/halrun.log" 2>&1 || true
 grep -v "fallback_uid" "$work/halrun.log" | sed 's/^/halrun: /' | head -40
 
@@ -87,6 +93,12 @@ fi
 if ! grep -q "hexapose_corrector: parameter process_force_sigma: expected a number >= 0 N, got '-3'" "$work/halrun.log"; then
   echo "FAIL: a negative process_force_sigma is not refused by name"; status=1
 fi
+if ! grep -q "hexapose_corrector: parameter band_limit_inverse: expected 0 or 1 (1 needs sensor=), got 'yes'" "$work/halrun.log"; then
+  echo "FAIL: band_limit_inverse=yes is not refused by name"; status=1
+fi
+if ! grep -q "hexapose_corrector: parameter band_limit_inverse: expected 0 or 1 (1 needs sensor=), got '1'" "$work/halrun.log"; then
+  echo "FAIL: band_limit_inverse=1 without sensor= is not refused by name"; status=1
+fi
 if [ ! -s "$work/sampled.txt" ]; then
   echo "FAIL: nothing captured (the session did not stay usable after the failed loads?)"; exit 1
 fi
@@ -94,8 +106,8 @@ if [ -n "$kins" ] && ! grep -q "hexaposekins.last-iterations" "$work/halrun.log"
   echo "FAIL: hexaposekins did not load in halrun"; status=1
 fi
 "$replay" compare "$work/stream.txt" "$work/sampled.txt" "$geometry" "$sensor" 1000 $length_scale $angle_scale 1000000 \
-  || status=1
+  $band_limit_inverse || status=1
 "$hexapose" estimate --imu "$run/imu.csv" --encoders "$run/encoders.csv" --commanded "$run/commanded.csv" \
-  --sensor "$sensor" --geometry "$geometry" --out "$work/est" > "$work/estimate.log" || { cat "$work/estimate.log"; status=1; }
+  --sensor "$sensor" --geometry "$geometry" $([ "$band_limit_inverse" = 1 ] && echo --band-limit-inverse) --out "$work/est" > "$work/estimate.log" || { cat "$work/estimate.log"; status=1; }
 "$replay" compare-estimate "$work/sampled.txt" "$work/est/estimate.csv" $length_scale $angle_scale || status=1
 exit $status
