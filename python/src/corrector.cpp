@@ -1,6 +1,11 @@
 // Bindings of the controller API: the sensor model (read by the io reader), the corrector's
 // options (derived from a sensor as `hexapose estimate` derives them) and PoseCorrector.
+#include <pybind11/stl.h>  // std::array <-> list (imu_band_limit_inverse), whatever its length
+
+#include <optional>
+
 #include "convert.hpp"
+#include "hexapose/experiments/estimate_run.hpp"
 #include "hexapose/fusion/machine_model.hpp"
 #include "hexapose/fusion/pipeline.hpp"
 #include "hexapose/fusion/pose_corrector.hpp"
@@ -35,15 +40,36 @@ Vec3 vec3From(const py::handle& object, const char* what) {
   return Vec3(a.data()[0], a.data()[1], a.data()[2]);
 }
 
-fusion::CorrectorOptions forSensor(const io::SensorConfig& sensor, double rate_hz) {
+const imu::ImuModel& sixAxisImu(const io::SensorConfig& sensor, double rate_hz, const char* function) {
   if (!sensor.six_axis) throw py::value_error(sensor.name + ": key 'kind': needs a six-axis-imu");
-  if (!(rate_hz > 0.0)) throw py::value_error("CorrectorOptions.for_sensor: rate_hz must be > 0");
+  if (!(rate_hz > 0.0)) throw py::value_error(std::string(function) + ": rate_hz must be > 0");
+  return sensor.imu;
+}
+
+fusion::CorrectorOptions forSensor(const io::SensorConfig& sensor, double rate_hz, bool band_limit_inverse) {
+  const imu::ImuModel& model = sixAxisImu(sensor, rate_hz, "CorrectorOptions.for_sensor");
   fusion::CorrectorOptions options;
-  options.ekf = fusion::ekfOptionsFromImuModel(sensor.imu, rate_hz);
-  options.imu_delay = fusion::imuGroupDelay(sensor.imu, rate_hz);
-  options.accel_range = sensor.imu.accelerometer.range;
-  options.gyro_range = sensor.imu.gyroscope.range;
+  options.ekf = fusion::ekfOptionsFromImuModel(model, rate_hz);
+  options.imu_delay = fusion::imuGroupDelay(model, rate_hz);
+  if (band_limit_inverse) options.imu_band_limit_inverse = fusion::imuBandLimitInverse(model, rate_hz);
+  options.accel_range = model.accelerometer.range;
+  options.gyro_range = model.gyroscope.range;
   return options;
+}
+
+/// What `hexapose estimate` runs on recorded files: the one derivation
+/// (experiments::estimateCorrectorOptions over experiments::recordedSetup).
+fusion::CorrectorOptions forEstimate(const Geometry& geometry, const io::SensorConfig& sensor, double rate_hz,
+                                     const std::optional<std::string>& machine, double strut_length_sigma,
+                                     double process_force_sigma, bool band_limit_inverse, bool flex_model) {
+  const imu::ImuModel& model = sixAxisImu(sensor, rate_hz, "CorrectorOptions.for_estimate");
+  experiments::EstimateChoices choices;
+  if (machine) choices.machine = io::loadMachine(*machine);
+  choices.no_compliance = !flex_model;
+  choices.strut_sigma = strut_length_sigma;
+  choices.process_force_sigma = process_force_sigma;
+  choices.band_limit_inverse = band_limit_inverse;
+  return experiments::estimateCorrectorOptions(experiments::recordedSetup(geometry, model, rate_hz), choices);
 }
 
 py::dict outputDict(fusion::CorrectorStatus status, const fusion::CorrectorOutput& o) {
@@ -79,19 +105,49 @@ void bindCorrector(py::module_& m) {
                                        "Options of PoseCorrector (fusion/pose_corrector.hpp); SI units.")
       .def(py::init<>())
       .def_static("for_sensor", &forSensor, py::arg("sensor"), py::arg("rate_hz"),
+                  py::arg("band_limit_inverse") = false,
                   "EKF noise from the sensor's data-sheet terms and the IMU filter lag undone, as `hexapose estimate` "
-                  "sets them (fusion::ekfOptionsFromImuModel, fusion::imuGroupDelay, the sensor's ranges); no "
-                  "machine model.")
+                  "sets them (fusion::ekfOptionsFromImuModel, fusion::imuGroupDelay, the sensor's ranges; "
+                  "band_limit_inverse=True: imu_band_limit_inverse = imu_band_limit_inverse(sensor, rate_hz), as "
+                  "--band-limit-inverse); no machine model.")
+      .def_static("for_estimate", &forEstimate, py::arg("geometry"), py::arg("sensor"), py::arg("rate_hz"),
+                  py::arg("machine") = py::none(), py::arg("strut_length_sigma") = 0.0,
+                  py::arg("process_force_sigma") = 0.0, py::arg("band_limit_inverse") = false,
+                  py::arg("flex_model") = true,
+                  "The options `hexapose estimate` runs on recorded files, by its own derivation "
+                  "(experiments::estimateCorrectorOptions): the sensor's noise, lag and ranges at rate_hz [Hz], the "
+                  "machine file's model (machine: a path; hexapose.InputError naming the file and key), "
+                  "strut_length_sigma [m] (0: automatic, fusion::deriveEncoderNoise), process_force_sigma [N] "
+                  "(--process-force-sigma), band_limit_inverse (--band-limit-inverse), flex_model=False "
+                  "(--no-compliance).")
       .def(
           "load_machine",
-          [](fusion::CorrectorOptions& o, const std::string& path) {
+          [](fusion::CorrectorOptions& o, const std::string& path, const Geometry* geometry) {
             o.machine = io::loadMachine(path);
-            fusion::useEncoderResolution(o.machine.encoder_resolution, &o);
+            if (geometry != nullptr) {
+              fusion::deriveEncoderNoise(*geometry, o.machine.encoder_resolution, 0.0, &o);  // estimate's step
+            } else {
+              fusion::useEncoderResolution(o.machine.encoder_resolution, &o);
+            }
           },
-          py::arg("path"),
+          py::arg("path"), py::arg("geometry") = nullptr,
           "Uses the machine model of a machine file (`hexapose commission`, docs/formats.md) and, when the "
           "file states the encoders' resolution, strut_length_sigma = resolution / sqrt(12) (as `hexapose "
-          "estimate --machine`); raises hexapose.InputError naming the file and key.")
+          "estimate --machine`); with a geometry also the holding-gyro test, i.e. estimate's whole last step "
+          "(derive_encoder_noise with an automatic sigma); without one call adapt_to_holding_gyro(geometry) "
+          "after. Raises hexapose.InputError naming the file and key.")
+      .def(
+          "derive_encoder_noise",
+          [](fusion::CorrectorOptions& o, const Geometry& geometry, double strut_length_sigma,
+             const std::optional<double>& encoder_resolution) {
+            fusion::deriveEncoderNoise(geometry, encoder_resolution.value_or(o.machine.encoder_resolution),
+                                       strut_length_sigma, &o);
+          },
+          py::arg("geometry"), py::arg("strut_length_sigma") = 0.0, py::arg("encoder_resolution") = py::none(),
+          "The last derivation step `hexapose estimate` and the C API take once the IMU noise and the machine "
+          "model are set (fusion::deriveEncoderNoise): a given strut_length_sigma [m] is used as it is; 0 means "
+          "automatic: resolution / sqrt(12) with the flex model (encoder_resolution [m]; None: the machine "
+          "file's), else the corrector's default; then the holding-gyro test (adapt_to_holding_gyro).")
       .def(
           "adapt_to_holding_gyro",
           [](fusion::CorrectorOptions& o, const Geometry& geometry) {
@@ -123,6 +179,10 @@ void bindCorrector(py::module_& m) {
       .def_readwrite("process_force_sigma", &fusion::CorrectorOptions::process_force_sigma,
                      "[N] a process force on the tool (1-sigma per axis of b); its flex enters the readings' noise")
       .def_readwrite("imu_delay", &fusion::CorrectorOptions::imu_delay, "[s]")
+      .def_readwrite("imu_band_limit_inverse", &fusion::CorrectorOptions::imu_band_limit_inverse,
+                     "FIR c0 + c1 z^-1 + ... applied to each IMU sample in place of imu_delay's lead "
+                     "(imu_band_limit_inverse(sensor, rate_hz)); all zero (the default): off. A list; assign a "
+                     "list of the same length.")
       .def_readwrite("max_strut_correction", &fusion::CorrectorOptions::max_strut_correction, "[m]")
       .def_readwrite(
           "consider_analysis", &fusion::CorrectorOptions::consider_analysis,
@@ -159,6 +219,16 @@ void bindCorrector(py::module_& m) {
             if (!o.isValid(&why)) throw py::value_error("CorrectorOptions: " + why);
           },
           "Raises ValueError saying why the options are invalid.");
+
+  m.def(
+      "imu_band_limit_inverse",
+      [](const io::SensorConfig& sensor, double rate_hz) {
+        return fusion::imuBandLimitInverse(sixAxisImu(sensor, rate_hz, "imu_band_limit_inverse"), rate_hz);
+      },
+      py::arg("sensor"), py::arg("rate_hz"),
+      "The causal FIR [c0, c1, ...] that undoes the sensor's accelerometer band limit at rate_hz [Hz] "
+      "(fusion::imuBandLimitInverse), the value for CorrectorOptions.imu_band_limit_inverse; [1, 0, ...] "
+      "without a band limit.");
 
   py::class_<fusion::PoseCorrector>(m, "PoseCorrector",
                                     "The controller's per-cycle corrector (fusion::PoseCorrector): strapdown, "

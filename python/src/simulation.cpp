@@ -201,7 +201,7 @@ void bindSimulation(py::module_& m) {
           py::arg("sensor"), "A copy with the IMU replaced (as `hexapose estimate --sensor`).")
       .def(
           "corrector_options",
-          [](const io::ScenarioConfig& c, bool flex_model) {
+          [](const io::ScenarioConfig& c, bool flex_model, bool band_limit_inverse) {
             // As `hexapose estimate --scenario` sets them: the sensor's noise, lag and ranges,
             // and the drawing's machine model (the scenario's nominal values, never the
             // simulated as-built truth); with a flex model the encoder noise is its
@@ -209,10 +209,12 @@ void bindSimulation(py::module_& m) {
             // The one derivation `estimate` uses (experiments::estimateCorrectorOptions).
             experiments::EstimateChoices choices;
             choices.no_compliance = !flex_model;
+            choices.band_limit_inverse = band_limit_inverse;
             return experiments::estimateCorrectorOptions(experiments::simulatedSetup(hexapodOf(c)), choices);
           },
-          py::arg("flex_model") = true,
-          "CorrectorOptions as `hexapose estimate --scenario` derives them (flex_model=False: --no-compliance).")
+          py::arg("flex_model") = true, py::arg("band_limit_inverse") = false,
+          "CorrectorOptions as `hexapose estimate --scenario` derives them (flex_model=False: --no-compliance, "
+          "band_limit_inverse=True: --band-limit-inverse).")
       .def(
           "zero_input",
           [](const io::ScenarioConfig& c, const py::object& seed_object) {

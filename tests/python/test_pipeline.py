@@ -226,3 +226,67 @@ def test_pose_corrector_steps_as_the_pipeline(scenario, run):
         hexapose.PoseCorrector(geometry, bad)
     with pytest.raises(ValueError, match="same number of rows"):
         hexapose.run_pipeline(geometry, options, t, imu[:-1], enc, cmd)
+
+
+def short_record(geometry, rate, n=300):
+    """n samples at home: a 40 Hz specific force along x (what a band limit bends) and readings
+    wobbling by 0.3 um."""
+    t = np.arange(n) / rate
+    imu = np.zeros((n, 6))
+    imu[:, 0] = 2.0 * np.sin(40.0 * t)
+    imu[:, 2] = 9.81
+    commanded = np.tile(geometry.home, (n, 1))
+    encoders = hexapose.ik(geometry, commanded) + 3e-7 * np.sin(np.arange(n)[:, None] + 2.0 * np.arange(6))
+    return t, imu, encoders, commanded
+
+
+def test_band_limit_inverse_reaches_the_corrector(scenario):
+    """The IMU band-limit inverse (`estimate --band-limit-inverse`) from Python: the FIR is the
+    C++ derivation's (experiments::estimateCorrectorOptions, which Scenario.corrector_options and
+    CorrectorOptions.for_estimate run), and it changes the corrector's output."""
+    geometry, sensor, rate = scenario.geometry, scenario.sensor, scenario.sample_rate_hz
+    c = hexapose.imu_band_limit_inverse(sensor, rate)
+    assert c == scenario.corrector_options(band_limit_inverse=True).imu_band_limit_inverse
+    assert c == hexapose.CorrectorOptions.for_estimate(geometry, sensor, rate,
+                                                       band_limit_inverse=True).imu_band_limit_inverse
+    on = hexapose.CorrectorOptions.for_sensor(sensor, rate, band_limit_inverse=True)
+    assert on.imu_band_limit_inverse == c
+    off = hexapose.CorrectorOptions.for_sensor(sensor, rate)
+    assert not any(off.imu_band_limit_inverse) and not any(scenario.corrector_options().imu_band_limit_inverse)
+    assert c != [1.0] + [0.0] * (len(c) - 1), "the scenario's sensor has a band limit"
+    record = short_record(geometry, rate)
+    fused_on = hexapose.run_pipeline(geometry, on, *record).fused
+    fused_off = hexapose.run_pipeline(geometry, off, *record).fused
+    assert np.max(np.abs(fused_on - fused_off)) > 0.0
+    off.imu_band_limit_inverse = c  # the field itself reaches the corrector
+    np.testing.assert_array_equal(hexapose.run_pipeline(geometry, off, *record).fused, fused_on)
+    with pytest.raises(ValueError, match="rate_hz"):
+        hexapose.imu_band_limit_inverse(sensor, 0.0)
+
+
+def test_for_estimate_and_load_machine_with_a_geometry_are_estimates_derivation(scenario, source_dir):
+    """CorrectorOptions.for_estimate (experiments::estimateCorrectorOptions) and load_machine with
+    a geometry (fusion::deriveEncoderNoise) give what for_sensor + load_machine +
+    adapt_to_holding_gyro gives (which test_navigation_grade_... checks against the CLI)."""
+    sensor = hexapose.Sensor.load(str(source_dir / "config/sensors/navigation-grade.yaml"))
+    machine = str(source_dir / "tests/fuzz/corpus/yaml_machine/machine-with-resolution.yaml")
+    geometry, rate = scenario.geometry, scenario.sample_rate_hz
+    composed = hexapose.CorrectorOptions.for_sensor(sensor, rate)
+    composed.load_machine(machine)
+    assert composed.adapt_to_holding_gyro(geometry)
+    derived = hexapose.CorrectorOptions.for_sensor(sensor, rate)
+    derived.load_machine(machine, geometry)
+    estimated = hexapose.CorrectorOptions.for_estimate(geometry, sensor, rate, machine=machine)
+    stepped = hexapose.CorrectorOptions.for_sensor(sensor, rate)
+    stepped.load_machine(machine)
+    stepped.strut_length_sigma = 1e-3  # derive_encoder_noise's automatic sigma replaces it
+    stepped.derive_encoder_noise(geometry)
+    record = short_record(geometry, rate)
+    expected = hexapose.run_pipeline(geometry, composed, *record).fused
+    for options in (derived, estimated, stepped):
+        assert options.strut_length_sigma == composed.strut_length_sigma == pytest.approx(1e-6 / np.sqrt(12.0))
+        np.testing.assert_array_equal(hexapose.run_pipeline(geometry, options, *record).fused, expected)
+    given = hexapose.CorrectorOptions.for_estimate(geometry, sensor, rate, machine=machine, strut_length_sigma=2e-6)
+    assert given.strut_length_sigma == 2e-6
+    with pytest.raises(hexapose.InputError, match="missing.yaml"):
+        hexapose.CorrectorOptions.for_estimate(geometry, sensor, rate, machine=str(source_dir / "missing.yaml"))
