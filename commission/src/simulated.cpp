@@ -5,6 +5,8 @@
 #include <numbers>
 #include <string>
 
+#include "hexapose/core/ensure.hpp"
+
 namespace hexapose::commission {
 namespace {
 
@@ -140,6 +142,32 @@ fusion::MachineModel trueMachineModel(const sim::HexapodScenario& s, double time
   return m;
 }
 
+RecordBias recordMeanBias(const sim::HexapodRunResult& run, int imu_decimation) {
+  HEXAPOSE_ENSURE(imu_decimation >= 1, "recordMeanBias: imu_decimation must be >= 1");
+  RecordBias mean;
+  size_t count = 0;
+  for (size_t i = 0; i < run.imu_bias.size(); i += static_cast<size_t>(imu_decimation), ++count) {
+    mean.accel += run.imu_bias[i].f_i;
+    mean.gyro += run.imu_bias[i].w_i;
+  }
+  if (count > 0) {
+    mean.accel /= static_cast<double>(count);
+    mean.gyro /= static_cast<double>(count);
+  }
+  return mean;
+}
+
+fusion::MachineModel trueMachineModel(const sim::HexapodScenario& s, const RecordBias& bias) {
+  fusion::MachineModel m = trueMachineModel(s, 0.0);
+  fusion::ImuCalibration c = m.imu;
+  // toIdentifiedGauge moves only the rotation between S_a, S_g and theta: the biases are in
+  // the fit's gauge as they are.
+  c.accel_bias = bias.accel;
+  c.gyro_bias = bias.gyro;
+  m.imu = c;
+  return m;
+}
+
 fusion::MachineModel truthReference(const fusion::MachineModel& truth, const fusion::MachineModel& identified) {
   fusion::MachineModel m = identified;
   m.flex = truth.flex;
@@ -163,7 +191,9 @@ bool simulateCommissioning(const sim::HexapodScenario& s, uint64_t seed, bool ex
   const sim::HexapodNominal nominal = s.nominal();
   u.prior = priorFromNominal(nominal, s.imu);
   u.options = optionsFor(s.imu, s.sample_rate_hz, nominal.encoder_resolution);
-  u.truth = trueMachineModel(s, run.time_since_power_on);
+  // What the fit's constant biases estimate: the sensor's bias over the IMU samples it uses,
+  // its in-run Gauss-Markov and random-walk states included (docs/commissioning.md).
+  u.truth = trueMachineModel(s, recordMeanBias(run, u.options.imu_decimation));
   if (exact_imu) {
     u.record.imu = run.imu_exact;
     sim::HexapodScenario ideal = s;

@@ -105,16 +105,24 @@ Vec3 Sensor::sample(double t, const Vec3& x) {
   for (int k = 0; k < model_.axes; ++k) {
     const AxisErrors& e = model_.axis[k];
     double y = y_lin[k] + e.bias + e.drift_c0;
-    if (e.drift_c1 != 0.0 && e.drift_time_constant > 0.0) y += e.drift_c1 * std::exp(-t_on / e.drift_time_constant);
+    double b = e.bias + e.drift_c0;  // the same terms on their own (lastBias)
+    if (e.drift_c1 != 0.0 && e.drift_time_constant > 0.0) {
+      const double drift = e.drift_c1 * std::exp(-t_on / e.drift_time_constant);
+      y += drift;
+      b += drift;
+    }
     if (e.bias_instability > 0.0) {
       y += gm_[k];
+      b += gm_[k];
       const double phi = std::exp(-dt_ / e.correlation_time);
       gm_[k] = phi * gm_[k] + e.bias_instability * std::sqrt(1.0 - phi * phi) * normal_(rng_);
     }
     if (e.random_walk > 0.0) {
       y += rw_[k];
+      b += rw_[k];
       rw_[k] += e.random_walk * std::sqrt(dt_) * normal_(rng_);
     }
+    bias_[k] = b;
     if (model_.band_limit_hz > 0.0) {
       if (first_) {  // start in steady state for the first input (no switch-on transient)
         z1_[k] = y * (1.0 - b0_);
@@ -162,6 +170,7 @@ ImuSensor::ImuSensor(const ImuModel& model, double rate_hz, uint64_t seed, doubl
 ImuSample ImuSensor::sample(const ImuSample& exact) {
   ImuSample s;
   s.t = exact.t;
+  t_ = exact.t;
   s.f_i = accel_.sample(exact.t, exact.f_i);
   s.w_i = gyro_.sample(exact.t, exact.w_i);
   return s;

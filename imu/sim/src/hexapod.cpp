@@ -445,6 +445,7 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
   r.encoders.reserve(n);
   r.imu.reserve(n);
   r.imu_exact.reserve(n);
+  r.imu_bias.reserve(n);
   r.corrections.reserve(n);
 
   // Initial state: the commanded pose (perturbed for ring-down tests), at rest, motor sides
@@ -543,6 +544,7 @@ HexapodRunResult runHexapod(const HexapodScenario& s, uint64_t seed, int run, Se
     r.encoders.push_back(enc);
     r.imu_exact.push_back(exact);
     r.imu.push_back(sensor.sample(exact));
+    r.imu_bias.push_back(sensor.lastBias());
     r.corrections.push_back(model.correction);
     if (model.closed_loop) {
       ServoCycle in;

@@ -29,6 +29,23 @@ IdentifyOptions optionsFor(const imu::ImuModel& sensor, double rate_hz, double e
 /// (toIdentifiedGauge). The random bias processes (Gauss-Markov, random walk) are not in it.
 fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, double time_since_power_on);
 
+/// The biases a run's measured IMU samples carried, averaged over the samples i = 0, d, 2d, ...
+/// (d = IdentifyOptions::imu_decimation, the IMU samples the fit uses): accelerometer [m/s^2]
+/// and gyro [rad/s] in the sensor's axes. From the simulated sensor's own bias states
+/// (HexapodRunResult::imu_bias), never from the record. Precondition: imu_decimation >= 1.
+struct RecordBias {
+  Vec3 accel = Vec3::Zero();
+  Vec3 gyro = Vec3::Zero();
+};
+RecordBias recordMeanBias(const sim::HexapodRunResult& run, int imu_decimation);
+
+/// The truth of one record: trueMachineModel with the biases `bias` (recordMeanBias), the bias
+/// during the record that a fit's constant bias estimates. The in-run instability (Gauss-Markov,
+/// 3 deg/h with a 100 s correlation time on the MEMS file) moves the gyro's over a 60 s record
+/// by about 1.3e-5 rad/s against the identification's 8e-6 sigma: the deterministic bias alone
+/// is not what the fit sees (docs/commissioning.md, "The bias truth").
+fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, const RecordBias& bias);
+
 /// The reference an identified model is scored against: the simulator's `truth` (its values)
 /// with the `identified` model's sigmas, sag feed-forward and every other setting, so that
 /// `estimate --machine` with either differs only in the values. Source "truth". A diagnostic
@@ -36,7 +53,8 @@ fusion::MachineModel trueMachineModel(const sim::HexapodScenario& scenario, doub
 fusion::MachineModel truthReference(const fusion::MachineModel& truth, const fusion::MachineModel& identified);
 
 /// Simulates `scenario` with `seed` and sets up its commissioning (recordFromRun,
-/// priorFromNominal, optionsFor, trueMachineModel; the description names scenario and seed). With `exact_imu` (a
+/// priorFromNominal, optionsFor, trueMachineModel with the record's recordMeanBias at the default IMU decimation; the
+/// description names scenario and seed). With `exact_imu` (a
 /// diagnostic that separates the sensor model from the machine model) the record holds the sensor's error-free input
 /// (true mount and time offset, no sensor errors), the truth is that of an ideal sensor and the IMU sigmas are 1e-3
 /// m/s^2 and 1e-5 rad/s with no band limit. False with `why` when the simulation fails.

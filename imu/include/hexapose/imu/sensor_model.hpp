@@ -107,6 +107,10 @@ class Sensor {
   Vec3 sample(double t, const Vec3& x);
   /// The converter voltage of axis k of the last sample [V] (voltage output only).
   double lastVolts(int k) const { return volts_[k]; }
+  /// The bias the last sample carried, step 3 of the chain before the band limit [u]: b_k, the
+  /// switch-on drift at its instant and the Gauss-Markov and random-walk states it added (the
+  /// truth of what a fit's bias over a record estimates, commission::trueMachineModel).
+  Vec3 lastBias() const { return Vec3(bias_[0], bias_[1], bias_[2]); }
 
   const SensorModel& model() const { return model_; }
 
@@ -116,7 +120,7 @@ class Sensor {
   double dt_, rate_hz_, t_on_;
   std::mt19937_64 rng_;
   std::normal_distribution<double> normal_{0.0, 1.0};
-  std::array<double, 3> gm_{}, rw_{}, volts_{};
+  std::array<double, 3> gm_{}, rw_{}, volts_{}, bias_{};
   // Butterworth biquad per axis (direct form II transposed).
   double b0_ = 1, b1_ = 0, b2_ = 0, a1_ = 0, a2_ = 0;
   std::array<double, 3> z1_{}, z2_{};
@@ -135,9 +139,13 @@ class ImuSensor {
   ImuSensor(const ImuModel& model, double rate_hz, uint64_t seed, double time_since_power_on = 0.0);
   /// Measured sample for the exact one (exactImuSample); allocation-free.
   ImuSample sample(const ImuSample& exact);
+  /// The bias terms the last sample carried (Sensor::lastBias): f_i the accelerometer's
+  /// [m/s^2], w_i the gyro's [rad/s], t the sample's stamp.
+  ImuSample lastBias() const { return {t_, accel_.lastBias(), gyro_.lastBias()}; }
 
  private:
   Sensor accel_, gyro_;
+  double t_ = 0.0;
 };
 
 }  // namespace hexapose::imu

@@ -239,6 +239,10 @@ struct HexapodRunResult {
   std::vector<StrutLengths> encoders;     ///< encoder readings [m]
   std::vector<imu::ImuSample> imu;        ///< measured six-axis samples
   std::vector<imu::ImuSample> imu_exact;  ///< the exact ones (sensor input)
+  /// The bias terms each measured sample carried (imu::ImuSensor::lastBias: the constant, the
+  /// switch-on drift, the Gauss-Markov and random-walk states; f_i accel, w_i gyro), the truth
+  /// of a fitted bias over the record (commission::trueMachineModel).
+  std::vector<imu::ImuSample> imu_bias;
   /// The controller's correction active at sample i (returned at cycle i - 1; zero at i = 0
   /// and in open loop) [m].
   std::vector<StrutLengths> corrections;
