@@ -445,7 +445,15 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     raise(&status, CorrectorStatus::ImuSaturated, &out->status_flags);
     q_scale = std::max(q_scale, 100.0);
   }
-  const imu::ImuSample sample = calibrated(leadCompensated(input, imu_finite));
+  // The band-limit inverse FIR (imu_band_limit_inverse) reaches only the accelerometer the
+  // strapdown integrates: there it makes the platform's in-band vibration right (issue 8's
+  // ringing record), while its 3.7 times larger noise gain is integrated away. The gyro and the
+  // flex prediction, which take the sample as it is, keep the lead: on the flex the FIR's noise
+  // cost the slow moves' hp20 figure, on the gyro it brought nothing (docs/estimator.md,
+  // "Band-limit inverse"). leadCompensated(input, false) is the lead alone.
+  const imu::ImuSample sample = calibrated(leadCompensated(input, false));
+  imu::ImuSample nav_sample = sample;
+  if (band_limit_inverse_ && imu_finite) nav_sample.f_i = calibrated(leadCompensated(input, true)).f_i;
   last_raw_ = raw_sample;
   if (imu_finite) {
     last_good2_ = last_good_;
@@ -490,7 +498,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     // time offset's prior shifts it by sigma_tau |da_i/dt|. Both persist over a whole
     // acceleration, so they enter as a noise of density e sqrt(tau_c): over a phase of
     // length tau_c the velocity variance grows by e^2 tau_c^2, as the systematic error's.
-    const Vec3 a_i = sample.f_i - ekf_.bias().b_a + ekf_.state().R_b_i.transpose() * g_b_;
+    const Vec3 a_i = nav_sample.f_i - ekf_.bias().b_a + ekf_.state().R_b_i.transpose() * g_b_;
     accel_rate_ += alpha * ((a_i - last_a_i_) / dt - accel_rate_);
     last_a_i_ = a_i;
     const double e =
@@ -530,11 +538,11 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
 
   if (reseed) {
     // Never integrate blindly over a long gap: restart the pose at the encoder FK.
-    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
+    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, nav_sample, 10.0 * options_.ekf.initial_rotation_sigma,
                     10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
-  } else if ((stationary ? ekf_.propagateStationary(sample, options_.stationary_position_walk,
+  } else if ((stationary ? ekf_.propagateStationary(nav_sample, options_.stationary_position_walk,
                                                     options_.stationary_rotation_walk)
-                         : ekf_.propagate(sample, g_b_, q_scale, model_accel_density2, model_gyro_density2)) !=
+                         : ekf_.propagate(nav_sample, g_b_, q_scale, model_accel_density2, model_gyro_density2)) !=
              EkfStatus::Ok) {
     fillHeld(out);
     out->T_b_p_fused = last_T_fk_;
@@ -743,7 +751,7 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
     // would correct it. Re-seed the pose at the encoder FK with inflated uncertainty and
     // restart the consistency window; the published pose stays the bounded fallback until
     // the filter has been consistent for recover_cycles again.
-    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, sample, 10.0 * options_.ekf.initial_rotation_sigma,
+    ekf_.reseedPose(last_T_fk_ * geometry_.T_p_i, raw_sample.t, nav_sample, 10.0 * options_.ekf.initial_rotation_sigma,
                     10.0 * options_.ekf.initial_position_sigma, 1e-2, v_b_i_fk_);
     nis_window_.setConstant(1.0);
     rejected_streak_ = 0;

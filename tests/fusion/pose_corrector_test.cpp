@@ -195,6 +195,43 @@ TEST(PoseCorrector, BandLimitInverseKeepsTwoSamplesAndFallsBackToTheLead) {
   EXPECT_GT(inverse_vs_lead, 1e-10);
 }
 
+TEST(PoseCorrector, BandLimitInverseReachesOnlyTheStrapdownAccelerometer) {
+  // At rest, then a step in the specific force and the rate on the third sample (the first the
+  // 3-tap FIR takes): the FIR passes the step with c0 = 2.93 where the lead gives 1 + tau / dt,
+  // so the strapdown's position prediction moves; the gyro and the flex prediction keep the
+  // lead: the same attitude, the same strut flex (up to the predicted pose's effect through J).
+  const Geometry g = defaultMachineToolGeometry();
+  const Vec3 g_b = imu::gravityInBase(g.site.latitude_rad, g.site.height_m);
+  const imu::ImuMount mount{g.T_p_i.R, g.T_p_i.p};
+  const imu::RigidMotion at_rest{g.T_b_p_home.R, Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  const StrutLengths l = inverseKinematics(g, g.T_b_p_home);
+  fusion::CorrectorOptions lead;
+  lead.compliance = {60.0, 1.5e7};
+  lead.imu_delay = 0.97e-3;
+  lead.stationary_updates = false;  // the flex from the accelerometer, not from gravity at rest
+  fusion::CorrectorOptions inverse = lead;
+  inverse.imu_band_limit_inverse = {2.93, -2.89, 0.96};
+  fusion::PoseCorrector with_lead(g, lead), with_inverse(g, inverse);
+  const double dt = 1e-3;
+  for (fusion::PoseCorrector* c : {&with_lead, &with_inverse}) {
+    ASSERT_EQ(c->reset(imu::exactImuSample(0.0, at_rest, mount, g_b), l, g.T_b_p_home), fusion::CorrectorStatus::Ok);
+  }
+  fusion::CorrectorOutput a, b;
+  for (int k = 1; k <= 2; ++k) {
+    imu::ImuSample s = imu::exactImuSample(k * dt, at_rest, mount, g_b);
+    if (k == 2) {
+      s.f_i += Vec3(0.5, -0.3, 0.2);
+      s.w_i += Vec3(0.01, 0.02, -0.01);
+    }
+    with_lead.step(s, l, g.T_b_p_home, &a);
+    with_inverse.step(s, l, g.T_b_p_home, &b);
+  }
+  EXPECT_GT((b.T_b_p_predicted.p - a.T_b_p_predicted.p).norm(), 1e-8);   // the FIR reached the strapdown
+  EXPECT_LT((b.T_b_p_predicted.R - a.T_b_p_predicted.R).norm(), 1e-14);  // not the gyro
+  EXPECT_LT((b.strut_flex - a.strut_flex).norm(), 1e-9);                 // nor the flex (the FIR's step there: ~1e-6 m)
+  EXPECT_GT(a.strut_flex.norm(), 1e-6);                                  // there is a flex to compare
+}
+
 TEST(PoseCorrector, BadInputsGiveAStatus) {
   const Geometry g = defaultMachineToolGeometry();
   fusion::PoseCorrector corrector(g);

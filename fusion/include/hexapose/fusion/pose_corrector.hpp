@@ -153,12 +153,12 @@ struct CorrectorOptions {
   /// and the compliance model see the motion of now, not of `delay` ago. A 2nd-order
   /// Butterworth at f_c delays by sqrt(2) / (2 pi f_c) (fusion::imuGroupDelay). 0 = off.
   double imu_delay = 0.0;
-  /// A causal FIR c0 + c1 z^-1 + c2 z^-2 applied to each IMU sample in place of the lead of
-  /// imu_delay (fusion::imuBandLimitInverse: the band limit's inverse through second order in
-  /// frequency, 0.5 % gain error at 40 Hz for 200 Hz at 1 kHz where the lead leaves 5.8 %).
-  /// Designed for the sensor's fixed rate: a sample after a gap, a non-finite one, or one of
-  /// the first two after reset takes the lead of imu_delay instead. The machine's time_offset
-  /// is still led first-order on top. All zero (the default) = off.
+  /// A causal FIR c0 + c1 z^-1 + c2 z^-2 applied, in place of the lead of imu_delay, to the
+  /// specific force the strapdown integrates (fusion::imuBandLimitInverse: the band limit's
+  /// inverse through second order in frequency, 0.5 % gain error at 40 Hz for 200 Hz at 1 kHz
+  /// where the lead leaves 5.8 %); the gyro and the flex prediction keep the lead. Designed for
+  /// the fixed rate: after a gap, a non-finite sample, or in the first two after reset: the
+  /// lead. The machine's time_offset is still led first-order on top. All zero (default) = off.
   std::array<double, 3> imu_band_limit_inverse = {0.0, 0.0, 0.0};
   /// 1-sigma of each encoder reading against the machine model's prediction [m]: the
   /// encoder's resolution / sqrt(12) when the flex model is on; without one, the unmodelled
