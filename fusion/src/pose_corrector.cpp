@@ -603,6 +603,8 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   // the consider analysis's white noise: the filter's, less the compliance prior it adds as
   // noise (the analysis carries the compliance errors themselves)
   StrutLengths compliance_noise = StrutLengths::Zero();
+  // and the white noise the lead adds to the flex's sample (below), which only the analysis carries
+  StrutLengths lead_noise = StrutLengths::Zero();
   Mat66 J;
   inverseKinematics(geometry_, T_pred, nullptr, &J);
   if (model_.flex.enabled()) {
@@ -641,6 +643,16 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
       const double s_lever = model_.sigma.lever_arm.maxCoeff() * (dw_p.norm() + w_p.squaredNorm());
       const double s_accel2 = s_f * s_f + s_mount * s_mount + s_lever * s_lever;
       variance += s_accel2 * load.d_flex_d_accel_bias.rowwise().squaredNorm();
+      if (options_.consider_analysis && lead_ != 0.0 && !stationary) {
+        // the flex's sample is lead-compensated, f + k (f - f_prev) with k = lead / dt: its white
+        // noise per sample is (1 + k)^2 + k^2 times the sensor's (which the sensor adds after
+        // its band limit: white). Not in the filter's variance (its gains, hence every estimate,
+        // stay as they are); the strapdown integrates the same sample, where the lead's noise
+        // telescopes (k n_j - k n_(j-1) summed) and the white density stays right.
+        const double k_lead = lead_ / dt;
+        const double excess = (1.0 + k_lead) * (1.0 + k_lead) + k_lead * k_lead - 1.0;
+        lead_noise = excess * s_f * s_f * load.d_flex_d_accel_bias.rowwise().squaredNorm();
+      }
       if (!options_.time_offset_state) variance += (model_.sigma.time_offset * flex_rate_).cwiseAbs2();
       if (!complianceInCovariance(options_)) {
         // the compliance's prior uncertainty enters as noise of the dynamic flex it scales
@@ -687,7 +699,8 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   // the analysis's white noise: the filter's, less the compliance prior it adds as noise and,
   // when the analysis carries the quantisation as its own correlated error, less that
   const double quantisation2 = options_.encoder_resolution * options_.encoder_resolution / 12.0;
-  const StrutLengths analysis_variance = ((variance - compliance_noise).array() - quantisation2).cwiseMax(0.0);
+  const StrutLengths analysis_variance =
+      ((variance - compliance_noise).array() - quantisation2).cwiseMax(0.0) + lead_noise.array();
   out->struts_used = ekf_.updateStruts(geometry_, lengths, variance, load, &out->nis, stationary, &analysis_variance,
                                        &out->nis_analysis);
   ekf_.clampBacklash(half_play_ + 3.0 * half_play_sigma_);

@@ -93,6 +93,7 @@ void StrutEkf::reset(const StrutFilterState& x, const imu::ImuSample& sample, co
     }
   }
   have_z_pred_ = false;
+  last_z_.setConstant(NAN);
   last_d2_ = 0.0;
   Phi_.setIdentity();
   x_prior_ = x_;
@@ -260,15 +261,20 @@ void StrutEkf::josephUpdate(const VecS& K_states, const VecA& PHt, double S) noe
   }
 }
 
-void StrutEkf::decorrelateQuantisation(const StrutLengths& z_pred) noexcept {
+void StrutEkf::decorrelateQuantisation(const StrutLengths& z_pred, const StrutLengths& z) noexcept {
   // e_k' = rho_k e_k + sqrt(1 - rho_k^2) sigma_q w_k: the error keeps its variance sigma_q^2 =
   // resolution^2 / 12, and its correlation with everything else (the pose that fitted it) fades
   // as the strut moves off the count it read.
   const double resolution = options_.analysis_quantisation;
   const double sigma2 = resolution * resolution / 12.0;
   for (int k = 0; k < 6; ++k) {
-    // the change the filter predicts the motion makes: from the last posterior's readings
-    const double dz = have_z_pred_ ? z_pred[k] - last_z_pred_[k] : 0.0;
+    // the strut's motion: the reading's own change where there are two readings (a count that
+    // stands is one error, whatever the filter's noisy prediction does: from the prediction the
+    // IMU noise of a platform settling after a move decorrelated it in a few hundred cycles,
+    // and the pose the rest hold then fitted to it looked uncorrelated, rest NIS 0.2 not 1),
+    // else the change the filter predicts the motion makes, from the last posterior's readings
+    const bool two_readings = std::isfinite(z[k]) && std::isfinite(last_z_[k]);
+    const double dz = two_readings ? z[k] - last_z_[k] : have_z_pred_ ? z_pred[k] - last_z_pred_[k] : 0.0;
     const double rho = std::isfinite(dz) ? std::exp(-std::abs(dz) / resolution) : 0.0;
     if (rho == 1.0) continue;
     const int i = kAnalysisQuantisation + k;
@@ -337,7 +343,10 @@ int StrutEkf::updateStruts(const Geometry& geometry, const StrutLengths& z, cons
   predictEncoders(geometry, x_, load, &z_pred, &H);
   const bool quantisation = options_.consider_analysis && options_.analysis_quantisation > 0.0;
   // at rest (hold_backlash) the readings stand: the quantisation errors keep (rho = 1)
-  if (quantisation && !hold_backlash) decorrelateQuantisation(z_pred);
+  if (quantisation && !hold_backlash) decorrelateQuantisation(z_pred, z);
+  for (int k = 0; k < 6; ++k) {
+    if (std::isfinite(z[k])) last_z_[k] = z[k];  // a strut left out keeps its last reading
+  }
   // Sequential scalar updates linearised at the prior: the residual of strut k is corrected
   // by the state change of the struts before it (exact for the linearised model).
   VecS dx = VecS::Zero();

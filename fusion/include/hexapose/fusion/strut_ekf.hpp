@@ -138,11 +138,12 @@ struct StrutEkfOptions {
   /// the quantiser's error is a function of the length, the same while the strut stands and new
   /// once it has moved by about a count, so from one cycle to the next it is first-order
   /// Gauss-Markov with the correlation rho_k = exp(-|dz_k| / resolution), dz_k the change of the
-  /// filter's predicted reading z_k from the last update's posterior (the motion it predicts, not
-  /// its own correction), and rho 1 at rest (updateStruts' hold_backlash: the platform held, the
-  /// reading stands): a constant reading is one constant error, which the pose fits, not white
-  /// noise it averages. The readings' analysis_variance (updateStruts) then excludes it. 0: none
-  /// (the quantisation white, in analysis_variance).
+  /// reading z_k from the strut's last finite one (a count that stands is one error), or where
+  /// either is missing the change of the filter's predicted reading from the last update's
+  /// posterior (the motion it predicts, not its own correction), and rho 1 at rest (updateStruts' hold_backlash: the
+  /// platform held, the reading stands): a constant reading is one constant error, which the pose fits, not white noise
+  /// it averages. The readings' analysis_variance (updateStruts) then excludes it. 0: none (the quantisation white, in
+  /// analysis_variance).
   double analysis_quantisation = 0.0;
   /// Keep the prior (state and covariance before the last update) for a smoother; costs a
   /// 27x27 copy per update, so off in the controller.
@@ -267,8 +268,9 @@ class StrutEkf {
   void josephUpdate(const VecS& K, const VecA& PHt, double S) noexcept;
   /// The analysis's upper triangle from its lower one: symmetric again after a batch of updates.
   void mirrorAnalysis() noexcept;
-  /// The quantisation errors' Gauss-Markov step to the readings `z_pred` (analysis_quantisation).
-  void decorrelateQuantisation(const StrutLengths& z_pred) noexcept;
+  /// The quantisation errors' Gauss-Markov step to the readings `z` (NaN: the predicted ones
+  /// `z_pred` measure the motion; analysis_quantisation).
+  void decorrelateQuantisation(const StrutLengths& z_pred, const StrutLengths& z) noexcept;
 
   StrutEkfOptions options_;
   StrutFilterState x_;
@@ -279,9 +281,10 @@ class StrutEkf {
   StrutFilterState x_prior_;
   MatS P_prior_ = MatS::Identity();
   double last_d2_ = 0.0;
-  StrutLengths last_z_pred_ = StrutLengths::Zero();  ///< the analysis's last predicted readings [m]
-  bool have_z_pred_ = false;                         ///< last_z_pred_ is set (since reset)
-  ConsiderMask consider_;                            ///< states an update never moves (Schmidt)
+  StrutLengths last_z_pred_ = StrutLengths::Zero();    ///< the analysis's last predicted readings [m]
+  bool have_z_pred_ = false;                           ///< last_z_pred_ is set (since reset)
+  StrutLengths last_z_ = StrutLengths::Constant(NAN);  ///< each strut's last finite reading [m] (the analysis's)
+  ConsiderMask consider_;                              ///< states an update never moves (Schmidt)
   bool any_consider_ = false;
 };
 
