@@ -97,22 +97,24 @@ TEST(ConsistencySlow, PoseNeesInsideItsBandWithTheCompliancePriorInTheAnalysis) 
 
 // The encoders' quantisation in the analysis (CorrectorOptions::encoder_resolution): at rest a
 // reading stands on one count, its quantisation one constant error the pose fits, and the
-// analysis predicts the innovations that leaves instead of white resolution^2 / 12 noise. 50
-// priors-drawn plants, MEMS IMU: rest NIS 0.18-0.24 per strut (0.000 with the quantisation
-// white: checked by setting encoder_resolution = 0), and the mean NIS of struts 1-3, 5, 6 inside
-// the band 0.65-1.43 (0.66-0.84; before 0.52-0.71, struts 4-6 below). Strut 4 (0.642) and the
-// rest NIS are still below the band: the innovations at rest fall faster than the analysis
-// predicts (from its reset prior, the filter's initial sigmas, far wider than the reset FK's
-// error). 3.5 s in Release.
+// analysis predicts the innovations that leaves instead of white resolution^2 / 12 noise. The
+// error's correlation follows the reading's own change (a count that stands is one error), and
+// the analysis's white noise of the flex carries the lead's (1 + k)^2 + k^2 on the flex's
+// sample. 50 priors-drawn plants, MEMS IMU: rest NIS 0.59-0.87 per strut, mean NIS 0.89-1.14,
+// every strut inside the band 0.65-1.43 (measured 2026-12-21). Before: with the correlation
+// from the filter's predicted readings rest NIS 0.18-0.24 (the IMU noise of a platform settling
+// after the move decorrelated a standing count) and strut 4 at 0.642; with the quantisation
+// white 0.000; without the lead's noise strut 2 at 1.49, above. The first rest still gives
+// 0.000 (the reset FK took those very readings). 3.5 s in Release.
 TEST(ConsistencySlow, MemsRestNisFollowsTheQuantisationOfAStandingReading) {
   const sim::HexapodScenario scenario = scenarioWith("mems-industrial.yaml");
   const fusion::CorrectorOptions options =
       experiments::consistencyCorrectorOptions(scenario, experiments::ConsistencyPlant::Priors);
   ASSERT_GT(options.encoder_resolution, 0.0);  // the data sheet's count, the analysis's quantisation
+  ASSERT_GT(options.imu_delay, 0.0);           // the band limit's lead, whose noise the analysis carries
   const experiments::ConsistencyFigures f = monteCarlo(scenario, options);
   for (int k = 0; k < 6; ++k) {
-    EXPECT_GT(f.nis_rest[k], 0.1) << "strut " << k + 1 << ": the analysis predicts more than a standing reading leaves";
-    if (k == 3) continue;  // 0.642, just below the band's 0.647
+    EXPECT_GT(f.nis_rest[k], 0.5) << "strut " << k + 1 << ": the analysis predicts more than a standing reading leaves";
     EXPECT_GE(f.nis[k], f.nis_lo) << "strut " << k + 1;
     EXPECT_LE(f.nis[k], f.nis_hi) << "strut " << k + 1;
   }
