@@ -67,6 +67,7 @@ py::dict simulate(const io::ScenarioConfig& config, const py::object& seed_objec
   d["encoders"] = lengthsArray(r.encoders);
   d["imu"] = imuArray(r.imu);
   d["imu_exact"] = imuArray(r.imu_exact);
+  d["imu_bias"] = imuArray(r.imu_bias);  // the bias terms each measured sample carried (the truth of a fitted bias)
   d["g_b"] = vectorArray(r.g_b.data(), 3);
   d["time_since_power_on"] = r.time_since_power_on;
   d["seed"] = seed;
@@ -233,7 +234,9 @@ void bindSimulation(py::module_& m) {
       .def("simulate", &simulate, py::arg("seed") = py::none(), py::arg("run") = 0,
            "Runs the hexapod plant once (sim::runHexapod; seed None = the scenario's). Returns a dict of arrays, "
            "N samples: t (N,) [s]; truth, truth_tcp, commanded (N, 7) poses; commanded_lengths, lengths (true), "
-           "encoders (N, 6) [m]; imu, imu_exact (N, 6) [fx, fy, fz, wx, wy, wz]; g_b (3,); and scalars.")
+           "encoders (N, 6) [m]; imu, imu_exact (N, 6) [fx, fy, fz, wx, wy, wz]; imu_bias (N, 6), the bias terms each "
+           "measured sample carried (constant, switch-on drift, in-run Gauss-Markov and random-walk states); g_b (3,); "
+           "and scalars.")
       .def("__repr__", [](const io::ScenarioConfig& c) { return "<hexapose.Scenario '" + c.name + "'>"; });
 
   m.def(

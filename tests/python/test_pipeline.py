@@ -74,6 +74,23 @@ def assert_table_matches(table, stdout):
         assert np.max(np.abs(ours - expected[r["estimate"]])) <= 0.0051, (r, expected[r["estimate"]])
 
 
+def test_simulate_returns_the_bias_each_imu_sample_carried(scenario, run):
+    bias = run["imu_bias"]
+    assert bias.shape == run["imu"].shape
+    assert np.all(np.isfinite(bias))
+    # the MEMS file's constant biases are not zero, and its in-run Gauss-Markov states move them
+    assert np.all(bias.std(axis=0) > 0.0)
+    # what the sensor added beyond the exact signal is, on the record's mean, that bias: the rest
+    # is white noise (about 4e-4 m/s^2, 3e-5 rad/s over the record) and the scale factor and
+    # misalignment on the signal (3-6e-3 m/s^2 under gravity on this seed); the MEMS biases are
+    # 1-2e-2 m/s^2 and 3-9e-4 rad/s, so a zero or a wrong bias fails
+    residual = (run["imu"] - run["imu_exact"] - bias).mean(axis=0)
+    assert np.all(np.abs(residual[:3]) < 8e-3), residual
+    assert np.all(np.abs(residual[3:]) < 1e-4), residual
+    other = scenario.simulate(seed=run["seed"] + 1)["imu_bias"]
+    assert not np.array_equal(bias, other), "the in-run states are drawn per seed"
+
+
 def test_simulate_matches_cli_files(scenario, run, cli_sim):
     n = run["t"].shape[0]
     assert scenario.kind == "hexapod" and scenario.sample_rate_hz == 1000.0 and n > 2000
