@@ -189,6 +189,7 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   // noexcept stops the build here (step's callees elsewhere: tests/fusion/outcome_test.cpp)
   static_assert(noexcept(calibrated(last_raw_)));
   static_assert(noexcept(leadCompensated(last_raw_)));
+  static_assert(noexcept(bandLimitInverseAccel(last_raw_, nullptr)));
   static_assert(noexcept(platformFromImu(ekf_.state())));
   static_assert(noexcept(fillHeld(nullptr)));
   static_assert(noexcept(filterMoreCertain(std::declval<const Mat66&>(), last_flex_static_, last_flex_static_)));
@@ -197,27 +198,26 @@ PoseCorrector::PoseCorrector(const Geometry& geometry, const CorrectorOptions& o
   static_assert(noexcept(clampNorm(g_b_, 0.0)));
 }
 
-imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample, bool fresh) const noexcept {
-  const double dt = sample.t - last_good_.t;
-  if (band_limit_inverse_ && fresh && dt > 0.0) {
-    // The FIR needs three samples one period apart (its design): else the lead below.
-    const double dt_before = last_good_.t - last_good2_.t;
-    if (dt_before > 0.0 && std::abs(dt - dt_before) <= 0.01 * dt) {
-      const std::array<double, 3>& c = options_.imu_band_limit_inverse;
-      const double k = model_.imu.time_offset / dt;
-      imu::ImuSample s = sample;
-      s.f_i = c[0] * sample.f_i + c[1] * last_good_.f_i + c[2] * last_good2_.f_i + k * (sample.f_i - last_good_.f_i);
-      s.w_i = c[0] * sample.w_i + c[1] * last_good_.w_i + c[2] * last_good2_.w_i + k * (sample.w_i - last_good_.w_i);
-      return s;
-    }
-  }
+imu::ImuSample PoseCorrector::leadCompensated(const imu::ImuSample& sample) const noexcept {
   if (lead_ == 0.0) return sample;
+  const double dt = sample.t - last_good_.t;
   if (!(dt > 0.0)) return sample;
   const double k = lead_ / dt;
   imu::ImuSample s = sample;
   s.f_i += k * (sample.f_i - last_good_.f_i);
   s.w_i += k * (sample.w_i - last_good_.w_i);
   return s;
+}
+
+bool PoseCorrector::bandLimitInverseAccel(const imu::ImuSample& sample, Vec3* f_i) const noexcept {
+  // The FIR needs three samples one period apart (its design): else the caller keeps the lead.
+  const double dt = sample.t - last_good_.t;
+  const double dt_before = last_good_.t - last_good2_.t;
+  if (!(dt > 0.0) || !(dt_before > 0.0) || !(std::abs(dt - dt_before) <= 0.01 * dt)) return false;
+  const std::array<double, 3>& c = options_.imu_band_limit_inverse;
+  const double k = model_.imu.time_offset / dt;
+  *f_i = c[0] * sample.f_i + c[1] * last_good_.f_i + c[2] * last_good2_.f_i + k * (sample.f_i - last_good_.f_i);
+  return true;
 }
 
 imu::ImuSample PoseCorrector::calibrated(const imu::ImuSample& sample) const noexcept {
@@ -450,10 +450,13 @@ CorrectorStatus PoseCorrector::step(const imu::ImuSample& raw_sample, const Stru
   // ringing record), while its 3.7 times larger noise gain is integrated away. The gyro and the
   // flex prediction, which take the sample as it is, keep the lead: on the flex the FIR's noise
   // cost the slow moves' hp20 figure, on the gyro it brought nothing (docs/estimator.md,
-  // "Band-limit inverse"). leadCompensated(input, false) is the lead alone.
-  const imu::ImuSample sample = calibrated(leadCompensated(input, false));
+  // "Band-limit inverse"). A held sample (a non-finite one replaced) and a gap keep the lead.
+  const imu::ImuSample sample = calibrated(leadCompensated(input));
   imu::ImuSample nav_sample = sample;
-  if (band_limit_inverse_ && imu_finite) nav_sample.f_i = calibrated(leadCompensated(input, true)).f_i;
+  Vec3 f_i_inverse;
+  if (band_limit_inverse_ && imu_finite && bandLimitInverseAccel(input, &f_i_inverse)) {
+    nav_sample.f_i = A_accel_ * f_i_inverse;  // calibrated()'s accelerometer part
+  }
   last_raw_ = raw_sample;
   if (imu_finite) {
     last_good2_ = last_good_;

@@ -337,8 +337,11 @@ class PoseCorrector {
   /// The play operator of strut k for a motor step [m]: true while the strut is inside its dead band.
   bool playBacklash(int k, double motor_step) noexcept;
   Pose platformFromImu(const imu::NavState& x) const noexcept;
-  /// `fresh`: the sample is the IMU's (not the held last good one a non-finite sample is replaced by).
-  imu::ImuSample leadCompensated(const imu::ImuSample& sample, bool fresh = true) const noexcept;
+  /// The sample with imu_delay's and the time offset's first-order lead.
+  imu::ImuSample leadCompensated(const imu::ImuSample& sample) const noexcept;
+  /// The accelerometer sample through imu_band_limit_inverse's FIR and the time offset's lead, into
+  /// *f_i; false (nothing written) unless the last three samples are one period apart.
+  bool bandLimitInverseAccel(const imu::ImuSample& sample, Vec3* f_i) const noexcept;
   imu::ImuSample calibrated(const imu::ImuSample& sample) const noexcept;
   void fillHeld(CorrectorOutput* out) const noexcept;
   bool filterMoreCertain(const Mat66& J, const StrutLengths& variance, const StrutLengths& dynamic_flex) const noexcept;
