@@ -215,11 +215,7 @@ ClosedLoopResult runClosedLoop(const sim::HexapodScenario& scenario, uint64_t se
     return failed(std::move(r), ClosedLoopStatus::MarginsRefused, "the correction loop is refused: " + why);
   }
 
-  fusion::CorrectorOptions corrector;
-  corrector.ekf = fusion::ekfOptionsFromImuModel(nominal.imu, nominal.sample_rate_hz);
-  corrector.imu_delay = fusion::imuGroupDelay(nominal.imu, nominal.sample_rate_hz);
-  corrector.accel_range = nominal.imu.accelerometer.range;
-  corrector.gyro_range = nominal.imu.gyroscope.range;
+  fusion::CorrectorOptions corrector = fusion::sensorCorrectorOptions(nominal.imu, nominal.sample_rate_hz);
   corrector.machine = r.machine;
   corrector.strut_length_sigma = options.strut_length_sigma > 0.0
                                      ? options.strut_length_sigma

@@ -50,14 +50,8 @@ EstimateSetup recordedSetup(const Geometry& geometry, const imu::ImuModel& imu_m
 }
 
 fusion::CorrectorOptions estimateCorrectorOptions(const EstimateSetup& setup, const EstimateChoices& choices) {
-  fusion::CorrectorOptions options;
-  options.ekf = fusion::ekfOptionsFromImuModel(setup.imu_model, setup.rate_hz);
-  options.imu_delay = fusion::imuGroupDelay(setup.imu_model, setup.rate_hz);
-  if (choices.band_limit_inverse) {
-    options.imu_band_limit_inverse = fusion::imuBandLimitInverse(setup.imu_model, setup.rate_hz);
-  }
-  options.accel_range = setup.imu_model.accelerometer.range;
-  options.gyro_range = setup.imu_model.gyroscope.range;
+  fusion::CorrectorOptions options =
+      fusion::sensorCorrectorOptions(setup.imu_model, setup.rate_hz, choices.band_limit_inverse);
   options.machine = choices.machine ? *choices.machine : setup.nominal;
   if (choices.no_compliance) options.machine = fusion::MachineModel{};  // no flex, sag or backlash model
   options.keep_filter_prior = choices.smooth;

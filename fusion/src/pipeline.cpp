@@ -490,4 +490,14 @@ std::array<double, 3> imuBandLimitInverse(const imu::ImuModel& model, double rat
   return imu::bandLimitInverseFir(model.accelerometer, rate_hz);
 }
 
+CorrectorOptions sensorCorrectorOptions(const imu::ImuModel& model, double rate_hz, bool band_limit_inverse) {
+  CorrectorOptions options;
+  options.ekf = ekfOptionsFromImuModel(model, rate_hz);
+  options.imu_delay = imuGroupDelay(model, rate_hz);
+  if (band_limit_inverse) options.imu_band_limit_inverse = imuBandLimitInverse(model, rate_hz);
+  options.accel_range = model.accelerometer.range;
+  options.gyro_range = model.gyroscope.range;
+  return options;
+}
+
 }  // namespace hexapose::fusion

@@ -47,14 +47,8 @@ const imu::ImuModel& sixAxisImu(const io::SensorConfig& sensor, double rate_hz, 
 }
 
 fusion::CorrectorOptions forSensor(const io::SensorConfig& sensor, double rate_hz, bool band_limit_inverse) {
-  const imu::ImuModel& model = sixAxisImu(sensor, rate_hz, "CorrectorOptions.for_sensor");
-  fusion::CorrectorOptions options;
-  options.ekf = fusion::ekfOptionsFromImuModel(model, rate_hz);
-  options.imu_delay = fusion::imuGroupDelay(model, rate_hz);
-  if (band_limit_inverse) options.imu_band_limit_inverse = fusion::imuBandLimitInverse(model, rate_hz);
-  options.accel_range = model.accelerometer.range;
-  options.gyro_range = model.gyroscope.range;
-  return options;
+  return fusion::sensorCorrectorOptions(sixAxisImu(sensor, rate_hz, "CorrectorOptions.for_sensor"), rate_hz,
+                                        band_limit_inverse);
 }
 
 /// What `hexapose estimate` runs on recorded files: the one derivation

@@ -193,4 +193,9 @@ double imuGroupDelay(const imu::ImuModel& model, double rate_hz);
 /// value for CorrectorOptions::imu_band_limit_inverse.
 std::array<double, 3> imuBandLimitInverse(const imu::ImuModel& model, double rate_hz);
 
+/// The corrector options a sensor sets, the rest default: the EKF noise (ekfOptionsFromImuModel),
+/// imu_delay (imuGroupDelay), the ranges and, with band_limit_inverse, imu_band_limit_inverse
+/// (imuBandLimitInverse). What `hexapose estimate`, the closed loop and Python start from.
+CorrectorOptions sensorCorrectorOptions(const imu::ImuModel& model, double rate_hz, bool band_limit_inverse = false);
+
 }  // namespace hexapose::fusion
