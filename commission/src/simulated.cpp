@@ -159,12 +159,10 @@ RecordBias recordMeanBias(const sim::HexapodRunResult& run, int imu_decimation) 
 
 fusion::MachineModel trueMachineModel(const sim::HexapodScenario& s, const RecordBias& bias) {
   fusion::MachineModel m = trueMachineModel(s, 0.0);
-  fusion::ImuCalibration c = m.imu;
   // toIdentifiedGauge moves only the rotation between S_a, S_g and theta: the biases are in
   // the fit's gauge as they are.
-  c.accel_bias = bias.accel;
-  c.gyro_bias = bias.gyro;
-  m.imu = c;
+  m.imu.accel_bias = bias.accel;
+  m.imu.gyro_bias = bias.gyro;
   return m;
 }
 
