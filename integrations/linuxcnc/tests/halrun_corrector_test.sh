@@ -20,8 +20,6 @@ hexapose=$1 replay=$2 module=$3 moddir=$4 src=$5 kins=${6:-}
 rows=2000
 length_scale=1e9   # nm: halsampler prints 6 decimals, so the capture resolves 1e-15 m
 angle_scale=1e9    # nrad
-geometry=$src/config/hexapods/machine-tool.yaml
-sensor=$src/config/sensors/mems-industrial.yaml
 band_limit_inverse=1   # the component, the replay and estimate all undo the sensor's 200 Hz band limit
 
 if [ ! -w "$moddir" ]; then
@@ -31,6 +29,13 @@ fi
 work=$(mktemp -d /tmp/hexapose-halrun.XXXXXX)
 chmod 777 "$work"
 trap 'rm -rf "$work"' EXIT
+# The component reads its files as the fallback user, who may not reach into the clone (a
+# root-only 0700 directory such as mktemp -d makes): give it copies in the session's directory.
+geometry=$work/machine-tool.yaml
+sensor=$work/mems-industrial.yaml
+cp "$src/config/hexapods/machine-tool.yaml" "$geometry"
+cp "$src/config/sensors/mems-industrial.yaml" "$sensor"
+chmod a+r "$geometry" "$sensor"
 cp "$module" "$moddir/hexapose_corrector.so"
 if [ -n "$kins" ]; then cp "$kins" "$moddir/hexaposekins.so"; fi
 # POSIX non-realtime as root needs a fallback user and a FIFO path that user can write
