@@ -45,7 +45,7 @@ struct CommissionOptions : RecordedFiles {
   std::string solver = "banded";
   std::string angular_acceleration = "auto";
   std::string encoder_runs = "each";
-  std::string quantisation = "white";
+  std::string quantisation = "position";
 };
 
 commission::CommissioningSetup simulated(const CommissionOptions& o) {
@@ -261,10 +261,10 @@ Runner setup(CLI::App& sub) {
                  "(default: every reading independent) or one (as one reading: their quantisation error is one)")
       ->capture_default_str();
   sub.add_option("--quantisation-correlation", o->quantisation,
-                 "the sigmas' model of the encoders' quantisation error: white (default: every reading independent), "
-                 "or, with a known encoder resolution, the sandwich with its correlation: travel (decorrelates as the "
-                 "strut travels one count between samples; a rest is one error) or position "
-                 "(decorrelates with the distance between positions: every visit of a position shares its error)")
+                 "the sigmas' model of the encoders' quantisation error, with a known encoder resolution the sandwich "
+                 "with its correlation: position (default: decorrelates with the distance between positions, every "
+                 "visit of a position shares its error) or travel (decorrelates as the strut travels one count "
+                 "between samples; a rest is one error); or white (every reading independent, (J^T J)^-1)")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
   sub.add_flag("--exact-imu", o->exact_imu,

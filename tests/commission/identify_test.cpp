@@ -166,7 +166,8 @@ TEST(Identify, QuantisationChangesTheSigmasNotTheEstimate) {
   c.options.gyro_sigma.setConstant(8e-4);
   c.options.backlash_passes = 1;
   c.options.encoder_resolution = 1e-6;
-  // the default (White) is the white sigma even with a resolution, and says nothing
+  // White is the white sigma even with a resolution, and says nothing
+  c.options.quantisation_correlation = commission::QuantisationCorrelation::White;
   const commission::IdentifyResult white = commission::identifyMachine(c.record, c.prior, c.options);
   c.options.quantisation_correlation = commission::QuantisationCorrelation::Travel;
   const commission::IdentifyResult with = commission::identifyMachine(c.record, c.prior, c.options);

@@ -127,16 +127,16 @@ HEXAPOSE_ENUM_TABLE(IdentifySolver, kIdentifySolverNames, Ceres);
 /// Along what the encoders' quantisation error decorrelates in the sigmas
 /// (IdentifyOptions::encoder_resolution): rho = exp(-d / resolution) with d
 enum class QuantisationCorrelation {
-  /// none (the default): every encoder residual independent, the sigmas (J^T J)^-1 as before
-  /// the sandwich; on 13 seeds of commissioning.yaml, 36 of the 53 observable parameters within
-  /// 3 sigma in >= 95 % of the runs, against 34 with Travel and 43 with Position
-  /// (docs/commissioning.md, last section): the default until a full sweep decides
+  /// none: every encoder residual independent, the sigmas (J^T J)^-1 as before the sandwich;
+  /// on seeds 1-20 of commissioning.yaml 42 of the 53 observable parameters within 3 sigma in
+  /// >= 95 % of the runs, against 47 with Position (docs/commissioning.md): the default until
+  /// that sweep, and what any option gives without a known encoder resolution
   White,
   /// the length the strut's encoder side travelled between successive samples (a Gauss-Markov
   /// error along the record, as the estimator's consider analysis): one error for a whole
   /// rest, independent errors for two rests apart in time even at one position
   Travel,
-  /// the distance between the two samples' encoder-side positions, whenever they were taken:
+  /// the default: the distance between the two samples' encoder-side positions, whenever they were taken:
   /// every visit of one position reads one count, so rests at one pose share one error
   /// (the quantisation error is a function of the position; the exponential stands for its
   /// sawtooth's correlation over the fraction of a count)
@@ -169,7 +169,7 @@ struct IdentifyOptions {
   /// small (commission/src/banded_covariance.hpp). 0: the white sigmas, (J^T J)^-1, with IdentifyResult::sigma_note
   /// saying so.
   double encoder_resolution = 0.0;
-  QuantisationCorrelation quantisation_correlation = QuantisationCorrelation::White;
+  QuantisationCorrelation quantisation_correlation = QuantisationCorrelation::Position;
   Vec3 accel_sigma = Vec3::Constant(1e-2);  ///< per sample [m/s^2]
   Vec3 gyro_sigma = Vec3::Constant(1e-4);   ///< per sample [rad/s]
   double filter_delay = 0.0;                ///< the IMU's known band-limit group delay [s]
