@@ -3,7 +3,7 @@
 # scenario for seeds FIRST..FIRST+N-1 and prints per parameter the mean |error|, the max
 # |error| (identified - truth, SI units) and the 3-sigma coverage (fraction of runs with
 # |error| <= 3 sigma). Not a test: it takes minutes per seed on the 60 s scenario. Arguments
-# after OUTDIR go to every `hexapose commission` (e.g. --quantisation-correlation position);
+# after OUTDIR go to every `hexapose commission` (e.g. --quantisation-correlation white);
 # the table shows the JSON's sigma and, where it differs, its white_sigma's mean and coverage.
 #   scripts/commission-seeds.sh [HEXAPOSE] [SCENARIO] [N] [FIRST] [OUTDIR] [FLAGS...]
 set -euo pipefail
