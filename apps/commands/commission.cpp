@@ -2,6 +2,7 @@
 // (--scenario, --sensor for another IMU; also DIR/truth.yaml) or recorded (--imu --encoders
 // --commanded --geometry --sensor --prior); write DIR/machine.yaml and DIR/prior.yaml, print nominal /
 // identified +- sigma / truth, optionally JSON. --chunk-seconds: chunk by chunk (commission/chunks.hpp).
+// --bootstrap N (simulated only): the parametric-bootstrap bias correction (commission/bootstrap.hpp).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +20,7 @@
 
 #include "cli_lists.hpp"
 #include "common.hpp"
+#include "hexapose/commission/bootstrap.hpp"
 #include "hexapose/commission/chunks.hpp"
 #include "hexapose/commission/simulated.hpp"
 #include "hexapose/io/csv_stream.hpp"
@@ -46,18 +48,31 @@ struct CommissionOptions : RecordedFiles {
   std::string angular_acceleration = "auto";
   std::string encoder_runs = "each";
   std::string quantisation = "position";
+  std::string bootstrap;  ///< replicas of the bootstrap correction (empty: none), parsed by bootstrapReplicas
 };
 
-commission::CommissioningSetup simulated(const CommissionOptions& o) {
+/// --bootstrap N: an integer >= 2, or 0 when not given.
+int bootstrapReplicas(const std::string& text) {
+  if (text.empty()) return 0;
+  const std::string expected = "--bootstrap: expected an integer number of replicas >= 2, got '" + text + "'";
+  if (text.size() > 6 || text.find_first_not_of("0123456789") != std::string::npos) throw io::InputError(expected);
+  const int n = std::stoi(text);
+  if (n < 2) throw io::InputError(expected);
+  return n;
+}
+
+commission::CommissioningSetup simulated(const CommissionOptions& o, std::optional<sim::HexapodScenario>* scenario,
+                                         uint64_t* seed) {
   io::ScenarioConfig config = io::loadScenario(o.scenario);
   if (!config.hexapod) throw io::InputError(o.scenario + ": key 'kind': commission needs a hexapod scenario");
   if (!o.sensor.empty()) io::replaceSensor(&config, o.sensor);  // the simulated IMU and the prior's
   if (o.seed && *o.seed < 0) throw io::InputError("--seed: expected a seed >= 0");
   commission::CommissioningSetup u;
   std::string why;
-  if (!commission::simulateCommissioning(*config.hexapod, o.seed ? static_cast<uint64_t>(*o.seed) : config.seed,
-                                         o.exact_imu, &u, &why))
+  *seed = o.seed ? static_cast<uint64_t>(*o.seed) : config.seed;
+  if (!commission::simulateCommissioning(*config.hexapod, *seed, o.exact_imu, &u, &why))
     throw std::runtime_error(o.scenario + ": " + why);
+  *scenario = *config.hexapod;
   u.record.sources = {o.scenario, o.scenario, o.scenario, o.scenario};
   u.description += " from " + o.scenario + ", IMU " + config.sensor_path;
   return u;
@@ -125,9 +140,16 @@ void keepFreedMemory() {
 
 int runCommission(const CommissionOptions& o) {
   if (o.out.empty()) throw io::InputError("--out: the output folder is required");
+  const int replicas = bootstrapReplicas(o.bootstrap);
+  if (replicas > 0 && o.scenario.empty())
+    throw io::InputError("--bootstrap: needs --scenario (it simulates the identified machine)");
+  if (replicas > 0 && (o.exact_imu || o.chunk_seconds > 0.0))
+    throw io::InputError("--bootstrap: not with --exact-imu or --chunk-seconds");
   if (!(o.chunk_seconds > 0.0)) keepFreedMemory();
   const auto record_start = std::chrono::steady_clock::now();
-  commission::CommissioningSetup u = o.scenario.empty() ? recorded(o) : simulated(o);
+  std::optional<sim::HexapodScenario> scenario;
+  uint64_t seed = 0;
+  commission::CommissioningSetup u = o.scenario.empty() ? recorded(o) : simulated(o, &scenario, &seed);
   const double record_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - record_start).count();
   u.options.band_limit = o.band_limit_model ? commission::BandLimitModel::Filtered
                                             : parseFlag<commission::BandLimitModel>("--band-limit", o.band_limit);
@@ -181,14 +203,35 @@ int runCommission(const CommissionOptions& o) {
   if (!r.sigma_with_quantisation && !r.sigma_note.empty()) std::cerr << "hexapose commission: " << r.sigma_note << "\n";
   std::printf("\n");
 
+  // The bootstrap: the correction of the fit's bias from N replicas of the identified machine.
+  std::optional<commission::BootstrapResult> boot;
+  if (replicas > 0) {
+    boot = commission::bootstrapCorrection(*scenario, r, u.prior, u.options, {.replicas = replicas, .seed = seed});
+    if (boot->status != commission::BootstrapStatus::Corrected) {
+      std::fprintf(stderr, "hexapose commission: the bootstrap failed (%s): %s\n", commission::toString(boot->status),
+                   boot->message.c_str());
+      return 1;
+    }
+    std::string seeds;
+    for (uint64_t s : boot->seeds) seeds += (seeds.empty() ? "" : ", ") + std::to_string(s);
+    std::printf(
+        "bootstrap: %d replicas of the identified machine (seeds %s) in %.1f s wall; %zu parameters corrected%s\n"
+        "(the table: identified = fit - bias, 1-sigma = sqrt(sigma_fit^2 + spread^2 / N); the fit's own in "
+        "machine-fit.yaml)\n\n",
+        boot->replicas, seeds.c_str(), boot->seconds, boot->corrected.size(),
+        boot->time_offset_clamped ? "; the plant's time offset clamped to [0, 1 / rate]" : "");
+  }
+  const std::vector<commission::ParameterReport>& parameters = boot ? boot->parameters : r.parameters;
+  const fusion::MachineModel& model = boot ? boot->model : r.model;
+
   std::vector<commission::ParameterReport> truth;
   if (u.truth) truth = commission::flattenModel(*u.truth);
   std::printf("| %-26s | %-6s | %12s | %12s | %10s |%s\n", "parameter", "unit", "nominal", "identified", "1-sigma",
               u.truth ? "        truth | err/sigma |" : "");
   std::printf("|----------------------------|--------|--------------|--------------|------------|%s\n",
               u.truth ? "--------------|-----------|" : "");
-  for (size_t i = 0; i < r.parameters.size(); ++i) {
-    const auto& p = r.parameters[i];
+  for (size_t i = 0; i < parameters.size(); ++i) {
+    const auto& p = parameters[i];
     const auto [scale, unit] = commission::displayUnit(p.name, p.unit);
     std::printf("| %-26s | %-6s | %12.4f | %12.4f | %10.4f |", p.name.c_str(), unit.c_str(), p.nominal * scale,
                 p.estimate * scale, p.sigma * scale);
@@ -196,22 +239,40 @@ int runCommission(const CommissionOptions& o) {
       const double t = truth[i].estimate;
       std::printf(" %12.4f | %9.2f |", t * scale, p.sigma > 0.0 ? (p.estimate - t) / p.sigma : 0.0);
     }
+    if (p.bootstrap && p.bootstrap->corrected) {
+      const auto& b = *p.bootstrap;
+      std::printf(" fit %.4f, bias %.4f, spread %.4f (%.2f fit sigma)", b.fit_estimate * scale, b.bias * scale,
+                  b.spread * scale, b.fit_sigma > 0.0 ? b.spread / b.fit_sigma : 0.0);
+    }
     std::printf("%s\n", p.observable ? "" : " unobservable (kept at the prior)");
   }
 
   const std::string machine_path = (dir / "machine.yaml").string();
-  io::saveMachine(machine_path, r.model,
-                  "hexapose commission: " + u.description + "\nstatus " + commission::toString(r.status) +
-                      "; unobservable parameters are kept at their prior value and sigma");
+  const std::string header = "hexapose commission: " + u.description + "\nstatus " + commission::toString(r.status) +
+                             "; unobservable parameters are kept at their prior value and sigma";
+  if (!boot) {
+    io::saveMachine(machine_path, r.model, header);
+  } else {
+    std::string seeds, names;
+    for (uint64_t s : boot->seeds) seeds += (seeds.empty() ? "" : " ") + std::to_string(s);
+    for (const std::string& n : boot->corrected) names += (names.empty() ? "" : " ") + n;
+    io::saveMachine(machine_path, model,
+                    header + "\nbias_correction: parametric_bootstrap\nbias_correction_replicas: " +
+                        std::to_string(boot->replicas) + "\nbias_correction_seeds: " + seeds +
+                        "\nbias_correction_sigma: sqrt(sigma_fit^2 + spread^2 / replicas)" +
+                        "\nbias_correction_parameters: " + names);
+    io::saveMachine((dir / "machine-fit.yaml").string(), r.model,
+                    header + "\nthe fit before the bootstrap's bias correction (machine.yaml)");
+  }
   io::saveMachine((dir / "prior.yaml").string(), u.prior,
                   "hexapose commission: the prior (nominal machine) of the fit");
   if (u.truth)  // a reference to score an estimator against, never a result
-    io::saveMachine((dir / "truth.yaml").string(), commission::truthReference(*u.truth, r.model),
+    io::saveMachine((dir / "truth.yaml").string(), commission::truthReference(*u.truth, model),
                     "hexapose commission: the SIMULATOR's truth with the fit's sigmas (commission::truthReference)");
-  std::printf("\nwrote %s (and prior.yaml%s)\n", machine_path.c_str(), u.truth ? ", truth.yaml" : "");
+  std::printf("\nwrote %s (and prior.yaml%s%s)\n", machine_path.c_str(), u.truth ? ", truth.yaml" : "",
+              boot ? ", machine-fit.yaml" : "");
 
-  if (!o.json.empty() &&
-      !(std::ofstream(o.json) << commission::parametersJson(r.parameters, u.truth ? &truth : nullptr)))
+  if (!o.json.empty() && !(std::ofstream(o.json) << commission::parametersJson(parameters, u.truth ? &truth : nullptr)))
     throw io::InputError(o.json + ": cannot write the JSON file");
   return r.status == commission::IdentifyStatus::Converged ? 0 : 1;
 }
@@ -267,6 +328,10 @@ Runner setup(CLI::App& sub) {
                  "between samples; a rest is one error); or white (every reading independent, (J^T J)^-1)")
       ->capture_default_str();
   sub.add_flag("--band-limit-model", o->band_limit_model, "the same as --band-limit filtered (the default)");
+  sub.add_option("--bootstrap", o->bootstrap,
+                 "simulated only: correct the fit's bias by a parametric bootstrap of N >= 2 replicas (the identified "
+                 "machine simulated with N new seeds and identified again; about N more fits); machine-fit.yaml "
+                 "keeps the uncorrected fit");
   sub.add_flag("--exact-imu", o->exact_imu,
                "simulated only, diagnostic: identify from the IMU's error-free input (true mount and time offset)");
   return [o] { return runCommission(*o); };

@@ -394,6 +394,12 @@ std::string parametersJson(const std::vector<ParameterReport>& parameters, const
           ", \"white_sigma\": " + jsonNumber(p.observable ? p.white_sigma : p.sigma) +
           ", \"observable\": " + (p.observable ? "true" : "false");
     if (truth != nullptr && i < truth->size()) js += ", \"truth\": " + jsonNumber((*truth)[i].estimate);
+    if (p.bootstrap) {
+      const ParameterReport::Bootstrap& b = *p.bootstrap;
+      js += ", \"bootstrap\": {\"fit_estimate\": " + jsonNumber(b.fit_estimate) +
+            ", \"fit_sigma\": " + jsonNumber(b.fit_sigma) + ", \"bias\": " + jsonNumber(b.bias) +
+            ", \"spread\": " + jsonNumber(b.spread) + ", \"corrected\": " + (b.corrected ? "true" : "false") + "}";
+    }
     js += i + 1 < parameters.size() ? "},\n" : "}\n";
   }
   return js + "]\n";
@@ -433,6 +439,21 @@ std::vector<ParameterReport> flattenModel(const fusion::MachineModel& model) {
     }
   }
   return out;
+}
+
+void setFlatParameter(fusion::MachineModel* model, size_t index, double value, double sigma) {
+  Blocks b;
+  size_t first = 0;
+  for (const BlockRef& r : blockRefs(b, *model)) {
+    const size_t size = static_cast<size_t>(r.size);
+    if (index < first + size) {
+      r.value[index - first] = value;
+      r.sigma[index - first] = sigma;
+      return;
+    }
+    first += size;
+  }
+  HEXAPOSE_ENSURE(false, "setFlatParameter: index beyond the model's parameters");
 }
 
 namespace {

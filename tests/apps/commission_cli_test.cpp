@@ -86,5 +86,27 @@ TEST(CommissionCli, BadSensorFilesGiveOneLineNamingFileAndKey) {
   }
 }
 
+// --bootstrap N takes an integer >= 2 (the replicas' spread needs two) and a simulated run;
+// anything else stops before the simulation with one line naming the option.
+TEST(CommissionCli, BadBootstrapGivesOneLineNamingTheOption) {
+  const std::string dir = test::scratchDir("commission-bad-bootstrap");
+  struct Case {
+    std::string flags, expected;
+  };
+  const std::string scenario = " --scenario " + kShort;
+  for (const Case& c :
+       {Case{scenario + " --bootstrap 0", "--bootstrap: expected an integer number of replicas >= 2"},
+        Case{scenario + " --bootstrap 1", "--bootstrap: expected an integer number of replicas >= 2"},
+        Case{scenario + " --bootstrap=-3", "--bootstrap: expected an integer number of replicas >= 2"},
+        Case{scenario + " --bootstrap 2.5", "got '2.5'"}, Case{scenario + " --bootstrap many", "got 'many'"},
+        Case{scenario + " --bootstrap 3 --exact-imu", "--bootstrap: not with --exact-imu"},
+        Case{" --imu a.csv --bootstrap 3", "--bootstrap: needs --scenario"}}) {
+    const auto r = test::runCommand(kExe + " commission" + c.flags + " --out " + dir);
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace hexapose

@@ -238,6 +238,16 @@ struct ParameterReport {
   /// encoder resolution); `observable` is decided on it (the information, not the noise model)
   double white_sigma = 0.0;
   bool observable = true;
+  /// A parametric-bootstrap correction's figures (commission/bootstrap.hpp; none without one):
+  /// estimate and sigma above are then the corrected ones.
+  struct Bootstrap {
+    double fit_estimate = 0.0;  ///< the fit's estimate before the correction
+    double fit_sigma = 0.0;     ///< the fit's sigma
+    double bias = 0.0;          ///< mean over the replicas of (replica estimate - replica truth)
+    double spread = 0.0;        ///< the replicas' sample standard deviation of that error
+    bool corrected = false;     ///< estimate = fit_estimate - bias (the observable parameters)
+  };
+  std::optional<Bootstrap> bootstrap;
 };
 
 struct IdentifyResult {
@@ -291,6 +301,10 @@ fusion::ImuCalibration toIdentifiedGauge(const fusion::ImuCalibration& calibrati
 /// The flat parameter list of a model (values, sigmas; names as in ParameterReport).
 std::vector<ParameterReport> flattenModel(const fusion::MachineModel& model);
 
+/// Sets the value and sigma of entry `index` of flattenModel's list in `model`.
+/// Precondition: index < flattenModel(*model).size().
+void setFlatParameter(fusion::MachineModel* model, size_t index, double value, double sigma);
+
 /// How the tables show a parameter (name and SI unit as in ParameterReport): the factor from
 /// SI and the unit shown (um, us^2, us, mm, mrad, ug, deg/h, ppm; otherwise SI).
 struct DisplayUnit {
@@ -300,8 +314,9 @@ struct DisplayUnit {
 DisplayUnit displayUnit(const std::string& name, const std::string& unit);
 
 /// docs/formats.md section 17: a JSON list, one object per scalar parameter {name, unit,
-/// nominal, estimate, sigma, observable[, truth]} (truth from `truth`, the same list order,
-/// when given); SI units, a non-finite number as null.
+/// nominal, estimate, sigma, observable[, truth][, bootstrap]} (truth from `truth`, the same
+/// list order, when given; bootstrap {fit_estimate, fit_sigma, bias, spread, corrected} where
+/// ParameterReport::bootstrap is set); SI units, a non-finite number as null.
 std::string parametersJson(const std::vector<ParameterReport>& parameters,
                            const std::vector<ParameterReport>* truth = nullptr);
 

@@ -1,0 +1,117 @@
+// The parametric-bootstrap bias correction (commission/bootstrap.hpp): its plant is the
+// identified machine and nothing of the scenario's truth, and on a record with a known bias
+// mechanism the corrected estimate is nearer the truth than the fit's.
+#include "hexapose/commission/bootstrap.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "hexapose/commission/simulated.hpp"
+#include "hexapose/io/scenario_yaml.hpp"
+
+using namespace hexapose;
+
+namespace {
+
+const std::string kShort = HEXAPOSE_SOURCE_DIR "/tests/commission/data/commission-short.yaml";
+
+sim::HexapodScenario shortScenario() {
+  const io::ScenarioConfig config = io::loadScenario(kShort);
+  EXPECT_TRUE(config.hexapod.has_value());
+  return *config.hexapod;
+}
+
+}  // namespace
+
+// The plant built from a model is that model: trueMachineModel (scenario -> MachineModel) of
+// bootstrapScenario(scenario, m) gives back every value of m, with every parameter of m moved
+// off the nominal and off the scenario's as-built truth (so a parameter the plant dropped or
+// took from the scenario would come back as the nominal's or the truth's).
+TEST(BootstrapPlant, MapsBackToTheModelItWasBuiltFrom) {
+  const sim::HexapodScenario s = shortScenario();
+  const fusion::MachineModel prior = commission::priorFromNominal(s.nominal(), s.imu);
+  fusion::MachineModel m = commission::trueMachineModel(s, 0.0);
+  std::vector<commission::ParameterReport> flat = commission::flattenModel(m);
+  for (size_t i = 0; i < flat.size(); ++i) {
+    const commission::ParameterReport& p = flat[i];
+    // a distinct relative move of each parameter, a tenth of its prior sigma
+    const double step = (0.1 + 0.01 * static_cast<double>(i % 7)) * commission::flattenModel(prior)[i].sigma;
+    commission::setFlatParameter(&m, i, p.estimate + step, p.sigma);
+  }
+  // The fit's gauge: S_a symmetric (the rotation is in the mount's).
+  m.imu.accel_scale_misalignment =
+      (0.5 * (m.imu.accel_scale_misalignment + m.imu.accel_scale_misalignment.transpose())).eval();
+  m.imu.time_offset = 2.1e-4;  // within the simulator's [0, 1 / rate]
+  const sim::HexapodScenario plant = commission::bootstrapScenario(s, m);
+  std::string why;
+  ASSERT_TRUE(plant.isValid(&why)) << why;
+  EXPECT_EQ(plant.moves.size(), s.moves.size());
+  const std::vector<commission::ParameterReport> want = commission::flattenModel(m);
+  const std::vector<commission::ParameterReport> got =
+      commission::flattenModel(commission::trueMachineModel(plant, 0.0));
+  const std::vector<commission::ParameterReport> truth = commission::flattenModel(commission::trueMachineModel(s, 0.0));
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    const double scale = std::max(std::abs(want[i].estimate), 1e-12);
+    EXPECT_NEAR(got[i].estimate, want[i].estimate, 1e-12 * scale) << want[i].name;
+    ASSERT_NE(want[i].estimate, truth[i].estimate) << want[i].name << ": the test must move every parameter";
+  }
+}
+
+// A known bias: a fit that takes the IMU's band limit as its DC group delay puts the time
+// offset late by tens of us (identify.hpp BandLimitModel::GroupDelay), a deterministic bias the
+// replicas of the identified machine repeat. The bootstrap's correction takes most of it off,
+// the corrected sigma is not below the fit's, and the parameter list says what was corrected.
+// "Slow" (Release only): three fits and three simulations of the 5.8 s record, about 10 s.
+TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
+  const sim::HexapodScenario s = shortScenario();
+  const uint64_t seed = 9;
+  commission::CommissioningSetup u;
+  std::string why;
+  ASSERT_TRUE(commission::simulateCommissioning(s, seed, false, &u, &why)) << why;
+  u.options.band_limit = commission::BandLimitModel::GroupDelay;
+  const commission::IdentifyResult fit = commission::identifyMachine(u.record, u.prior, u.options);
+  ASSERT_TRUE(fit.usable()) << fit.message;
+  const commission::BootstrapResult b =
+      commission::bootstrapCorrection(s, fit, u.prior, u.options, {.replicas = 2, .seed = seed});
+  ASSERT_EQ(b.status, commission::BootstrapStatus::Corrected) << b.message;
+  ASSERT_EQ(b.seeds.size(), 2u);
+  EXPECT_NE(b.seeds[0], seed);
+  EXPECT_NE(b.seeds[0], b.seeds[1]);
+  const std::vector<commission::ParameterReport> truth = commission::flattenModel(*u.truth);
+  ASSERT_EQ(b.parameters.size(), truth.size());
+  size_t i = 0;
+  while (i < truth.size() && truth[i].name != "time_offset") ++i;
+  ASSERT_LT(i, truth.size());
+  const commission::ParameterReport& p = b.parameters[i];
+  ASSERT_TRUE(p.bootstrap.has_value());
+  ASSERT_TRUE(p.bootstrap->corrected);
+  const double before = p.bootstrap->fit_estimate - truth[i].estimate;
+  const double after = p.estimate - truth[i].estimate;
+  std::printf("time offset error: fit %+.2f us, corrected %+.2f us (bias %+.2f us, spread %.2f us)\n", before * 1e6,
+              after * 1e6, p.bootstrap->bias * 1e6, p.bootstrap->spread * 1e6);
+  EXPECT_GT(std::abs(before), 10e-6);  // the mechanism is there
+  EXPECT_LT(std::abs(after), 0.3 * std::abs(before));
+  EXPECT_EQ(b.model.imu.time_offset, p.estimate);  // the corrected model is the list's
+  EXPECT_GE(p.sigma, p.bootstrap->fit_sigma);
+  EXPECT_NEAR(p.sigma * p.sigma,
+              p.bootstrap->fit_sigma * p.bootstrap->fit_sigma + p.bootstrap->spread * p.bootstrap->spread / 2.0,
+              1e-6 * p.sigma * p.sigma);
+  EXPECT_EQ(b.corrected.size(), [&] {
+    size_t n = 0;
+    for (const auto& q : fit.parameters) n += q.observable ? 1 : 0;
+    return n;
+  }());
+}
+
+TEST(BootstrapCorrection, OptionsNeedTwoReplicas) {
+  std::string why;
+  EXPECT_FALSE((commission::BootstrapOptions{.replicas = 1}).isValid(&why));
+  EXPECT_NE(why.find("replicas"), std::string::npos) << why;
+  EXPECT_TRUE((commission::BootstrapOptions{.replicas = 2}).isValid(&why));
+  EXPECT_NE(commission::bootstrapSeed(7, 0), commission::bootstrapSeed(7, 1));
+  EXPECT_NE(commission::bootstrapSeed(7, 0), 7u);
+}
