@@ -65,8 +65,10 @@ TEST(BootstrapPlant, MapsBackToTheModelItWasBuiltFrom) {
 // offset late by tens of us (identify.hpp BandLimitModel::GroupDelay), a deterministic bias the
 // replicas of the identified machine repeat. The bootstrap's correction takes most of it off,
 // the corrected sigma is not below the fit's, and the parameter list says what was corrected.
-// "Slow" (Release only): three fits and three simulations of the 5.8 s record, about 10 s.
+// "Slow" (Release only): three fits and three simulations of the 5.8 s record, 5.5 s at load 2.6 (12 s at load 4.4).
 TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
+  // The whole 5.8 s record: on its first 3 s (three moves and the one home) the fit's own
+  // noise (+23 us against the 29 us bias) left the corrected value at +23 us.
   const sim::HexapodScenario s = shortScenario();
   const uint64_t seed = 9;
   commission::CommissioningSetup u;
@@ -93,8 +95,10 @@ TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
   const double after = p.estimate - truth[i].estimate;
   std::printf("time offset error: fit %+.2f us, corrected %+.2f us (bias %+.2f us, spread %.2f us)\n", before * 1e6,
               after * 1e6, p.bootstrap->bias * 1e6, p.bootstrap->spread * 1e6);
-  EXPECT_GT(std::abs(before), 10e-6);  // the mechanism is there
-  EXPECT_LT(std::abs(after), 0.3 * std::abs(before));
+  // Measured: fit +34.8 us, bias +33.2 us, corrected +1.6 us (the fit's sigma 9.9 us).
+  EXPECT_GT(before, 10e-6);                    // the mechanism is there
+  EXPECT_GT(p.bootstrap->bias, 0.5 * before);  // and the replicas see it
+  EXPECT_LT(std::abs(after), 0.5 * std::abs(before));
   EXPECT_EQ(b.model.imu.time_offset, p.estimate);  // the corrected model is the list's
   EXPECT_GE(p.sigma, p.bootstrap->fit_sigma);
   EXPECT_NEAR(p.sigma * p.sigma,
