@@ -49,15 +49,17 @@ struct CommissionOptions : RecordedFiles {
   std::string encoder_runs = "each";
   std::string quantisation = "position";
   std::string bootstrap;  ///< replicas of the bootstrap correction (empty: none), parsed by bootstrapReplicas
+  std::string bootstrap_iterations;  ///< how often the bias is estimated (empty: once)
 };
 
-/// --bootstrap N: an integer >= 2, or 0 when not given.
-int bootstrapReplicas(const std::string& text) {
-  if (text.empty()) return 0;
-  const std::string expected = "--bootstrap: expected an integer number of replicas >= 2, got '" + text + "'";
+/// A count flag: an integer >= `least` written as digits, or `absent` when not given.
+int countFlag(const std::string& flag, const std::string& text, int least, int absent, const char* what) {
+  if (text.empty()) return absent;
+  const std::string expected =
+      flag + ": expected an integer number of " + what + " >= " + std::to_string(least) + ", got '" + text + "'";
   if (text.size() > 6 || text.find_first_not_of("0123456789") != std::string::npos) throw io::InputError(expected);
   const int n = std::stoi(text);
-  if (n < 2) throw io::InputError(expected);
+  if (n < least) throw io::InputError(expected);
   return n;
 }
 
@@ -140,7 +142,10 @@ void keepFreedMemory() {
 
 int runCommission(const CommissionOptions& o) {
   if (o.out.empty()) throw io::InputError("--out: the output folder is required");
-  const int replicas = bootstrapReplicas(o.bootstrap);
+  const int replicas = countFlag("--bootstrap", o.bootstrap, 2, 0, "replicas");
+  const int iterations = countFlag("--bootstrap-iterations", o.bootstrap_iterations, 1, 1, "iterations");
+  if (replicas == 0 && !o.bootstrap_iterations.empty())
+    throw io::InputError("--bootstrap-iterations: needs --bootstrap N");
   if (replicas > 0 && o.scenario.empty())
     throw io::InputError("--bootstrap: needs --scenario (it simulates the identified machine)");
   if (replicas > 0 && (o.exact_imu || o.chunk_seconds > 0.0))
@@ -206,7 +211,8 @@ int runCommission(const CommissionOptions& o) {
   // The bootstrap: the correction of the fit's bias from N replicas of the identified machine.
   std::optional<commission::BootstrapResult> boot;
   if (replicas > 0) {
-    boot = commission::bootstrapCorrection(*scenario, r, u.prior, u.options, {.replicas = replicas, .seed = seed});
+    boot = commission::bootstrapCorrection(*scenario, r, u.prior, u.options,
+                                           {.replicas = replicas, .iterations = iterations, .seed = seed});
     if (boot->status != commission::BootstrapStatus::Corrected) {
       std::fprintf(stderr, "hexapose commission: the bootstrap failed (%s): %s\n", commission::toString(boot->status),
                    boot->message.c_str());
@@ -215,10 +221,11 @@ int runCommission(const CommissionOptions& o) {
     std::string seeds;
     for (uint64_t s : boot->seeds) seeds += (seeds.empty() ? "" : ", ") + std::to_string(s);
     std::printf(
-        "bootstrap: %d replicas of the identified machine (seeds %s) in %.1f s wall; %zu parameters corrected%s\n"
+        "bootstrap: %d replicas of the identified machine (seeds %s), %d iteration(s), in %.1f s wall; %zu parameters "
+        "corrected%s\n"
         "(the table: identified = fit - bias, 1-sigma = sqrt(sigma_fit^2 + spread^2 / N); the fit's own in "
         "machine-fit.yaml)\n\n",
-        boot->replicas, seeds.c_str(), boot->seconds, boot->corrected.size(),
+        boot->replicas, seeds.c_str(), boot->iterations, boot->seconds, boot->corrected.size(),
         boot->time_offset_clamped ? "; the plant's time offset clamped to [0, 1 / rate]" : "");
   }
   const std::vector<commission::ParameterReport>& parameters = boot ? boot->parameters : r.parameters;
@@ -256,11 +263,12 @@ int runCommission(const CommissionOptions& o) {
     std::string seeds, names;
     for (uint64_t s : boot->seeds) seeds += (seeds.empty() ? "" : " ") + std::to_string(s);
     for (const std::string& n : boot->corrected) names += (names.empty() ? "" : " ") + n;
-    io::saveMachine(machine_path, model,
-                    header + "\nbias_correction: parametric_bootstrap\nbias_correction_replicas: " +
-                        std::to_string(boot->replicas) + "\nbias_correction_seeds: " + seeds +
-                        "\nbias_correction_sigma: sqrt(sigma_fit^2 + spread^2 / replicas)" +
-                        "\nbias_correction_parameters: " + names);
+    io::saveMachine(
+        machine_path, model,
+        header + "\nbias_correction: parametric_bootstrap\nbias_correction_replicas: " +
+            std::to_string(boot->replicas) + "\nbias_correction_iterations: " + std::to_string(boot->iterations) +
+            "\nbias_correction_seeds: " + seeds + "\nbias_correction_sigma: sqrt(sigma_fit^2 + spread^2 / replicas)" +
+            "\nbias_correction_parameters: " + names);
     io::saveMachine((dir / "machine-fit.yaml").string(), r.model,
                     header + "\nthe fit before the bootstrap's bias correction (machine.yaml)");
   }
@@ -332,6 +340,9 @@ Runner setup(CLI::App& sub) {
                  "simulated only: correct the fit's bias by a parametric bootstrap of N >= 2 replicas (the identified "
                  "machine simulated with N new seeds and identified again; about N more fits); machine-fit.yaml "
                  "keeps the uncorrected fit");
+  sub.add_option("--bootstrap-iterations", o->bootstrap_iterations,
+                 "with --bootstrap: estimate the bias K >= 1 times, first at the fit, then at the last corrected "
+                 "model (the same seeds; K N fits; default 1)");
   sub.add_flag("--exact-imu", o->exact_imu,
                "simulated only, diagnostic: identify from the IMU's error-free input (true mount and time offset)");
   return [o] { return runCommission(*o); };

@@ -27,6 +27,10 @@ bool BootstrapOptions::isValid(std::string* why) const {
       *why = "replicas: expected at least 2 (the replicas' spread needs two), got " + std::to_string(replicas);
     return false;
   }
+  if (iterations < 1) {
+    if (why != nullptr) *why = "iterations: expected at least 1, got " + std::to_string(iterations);
+    return false;
+  }
   return true;
 }
 
@@ -84,59 +88,72 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
   out.model = fit.model;
   out.parameters = fit.parameters;
   out.replicas = ob.replicas;
-  const sim::HexapodScenario plant = bootstrapScenario(scenario, fit.model);
-  out.time_offset_clamped = plant.as_built.imu_time_offset != fit.model.imu.time_offset;
+  out.iterations = ob.iterations;
   IdentifyOptions o = options;
   o.progress = false;
-
   const size_t P = fit.parameters.size();
   const int N = ob.replicas;
-  std::vector<std::vector<double>> errors(P);  // theta*_r - theta_r per parameter
-  for (int r = 0; r < N; ++r) {
-    const uint64_t seed = bootstrapSeed(ob.seed, r);
-    out.seeds.push_back(seed);
-    const sim::HexapodRunResult run = sim::runHexapod(plant, seed, 0);
-    if (!run.summary.ok()) {
-      out.status = BootstrapStatus::SimulationFailed;
-      out.message = "replica " + std::to_string(r + 1) + " (seed " + std::to_string(seed) +
-                    "): the simulation failed: " + run.summary.message;
-      return out;
-    }
-    const CommissioningRecord record = recordFromRun(run, plant.geometry);
-    const std::vector<ParameterReport> truth =
-        flattenModel(trueMachineModel(plant, recordMeanBias(run, o.imu_decimation)));
-    const IdentifyResult replica = identifyMachine(record, prior, o);
-    if (!replica.usable() || replica.parameters.size() != P) {
-      out.status = BootstrapStatus::FitFailed;
-      out.message = "replica " + std::to_string(r + 1) + " (seed " + std::to_string(seed) +
-                    "): the identification failed: " + replica.message;
-      return out;
-    }
-    for (size_t i = 0; i < P; ++i) errors[i].push_back(replica.parameters[i].fitted - truth[i].estimate);
-  }
+  for (int r = 0; r < N; ++r) out.seeds.push_back(bootstrapSeed(ob.seed, r));
 
-  for (size_t i = 0; i < P; ++i) {
-    ParameterReport& p = out.parameters[i];
-    double mean = 0.0;
-    for (double e : errors[i]) mean += e;
-    mean /= N;
-    double ss = 0.0;
-    for (double e : errors[i]) ss += (e - mean) * (e - mean);
-    const double spread = std::sqrt(ss / (N - 1));
-    ParameterReport::Bootstrap b;
-    b.fit_estimate = p.estimate;
-    b.fit_sigma = p.sigma;
-    b.bias = mean;
-    b.spread = spread;
-    b.corrected = p.observable;
-    if (p.observable) {
-      p.estimate -= mean;
-      if (nonNegative(p.name)) p.estimate = std::max(p.estimate, 0.0);
-      p.sigma = std::sqrt(p.sigma * p.sigma + spread * spread / N);
-      setFlatParameter(&out.model, i, p.estimate, p.sigma);
-      out.corrected.push_back(p.name);
+  fusion::MachineModel at = fit.model;  // where the bias is estimated: theta_hat, then theta_j
+  for (int iteration = 0; iteration < ob.iterations; ++iteration) {
+    const sim::HexapodScenario plant = bootstrapScenario(scenario, at);
+    out.time_offset_clamped = out.time_offset_clamped || plant.as_built.imu_time_offset != at.imu.time_offset;
+    std::vector<std::vector<double>> errors(P);  // theta*_r - theta_r per parameter
+    for (int r = 0; r < N; ++r) {
+      const uint64_t seed = out.seeds[static_cast<size_t>(r)];
+      const std::string which = "iteration " + std::to_string(iteration + 1) + ", replica " + std::to_string(r + 1) +
+                                " (seed " + std::to_string(seed) + ")";
+      const sim::HexapodRunResult run = sim::runHexapod(plant, seed, 0);
+      if (!run.summary.ok()) {
+        out.status = BootstrapStatus::SimulationFailed;
+        out.message = which + ": the simulation failed: " + run.summary.message;
+        out.model = fit.model;
+        out.parameters = fit.parameters;
+        return out;
+      }
+      const CommissioningRecord record = recordFromRun(run, plant.geometry);
+      const std::vector<ParameterReport> truth =
+          flattenModel(trueMachineModel(plant, recordMeanBias(run, o.imu_decimation)));
+      const IdentifyResult replica = identifyMachine(record, prior, o);
+      if (!replica.usable() || replica.parameters.size() != P) {
+        out.status = BootstrapStatus::FitFailed;
+        out.message = which + ": the identification failed: " + replica.message;
+        out.model = fit.model;
+        out.parameters = fit.parameters;
+        return out;
+      }
+      for (size_t i = 0; i < P; ++i) errors[i].push_back(replica.parameters[i].fitted - truth[i].estimate);
     }
-    p.bootstrap = b;
+
+    // theta_{j+1} = theta_hat - b_hat(theta_j), from the fit's list each time.
+    out.model = fit.model;
+    out.parameters = fit.parameters;
+    out.corrected.clear();
+    for (size_t i = 0; i < P; ++i) {
+      ParameterReport& p = out.parameters[i];
+      double mean = 0.0;
+      for (double e : errors[i]) mean += e;
+      mean /= N;
+      double ss = 0.0;
+      for (double e : errors[i]) ss += (e - mean) * (e - mean);
+      const double spread = std::sqrt(ss / (N - 1));
+      ParameterReport::Bootstrap b;
+      b.fit_estimate = p.estimate;
+      b.fit_sigma = p.sigma;
+      b.bias = mean;
+      b.spread = spread;
+      b.corrected = p.observable;
+      if (p.observable) {
+        p.estimate -= mean;
+        if (nonNegative(p.name)) p.estimate = std::max(p.estimate, 0.0);
+        p.sigma = std::sqrt(p.sigma * p.sigma + spread * spread / N);
+        setFlatParameter(&out.model, i, p.estimate, p.sigma);
+        out.corrected.push_back(p.name);
+      }
+      p.bootstrap = b;
+    }
+    at = out.model;
   }
   out.status = BootstrapStatus::Corrected;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

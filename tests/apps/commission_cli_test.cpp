@@ -100,7 +100,10 @@ TEST(CommissionCli, BadBootstrapGivesOneLineNamingTheOption) {
         Case{scenario + " --bootstrap=-3", "--bootstrap: expected an integer number of replicas >= 2"},
         Case{scenario + " --bootstrap 2.5", "got '2.5'"}, Case{scenario + " --bootstrap many", "got 'many'"},
         Case{scenario + " --bootstrap 3 --exact-imu", "--bootstrap: not with --exact-imu"},
-        Case{" --imu a.csv --bootstrap 3", "--bootstrap: needs --scenario"}}) {
+        Case{" --imu a.csv --bootstrap 3", "--bootstrap: needs --scenario"},
+        Case{scenario + " --bootstrap 3 --bootstrap-iterations 0",
+             "--bootstrap-iterations: expected an integer number of iterations >= 1, got '0'"},
+        Case{scenario + " --bootstrap-iterations 2", "--bootstrap-iterations: needs --bootstrap N"}}) {
     const auto r = test::runCommand(kExe + " commission" + c.flags + " --out " + dir);
     EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
     EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;

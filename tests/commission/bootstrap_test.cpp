@@ -111,11 +111,13 @@ TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
   }());
 }
 
-TEST(BootstrapCorrection, OptionsNeedTwoReplicas) {
+TEST(BootstrapCorrection, OptionsNeedTwoReplicasAndOneIteration) {
   std::string why;
   EXPECT_FALSE((commission::BootstrapOptions{.replicas = 1}).isValid(&why));
   EXPECT_NE(why.find("replicas"), std::string::npos) << why;
   EXPECT_TRUE((commission::BootstrapOptions{.replicas = 2}).isValid(&why));
+  EXPECT_FALSE((commission::BootstrapOptions{.replicas = 2, .iterations = 0}).isValid(&why));
+  EXPECT_NE(why.find("iterations"), std::string::npos) << why;
   EXPECT_NE(commission::bootstrapSeed(7, 0), commission::bootstrapSeed(7, 1));
   EXPECT_NE(commission::bootstrapSeed(7, 0), 7u);
 }

@@ -13,8 +13,12 @@
 /// of the replica's in-run bias states, commission::trueMachineModel(plant, recordMeanBias)).
 /// The corrected sigma adds the bias estimate's own Monte-Carlo variance:
 ///   sigma_bc = sqrt(sigma_fit^2 + s_r^2 / N),  s_r the replicas' sample spread of theta*_r - theta_r.
-/// (The bootstrap estimates the bias at theta_hat, not at the truth: a first-order correction;
-/// its error is the bias's slope times theta_hat - theta.) Costs N simulations and N fits.
+/// The bootstrap estimates the bias at theta_hat, not at the truth: a first-order correction
+/// whose error is the bias's slope times theta_hat - theta. With K iterations the bias is
+/// estimated again at the last corrected model (the same N seeds: common random numbers),
+///   theta_{j+1} = theta_hat - b_hat(theta_j),  theta_0 = theta_hat,
+/// a fixed-point iteration towards theta_hat = theta + b(theta) (it converges where the bias's
+/// slope is below 1); s_r is the last iteration's. Costs K N simulations and K N fits.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -25,8 +29,9 @@
 namespace hexapose::commission {
 
 struct BootstrapOptions {
-  int replicas = 3;   ///< N >= 2 (the spread s_r needs two)
-  uint64_t seed = 0;  ///< the identified run's seed; replica r simulates with bootstrapSeed(seed, r)
+  int replicas = 3;    ///< N >= 2 (the spread s_r needs two)
+  int iterations = 1;  ///< K >= 1: how often the bias is estimated, at theta_hat first, then at the last correction
+  uint64_t seed = 0;   ///< the identified run's seed; replica r simulates with bootstrapSeed(seed, r)
   bool isValid(std::string* why) const;
 };
 
@@ -68,6 +73,7 @@ struct BootstrapResult {
   /// ParameterReport::bootstrap set on every parameter.
   std::vector<ParameterReport> parameters;
   int replicas = 0;
+  int iterations = 0;
   std::vector<uint64_t> seeds;
   std::vector<std::string> corrected;  ///< names of the corrected parameters (the fit's observable ones)
   bool time_offset_clamped = false;    ///< the plant's time offset was clamped to [0, 1 / rate]
@@ -76,7 +82,8 @@ struct BootstrapResult {
 };
 
 /// Corrects `fit` (identified from a record of `scenario`, with `prior` and `options`) by
-/// `options_b.replicas` replicas of bootstrapScenario(scenario, fit.model). Only the fit's
+/// `options_b.replicas` replicas of bootstrapScenario(scenario, fit.model) (and, with
+/// options_b.iterations > 1, of the corrected models after it). Only the fit's
 /// observable parameters are corrected (the unobservable ones stay at the prior); a corrected
 /// value that must be >= 0 (MachineModel::isValid) is clamped to 0. Preconditions: fit.usable(),
 /// options_b.isValid(), options.isValid().
