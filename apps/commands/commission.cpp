@@ -3,6 +3,7 @@
 // --commanded --geometry --sensor --prior); write DIR/machine.yaml and DIR/prior.yaml, print nominal /
 // identified +- sigma / truth, optionally JSON. --chunk-seconds: chunk by chunk (commission/chunks.hpp).
 // --bootstrap N (simulated only): the parametric-bootstrap bias correction (commission/bootstrap.hpp).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -49,7 +51,8 @@ struct CommissionOptions : RecordedFiles {
   std::string encoder_runs = "each";
   std::string quantisation = "position";
   std::string bootstrap;  ///< replicas of the bootstrap correction (empty: none), parsed by bootstrapReplicas
-  std::string bootstrap_iterations;  ///< how often the bias is estimated (empty: once)
+  std::string bootstrap_iterations;           ///< how often the bias is estimated (empty: once)
+  std::vector<std::string> bootstrap_groups;  ///< the parameter groups to correct (empty: all)
 };
 
 /// A count flag: an integer >= `least` written as digits, or `absent` when not given.
@@ -146,6 +149,12 @@ int runCommission(const CommissionOptions& o) {
   const int iterations = countFlag("--bootstrap-iterations", o.bootstrap_iterations, 1, 1, "iterations");
   if (replicas == 0 && !o.bootstrap_iterations.empty())
     throw io::InputError("--bootstrap-iterations: needs --bootstrap N");
+  if (replicas == 0 && !o.bootstrap_groups.empty()) throw io::InputError("--bootstrap-parameters: needs --bootstrap N");
+  commission::BootstrapOptions boot_options;
+  boot_options.replicas = std::max(replicas, 2);
+  boot_options.iterations = iterations;
+  boot_options.groups = o.bootstrap_groups;
+  if (std::string why; !boot_options.isValid(&why)) throw io::InputError("--bootstrap-parameters: " + why);
   if (replicas > 0 && o.scenario.empty())
     throw io::InputError("--bootstrap: needs --scenario (it simulates the identified machine)");
   if (replicas > 0 && (o.exact_imu || o.chunk_seconds > 0.0))
@@ -211,8 +220,8 @@ int runCommission(const CommissionOptions& o) {
   // The bootstrap: the correction of the fit's bias from N replicas of the identified machine.
   std::optional<commission::BootstrapResult> boot;
   if (replicas > 0) {
-    boot = commission::bootstrapCorrection(*scenario, r, u.prior, u.options,
-                                           {.replicas = replicas, .iterations = iterations, .seed = seed});
+    boot_options.seed = seed;
+    boot = commission::bootstrapCorrection(*scenario, r, u.prior, u.options, boot_options);
     if (boot->status != commission::BootstrapStatus::Corrected) {
       std::fprintf(stderr, "hexapose commission: the bootstrap failed (%s): %s\n", commission::toString(boot->status),
                    boot->message.c_str());
@@ -340,6 +349,10 @@ Runner setup(CLI::App& sub) {
                  "simulated only: correct the fit's bias by a parametric bootstrap of N >= 2 replicas (the identified "
                  "machine simulated with N new seeds and identified again; about N more fits); machine-fit.yaml "
                  "keeps the uncorrected fit");
+  sub.add_option("--bootstrap-parameters", o->bootstrap_groups,
+                 "with --bootstrap: correct only these parameter groups (comma-separated JSON names before [k], "
+                 "e.g. center_of_mass,imu_lever_arm; default: every observable parameter)")
+      ->delimiter(',');
   sub.add_option("--bootstrap-iterations", o->bootstrap_iterations,
                  "with --bootstrap: estimate the bias K >= 1 times, first at the fit, then at the last corrected "
                  "model (the same seeds; K N fits; default 1)");

@@ -13,6 +13,8 @@ namespace hexapose::commission {
 namespace {
 
 /// Parameters MachineModel::isValid wants >= 0 (by their flat names' block).
+std::string groupOf(const std::string& name) { return name.substr(0, name.find('[')); }
+
 bool nonNegative(const std::string& name) {
   for (const char* block : {"mass_over_stiffness[", "inertia_over_mass[", "strut_damping[", "backlash["})
     if (name.rfind(block, 0) == 0) return true;
@@ -31,7 +33,27 @@ bool BootstrapOptions::isValid(std::string* why) const {
     if (why != nullptr) *why = "iterations: expected at least 1, got " + std::to_string(iterations);
     return false;
   }
+  const std::vector<std::string> known = bootstrapGroups();
+  for (const std::string& g : groups) {
+    if (std::find(known.begin(), known.end(), g) == known.end()) {
+      if (why != nullptr) {
+        std::string list;
+        for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
+        *why = "unknown parameter group '" + g + "' (allowed: " + list + ")";
+      }
+      return false;
+    }
+  }
   return true;
+}
+
+std::vector<std::string> bootstrapGroups() {
+  std::vector<std::string> out;
+  for (const ParameterReport& p : flattenModel(fusion::MachineModel{})) {
+    const std::string g = groupOf(p.name);
+    if (std::find(out.begin(), out.end(), g) == out.end()) out.push_back(g);
+  }
+  return out;
 }
 
 uint64_t bootstrapSeed(uint64_t seed, int replica) {
@@ -143,8 +165,9 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
       b.fit_sigma = p.sigma;
       b.bias = mean;
       b.spread = spread;
-      b.corrected = p.observable;
-      if (p.observable) {
+      b.corrected = p.observable && (ob.groups.empty() ||
+                                     std::find(ob.groups.begin(), ob.groups.end(), groupOf(p.name)) != ob.groups.end());
+      if (b.corrected) {
         p.estimate -= mean;
         if (nonNegative(p.name)) p.estimate = std::max(p.estimate, 0.0);
         p.sigma = std::sqrt(p.sigma * p.sigma + spread * spread / N);

@@ -103,7 +103,10 @@ TEST(CommissionCli, BadBootstrapGivesOneLineNamingTheOption) {
         Case{" --imu a.csv --bootstrap 3", "--bootstrap: needs --scenario"},
         Case{scenario + " --bootstrap 3 --bootstrap-iterations 0",
              "--bootstrap-iterations: expected an integer number of iterations >= 1, got '0'"},
-        Case{scenario + " --bootstrap-iterations 2", "--bootstrap-iterations: needs --bootstrap N"}}) {
+        Case{scenario + " --bootstrap-iterations 2", "--bootstrap-iterations: needs --bootstrap N"},
+        Case{scenario + " --bootstrap 3 --bootstrap-parameters center_of_mass,center_of_mas",
+             "--bootstrap-parameters: unknown parameter group 'center_of_mas' (allowed: mass_over_stiffness, "},
+        Case{scenario + " --bootstrap-parameters center_of_mass", "--bootstrap-parameters: needs --bootstrap N"}}) {
     const auto r = test::runCommand(kExe + " commission" + c.flags + " --out " + dir);
     EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
     EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;

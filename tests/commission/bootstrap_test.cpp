@@ -18,6 +18,14 @@ namespace {
 
 const std::string kShort = HEXAPOSE_SOURCE_DIR "/tests/commission/data/commission-short.yaml";
 
+commission::BootstrapOptions bootstrapOptions(int replicas, int iterations = 1, uint64_t seed = 0) {
+  commission::BootstrapOptions o;
+  o.replicas = replicas;
+  o.iterations = iterations;
+  o.seed = seed;
+  return o;
+}
+
 sim::HexapodScenario shortScenario() {
   const io::ScenarioConfig config = io::loadScenario(kShort);
   EXPECT_TRUE(config.hexapod.has_value());
@@ -64,8 +72,10 @@ TEST(BootstrapPlant, MapsBackToTheModelItWasBuiltFrom) {
 // A known bias: a fit that takes the IMU's band limit as its DC group delay puts the time
 // offset late by tens of us (identify.hpp BandLimitModel::GroupDelay), a deterministic bias the
 // replicas of the identified machine repeat. The bootstrap's correction takes most of it off,
-// the corrected sigma is not below the fit's, and the parameter list says what was corrected.
-// "Slow" (Release only): three fits and three simulations of the 5.8 s record, 5.5 s at load 2.6 (12 s at load 4.4).
+// the corrected sigma is not below the fit's, and only the groups asked for are corrected (the
+// time offset and the lever arm here): every other value and sigma is the fit's. "Slow"
+// (Release only): three fits and three simulations of the 5.8 s record, 5.5 s at load 2.6,
+// 12 s at load 4.4.
 TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
   // The whole 5.8 s record: on its first 3 s (three moves and the one home) the fit's own
   // noise (+23 us against the 29 us bias) left the corrected value at +23 us.
@@ -77,8 +87,9 @@ TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
   u.options.band_limit = commission::BandLimitModel::GroupDelay;
   const commission::IdentifyResult fit = commission::identifyMachine(u.record, u.prior, u.options);
   ASSERT_TRUE(fit.usable()) << fit.message;
-  const commission::BootstrapResult b =
-      commission::bootstrapCorrection(s, fit, u.prior, u.options, {.replicas = 2, .seed = seed});
+  commission::BootstrapOptions options = bootstrapOptions(2, 1, seed);
+  options.groups = {"time_offset", "imu_lever_arm"};
+  const commission::BootstrapResult b = commission::bootstrapCorrection(s, fit, u.prior, u.options, options);
   ASSERT_EQ(b.status, commission::BootstrapStatus::Corrected) << b.message;
   ASSERT_EQ(b.seeds.size(), 2u);
   EXPECT_NE(b.seeds[0], seed);
@@ -104,20 +115,39 @@ TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
   EXPECT_NEAR(p.sigma * p.sigma,
               p.bootstrap->fit_sigma * p.bootstrap->fit_sigma + p.bootstrap->spread * p.bootstrap->spread / 2.0,
               1e-6 * p.sigma * p.sigma);
-  EXPECT_EQ(b.corrected.size(), [&] {
-    size_t n = 0;
-    for (const auto& q : fit.parameters) n += q.observable ? 1 : 0;
-    return n;
-  }());
+  const std::vector<commission::ParameterReport> model = commission::flattenModel(b.model);
+  const std::vector<commission::ParameterReport> fitted = commission::flattenModel(fit.model);
+  size_t corrected = 0;
+  for (size_t k = 0; k < b.parameters.size(); ++k) {
+    const commission::ParameterReport& q = b.parameters[k];
+    ASSERT_TRUE(q.bootstrap.has_value()) << q.name;
+    const bool asked = q.name == "time_offset" || q.name.rfind("imu_lever_arm[", 0) == 0;
+    EXPECT_EQ(q.bootstrap->corrected, asked && fit.parameters[k].observable) << q.name;
+    if (q.bootstrap->corrected) {
+      ++corrected;
+    } else {
+      EXPECT_EQ(q.estimate, fit.parameters[k].estimate) << q.name;
+      EXPECT_EQ(q.sigma, fit.parameters[k].sigma) << q.name;
+      EXPECT_EQ(model[k].estimate, fitted[k].estimate) << q.name;
+    }
+  }
+  EXPECT_EQ(b.corrected.size(), corrected);
+  EXPECT_EQ(corrected, 4u);  // the time offset and the lever arm's three
 }
 
-TEST(BootstrapCorrection, OptionsNeedTwoReplicasAndOneIteration) {
+TEST(BootstrapCorrection, OptionsNeedTwoReplicasOneIterationAndKnownGroups) {
   std::string why;
-  EXPECT_FALSE((commission::BootstrapOptions{.replicas = 1}).isValid(&why));
+  EXPECT_FALSE(bootstrapOptions(1).isValid(&why));
   EXPECT_NE(why.find("replicas"), std::string::npos) << why;
-  EXPECT_TRUE((commission::BootstrapOptions{.replicas = 2}).isValid(&why));
-  EXPECT_FALSE((commission::BootstrapOptions{.replicas = 2, .iterations = 0}).isValid(&why));
+  EXPECT_TRUE(bootstrapOptions(2).isValid(&why));
+  EXPECT_FALSE(bootstrapOptions(2, 0).isValid(&why));
   EXPECT_NE(why.find("iterations"), std::string::npos) << why;
+  commission::BootstrapOptions groups = bootstrapOptions(2);
+  groups.groups = {"center_of_mass", "time_offset", "accel_scale_factor"};
+  EXPECT_TRUE(groups.isValid(&why)) << why;
+  groups.groups.push_back("center_of_mas");
+  EXPECT_FALSE(groups.isValid(&why));
+  EXPECT_NE(why.find("unknown parameter group 'center_of_mas'"), std::string::npos) << why;
   EXPECT_NE(commission::bootstrapSeed(7, 0), commission::bootstrapSeed(7, 1));
   EXPECT_NE(commission::bootstrapSeed(7, 0), 7u);
 }

@@ -32,8 +32,15 @@ struct BootstrapOptions {
   int replicas = 3;    ///< N >= 2 (the spread s_r needs two)
   int iterations = 1;  ///< K >= 1: how often the bias is estimated, at theta_hat first, then at the last correction
   uint64_t seed = 0;   ///< the identified run's seed; replica r simulates with bootstrapSeed(seed, r)
+  /// Which parameters to correct, by the group of their JSON names (the name before `[k]`:
+  /// `mass_over_stiffness`, `center_of_mass`, `accel_scale_factor`, `time_offset`, ...;
+  /// bootstrapGroups()); empty: every group. Only observable parameters are ever corrected.
+  std::vector<std::string> groups;
   bool isValid(std::string* why) const;
 };
+
+/// The parameter groups of flattenModel's names (the name before `[k]`), in its order.
+std::vector<std::string> bootstrapGroups();
 
 /// The seed of replica r (0-based) of a run with seed `seed`: a splitmix64 step of seed and r,
 /// never the run's own seed.
@@ -84,7 +91,8 @@ struct BootstrapResult {
 /// Corrects `fit` (identified from a record of `scenario`, with `prior` and `options`) by
 /// `options_b.replicas` replicas of bootstrapScenario(scenario, fit.model) (and, with
 /// options_b.iterations > 1, of the corrected models after it). Only the fit's
-/// observable parameters are corrected (the unobservable ones stay at the prior); a corrected
+/// observable parameters in options_b.groups are corrected (the unobservable ones stay at the
+/// prior; the bias and spread of the others are still reported); a corrected
 /// value that must be >= 0 (MachineModel::isValid) is clamped to 0. Preconditions: fit.usable(),
 /// options_b.isValid(), options.isValid().
 BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const IdentifyResult& fit,
