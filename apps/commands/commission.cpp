@@ -50,8 +50,8 @@ struct CommissionOptions : RecordedFiles {
   std::string angular_acceleration = "auto";
   std::string encoder_runs = "each";
   std::string quantisation = "position";
-  std::string bootstrap;  ///< replicas of the bootstrap correction (empty: none), parsed by bootstrapReplicas
-  std::string bootstrap_iterations;           ///< how often the bias is estimated (empty: once)
+  std::string bootstrap;             ///< replicas of the bootstrap correction (empty: none), parsed by countFlag
+  std::string bootstrap_iterations;  ///< how often the bias is estimated (empty: once)
   std::vector<std::string> bootstrap_groups;  ///< the parameter groups to correct (empty: all)
 };
 
