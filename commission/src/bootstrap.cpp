@@ -111,7 +111,7 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
   out.parameters = fit.parameters;
   out.replicas = ob.replicas;
   out.iterations = ob.iterations;
-    IdentifyOptions o = options;
+  IdentifyOptions o = options;
   o.progress = false;
   // A replica's estimate is all the correction reads: no covariance (the same estimate, without
   // the 1-3 s of the information and the sandwich per 60 s fit).

@@ -74,7 +74,7 @@ TEST(BootstrapPlant, MapsBackToTheModelItWasBuiltFrom) {
 // replicas of the identified machine repeat. The bootstrap's correction takes most of it off,
 // the corrected sigma is not below the fit's, and only the groups asked for are corrected (the
 // time offset and the lever arm here): every other value and sigma is the fit's. "Slow"
-// (Release only): three fits and three simulations of the 5.8 s record, 5.5 s at load 2.6,
+// (Release only): three fits and three simulations of the 5.8 s record, 4.7 s at load 0.8,
 // 12 s at load 4.4.
 TEST(BootstrapCorrection, RemovesTheGroupDelayBiasOfTheTimeOffsetSlow) {
   // The whole 5.8 s record: on its first 3 s (three moves and the one home) the fit's own
