@@ -3,7 +3,6 @@
 // --commanded --geometry --sensor --prior); write DIR/machine.yaml and DIR/prior.yaml, print nominal /
 // identified +- sigma / truth, optionally JSON. --chunk-seconds: chunk by chunk (commission/chunks.hpp).
 // --bootstrap N (simulated only): the parametric-bootstrap bias correction (commission/bootstrap.hpp).
-#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -151,10 +150,12 @@ int runCommission(const CommissionOptions& o) {
     throw io::InputError("--bootstrap-iterations: needs --bootstrap N");
   if (replicas == 0 && !o.bootstrap_groups.empty()) throw io::InputError("--bootstrap-parameters: needs --bootstrap N");
   commission::BootstrapOptions boot_options;
-  boot_options.replicas = std::max(replicas, 2);
+  boot_options.replicas = replicas;
   boot_options.iterations = iterations;
   boot_options.groups = o.bootstrap_groups;
-  if (std::string why; !boot_options.isValid(&why)) throw io::InputError("--bootstrap-parameters: " + why);
+  // countFlag has checked the counts: what isValid can still refuse is a group name
+  if (std::string why; replicas > 0 && !boot_options.isValid(&why))
+    throw io::InputError("--bootstrap-parameters: " + why);
   if (replicas > 0 && o.scenario.empty())
     throw io::InputError("--bootstrap: needs --scenario (it simulates the identified machine)");
   if (replicas > 0 && (o.exact_imu || o.chunk_seconds > 0.0))

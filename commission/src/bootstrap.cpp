@@ -5,6 +5,7 @@
 #include <cmath>
 #include <string>
 #include <tuple>
+#include <utility>
 
 #include "hexapose/commission/simulated.hpp"
 #include "hexapose/core/ensure.hpp"
@@ -121,6 +122,9 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
   for (int r = 0; r < N; ++r) out.seeds.push_back(bootstrapSeed(ob.seed, r));
 
   fusion::MachineModel at = fit.model;  // where the bias is estimated: theta_hat, then theta_j
+  fusion::MachineModel model;           // the last iteration's correction
+  std::vector<ParameterReport> parameters;
+  std::vector<std::string> corrected;
   for (int iteration = 0; iteration < ob.iterations; ++iteration) {
     const sim::HexapodScenario plant = bootstrapScenario(scenario, at);
     out.time_offset_clamped = out.time_offset_clamped || plant.as_built.imu_time_offset != at.imu.time_offset;
@@ -133,8 +137,6 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
       if (!run.summary.ok()) {
         out.status = BootstrapStatus::SimulationFailed;
         out.message = which + ": the simulation failed: " + run.summary.message;
-        out.model = fit.model;
-        out.parameters = fit.parameters;
         return out;
       }
       const CommissioningRecord record = recordFromRun(run, plant.geometry);
@@ -144,19 +146,18 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
       if (!replica.usable() || replica.parameters.size() != P) {
         out.status = BootstrapStatus::FitFailed;
         out.message = which + ": the identification failed: " + replica.message;
-        out.model = fit.model;
-        out.parameters = fit.parameters;
         return out;
       }
       for (size_t i = 0; i < P; ++i) errors[i].push_back(replica.parameters[i].fitted - truth[i].estimate);
     }
 
-    // theta_{j+1} = theta_hat - b_hat(theta_j), from the fit's list each time.
-    out.model = fit.model;
-    out.parameters = fit.parameters;
-    out.corrected.clear();
+    // theta_{j+1} = theta_hat - b_hat(theta_j), from the fit's list each time; `out` keeps the
+    // fit's until every iteration succeeded.
+    model = fit.model;
+    parameters = fit.parameters;
+    corrected.clear();
     for (size_t i = 0; i < P; ++i) {
-      ParameterReport& p = out.parameters[i];
+      ParameterReport& p = parameters[i];
       double mean = 0.0;
       for (double e : errors[i]) mean += e;
       mean /= N;
@@ -174,13 +175,16 @@ BootstrapResult bootstrapCorrection(const sim::HexapodScenario& scenario, const 
         p.estimate -= mean;
         if (nonNegative(p.name)) p.estimate = std::max(p.estimate, 0.0);
         p.sigma = std::sqrt(p.sigma * p.sigma + spread * spread / N);
-        setFlatParameter(&out.model, i, p.estimate, p.sigma);
-        out.corrected.push_back(p.name);
+        setFlatParameter(&model, i, p.estimate, p.sigma);
+        corrected.push_back(p.name);
       }
       p.bootstrap = b;
     }
-    at = out.model;
+    at = model;
   }
+  out.model = std::move(model);
+  out.parameters = std::move(parameters);
+  out.corrected = std::move(corrected);
   out.status = BootstrapStatus::Corrected;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;
