@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <string>
 
 #include "hexapose/io/errors.hpp"
 #include "subcommand.hpp"
@@ -43,7 +44,13 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // --help and --version print and exit 0; a bad flag or value is bad input like any other:
+    // one line that names the flag and exit 2 (subcommand.hpp), not CLI11's two lines and code.
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::string where;
+    for (const CLI::App* sub : app.get_subcommands()) where = std::string(" ") + sub->get_name();
+    std::fprintf(stderr, "hexapose%s: error: %s\n", where.c_str(), e.what());
+    return 2;
   }
   for (auto& [sub, entry] : runners) {
     if (!sub->parsed()) continue;

@@ -12,7 +12,8 @@
 ///   }
 ///
 /// Runners throw io::InputError (or any std::exception) for bad input; main prints it as
-/// one line and exits with 2. A runner returns 1 for a numerical failure it has reported.
+/// one line and exits with 2, as it does a flag CLI11 refuses (unknown, missing, not a number,
+/// out of a check's range). A runner returns 1 for a numerical failure it has reported.
 #include <CLI/CLI.hpp>
 #include <functional>
 #include <string>

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <string>
 #include <vector>
 
 #if defined(__GLIBC__)
@@ -41,8 +43,8 @@ struct CommissionOptions : RecordedFiles {
   std::optional<long long> seed;
   std::string sensor, prior;
   std::string out, json;
-  double knot_spacing = 0.0, chunk_seconds = 0.0, max_encoder_gap = 2e-3;
-  int imu_decimation = 0, max_iterations = 0, chunk_every = 1;
+  double knot_spacing = 0.0, chunk_seconds = 0.0, max_encoder_gap = 2e-3;  ///< 0: the defaults (not given)
+  int imu_decimation = 0, max_iterations = 0, chunk_every = 1;             ///< 0: the defaults (not given)
   bool verbose = false, exact_imu = false, band_limit_model = false;
   std::string band_limit = "filtered";
   std::string solver = "banded";
@@ -53,6 +55,22 @@ struct CommissionOptions : RecordedFiles {
   std::string bootstrap_iterations;  ///< how often the bias is estimated (empty: once)
   std::vector<std::string> bootstrap_groups;  ///< the parameter groups to correct (empty: all)
 };
+
+/// A flag's check that says the bound it failed (CLI::PositiveNumber's message spells out the
+/// double's range): the value, already converted by CLI11, `> 0` (strict) or `>= bound`.
+CLI::Validator bound(double least, bool strict, const char* what) {
+  char number[32];
+  std::snprintf(number, sizeof number, "%g", least);
+  const std::string rule = std::string(strict ? "> " : ">= ") + number;
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double x = std::strtod(text.c_str(), &end);
+        const bool ok = end != text.c_str() && *end == '\0' && (strict ? x > least : x >= least);
+        return ok ? std::string() : "expected " + std::string(what) + " " + rule + ", got '" + text + "'";
+      },
+      rule);
+}
 
 /// A count flag: an integer >= `least` written as digits, or `absent` when not given.
 int countFlag(const std::string& flag, const std::string& text, int least, int absent, const char* what) {
@@ -308,19 +326,23 @@ Runner setup(CLI::App& sub) {
       ->required();
   sub.add_option("--json", o->json,
                  "write every scalar parameter as JSON {name, unit, nominal, estimate, sigma, truth}");
-  sub.add_option("--knot-spacing", o->knot_spacing, "deviation spline knot spacing [s] (default 0.002)");
-  sub.add_option("--imu-decimation", o->imu_decimation, "use every n-th IMU sample (default 2)");
-  sub.add_option("--max-iterations", o->max_iterations, "solver iterations per pass (default 20)");
+  sub.add_option("--knot-spacing", o->knot_spacing, "deviation spline knot spacing [s] (default 0.002)")
+      ->check(bound(0.0, true, "a spacing [s]"));
+  sub.add_option("--imu-decimation", o->imu_decimation, "use every n-th IMU sample (default 2)")
+      ->check(bound(1.0, false, "an integer"));
+  sub.add_option("--max-iterations", o->max_iterations, "solver iterations per pass (default 20)")
+      ->check(bound(1.0, false, "an integer"));
   CLI::Option* chunk =
       sub.add_option("--chunk-seconds", o->chunk_seconds,
                      "identify chunk by chunk, each at least S s cut at a rest (long records; default: one problem)")
-          ->check(CLI::PositiveNumber);
+          ->check(bound(0.0, true, "a duration [s]"));
   sub.add_option("--chunk-every", o->chunk_every,
                  "with --chunk-seconds, a documented decimation: solve only every K-th chunk (1st, K+1-th, ...)")
-      ->check(CLI::Range(1, 1000000))
+      ->check(bound(1.0, false, "an integer"))
       ->needs(chunk);
   sub.add_option("--max-encoder-gap", o->max_encoder_gap,
-                 "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)");
+                 "largest |encoder - commanded| [m] a record of this geometry may show (default 0.002)")
+      ->check(bound(0.0, false, "a length [m]"));
   sub.add_flag("--verbose", o->verbose, "print the solver's iterations and report");
   sub.add_option("--band-limit", o->band_limit,
                  "how the fit takes the sensor file's band limit: filtered (default: the predicted IMU samples "

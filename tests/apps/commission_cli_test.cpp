@@ -114,5 +114,32 @@ TEST(CommissionCli, BadBootstrapGivesOneLineNamingTheOption) {
   }
 }
 
+// A number CLI11 refuses or a count the command would silently have replaced by its default
+// (0 or less meant "not given" before) stops with one line naming the flag, exit 2.
+TEST(CommissionCli, BadNumbersGiveOneLineNamingTheOption) {
+  const std::string dir = test::scratchDir("commission-bad-numbers");
+  struct Case {
+    std::string flags, expected;
+  };
+  const std::string scenario = " --scenario " + kShort;
+  for (const Case& c : {Case{" --imu-decimation 0", "--imu-decimation: expected an integer >= 1, got '0'"},
+                        Case{" --max-iterations -3", "--max-iterations: expected an integer >= 1, got '-3'"},
+                        Case{" --knot-spacing 0", "--knot-spacing: expected a spacing [s] > 0, got '0'"},
+                        Case{" --knot-spacing nan", "--knot-spacing: expected a spacing [s] > 0, got 'nan'"},
+                        Case{" --chunk-seconds -1", "--chunk-seconds: expected a duration [s] > 0, got '-1'"},
+                        Case{" --chunk-seconds 5 --chunk-every 0", "--chunk-every: expected an integer >= 1, got '0'"},
+                        Case{" --chunk-seconds 5 --chunk-every 2.5", "--chunk-every"},
+                        Case{" --max-encoder-gap -1e-3", "--max-encoder-gap: expected a length [m] >= 0"},
+                        Case{" --no-such-flag", "--no-such-flag"}}) {
+    const auto r = test::runCommand(kExe + " commission" + scenario + c.flags + " --out " + dir);
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find("hexapose commission: error: "), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+  }
+  // --help is not an error.
+  EXPECT_EQ(test::runCommand(kExe + " commission --help").exit_code, 0);
+}
+
 }  // namespace
 }  // namespace hexapose
