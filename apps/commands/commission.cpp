@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -21,6 +20,7 @@
 #include <malloc.h>
 #endif
 
+#include "cli_checks.hpp"
 #include "cli_lists.hpp"
 #include "common.hpp"
 #include "hexapose/commission/bootstrap.hpp"
@@ -55,22 +55,6 @@ struct CommissionOptions : RecordedFiles {
   std::string bootstrap_iterations;  ///< how often the bias is estimated (empty: once)
   std::vector<std::string> bootstrap_groups;  ///< the parameter groups to correct (empty: all)
 };
-
-/// A flag's check that says the bound it failed (CLI::PositiveNumber's message spells out the
-/// double's range): the value, already converted by CLI11, `> 0` (strict) or `>= bound`.
-CLI::Validator bound(double least, bool strict, const char* what) {
-  char number[32];
-  std::snprintf(number, sizeof number, "%g", least);
-  const std::string rule = std::string(strict ? "> " : ">= ") + number;
-  return CLI::Validator(
-      [=](std::string& text) -> std::string {
-        char* end = nullptr;
-        const double x = std::strtod(text.c_str(), &end);
-        const bool ok = end != text.c_str() && *end == '\0' && (strict ? x > least : x >= least);
-        return ok ? std::string() : "expected " + std::string(what) + " " + rule + ", got '" + text + "'";
-      },
-      rule);
-}
 
 /// A count flag: an integer >= `least` written as digits, or `absent` when not given.
 int countFlag(const std::string& flag, const std::string& text, int least, int absent, const char* what) {
