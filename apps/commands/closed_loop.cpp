@@ -7,6 +7,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "cli_checks.hpp"
 #include "common.hpp"
 #include "hexapose/experiments/closed_loop.hpp"
 #include "hexapose/io/csv.hpp"
@@ -89,19 +90,30 @@ void writeCsv(const std::string& path, const experiments::ClosedLoopResult& r, c
 }  // namespace
 
 void addClosedLoopFlags(CLI::App& sub, ClosedLoopRequest* request) {
-  sub.add_flag("--closed-loop", request->enabled,
-               "with --scenario: run the plant with hexapose's strut corrections in its servo cycle beside the open "
-               "loop, and print rows tcp_uncorrected / tcp_corrected (true TCP against the commanded TCP)");
+  // Each flag needs --closed-loop (without it the open-loop estimate ignored it) and refuses
+  // a value the run would have replaced by the default (a negative or NaN gain or tolerance).
+  CLI::Option* closed = sub.add_flag(
+      "--closed-loop", request->enabled,
+      "with --scenario: run the plant with hexapose's strut corrections in its servo cycle beside the open "
+      "loop, and print rows tcp_uncorrected / tcp_corrected (true TCP against the commanded TCP)");
   sub.add_option("--plots", request->plots,
                  "with --closed-loop: folder for PNG figures of the commanded, uncorrected and corrected TCP paths "
-                 "and their error over time (matplotlib)");
+                 "and their error over time (matplotlib)")
+      ->needs(closed);
   sub.add_option("--integral-gain", request->integral_gain,
-                 "with --closed-loop: integral gain of the correction law [1/s] (time constant 1 / gain)");
+                 "with --closed-loop: integral gain of the correction law [1/s] (time constant 1 / gain)")
+      ->check(finiteBound(0.0, false, "a gain [1/s]"))  // 0: no integral action
+      ->needs(closed);
   sub.add_option("--damping-gain", request->damping_gain,
-                 "with --closed-loop: active damping gain of the correction law [s] (0 = off)");
+                 "with --closed-loop: active damping gain of the correction law [s] (0 = off)")
+      ->check(finiteBound(0.0, false, "a gain [s]"))
+      ->needs(closed);
   sub.add_option("--compliance-tolerance", request->compliance_tolerance,
                  "with --closed-loop --machine: relative compliance error the static sag correction is made robust "
-                 "to (0 = trust the file, 0.3 = issue 10's +-30 %; default: the file's 3 sigma)");
+                 "to (0 = trust the file, 0.3 = issue 10's +-30 %; default: the file's 3 sigma)")
+      ->check(finiteRange(0.0, false, 1.0, "a relative tolerance"))  // below 1: CorrectionLawOptions::isValid
+      ->needs(closed)
+      ->needs("--machine");  // the static sag correction it tunes is on only with a machine file
 }
 
 int runClosedLoopEstimate(const ClosedLoopRequest& q) {

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 
+#include "cli_checks.hpp"
 #include "closed_loop.hpp"
 #include "common.hpp"
 #include "hexapose/experiments/estimate_run.hpp"
@@ -27,7 +28,8 @@ namespace {
 struct EstimateOptions : RecordedFiles {
   std::string scenario, truth;
   std::string out, sensor, machine, json;
-  long long seed = -1;
+  long long seed = -1;  ///< -1: not given (the scenario's); the flag refuses a negative one
+  /// 0: not given (the flags refuse 0, a negative, NaN or infinity; --process-force-sigma 0 is its default, none)
   double strut_sigma = 0.0, platform_mass = 0.0, strut_stiffness = 0.0, process_force_sigma = 0.0;
   bool no_compliance = false, smooth = false, band_limit_inverse = false;
 };
@@ -47,10 +49,6 @@ experiments::SimulatedEstimate simulated(const EstimateOptions& o) {
 }
 
 int runEstimate(const EstimateOptions& o) {
-  if (o.platform_mass < 0.0 || o.strut_stiffness < 0.0) {
-    throw io::InputError("--platform-mass and --strut-stiffness must be >= 0");
-  }
-  if (o.strut_sigma < 0.0) throw io::InputError("--strut-sigma must be > 0");
   const bool from_files = o.scenario.empty();
   if (from_files && (o.imu.empty() || o.encoders.empty() || o.commanded.empty() || o.sensor.empty())) {
     throw io::InputError("without --scenario, estimate needs --imu, --encoders, --commanded and --sensor");
@@ -72,7 +70,6 @@ int runEstimate(const EstimateOptions& o) {
     sim = simulated(o);
     setup = sim.setup;
   }
-  if (!(o.process_force_sigma >= 0.0)) throw io::InputError("--process-force-sigma must be >= 0 N");
   experiments::EstimateChoices choices{{},       o.no_compliance,       o.strut_sigma,
                                        o.smooth, o.process_force_sigma, o.band_limit_inverse};
   if (!o.machine.empty()) choices.machine = io::loadMachine(o.machine);
@@ -149,26 +146,42 @@ int runEstimate(const EstimateOptions& o) {
 }
 Runner setup(CLI::App& sub) {
   auto o = std::make_shared<EstimateOptions>();
-  sub.add_option("--scenario", o->scenario, "simulate this hexapod scenario YAML (kind: hexapod)");
+  CLI::Option* scenario =
+      sub.add_option("--scenario", o->scenario, "simulate this hexapod scenario YAML (kind: hexapod)");
   addRecordedFileFlags(sub, o.get());
   sub.add_option("--truth", o->truth, "optional reference poses CSV t,x,y,z,qw,qx,qy,qz for the error table");
   sub.add_option("--sensor", o->sensor,
                  "six-axis IMU YAML: the noise model of the recorded IMU, or a replacement for the scenario's");
-  sub.add_option("--seed", o->seed, "random seed of the simulated sensors (default: the scenario's)");
+  // Each number flag refuses what it would otherwise have taken as "not given" (a negative seed,
+  // a zero sigma, a NaN mass) or ignored (a seed or a mass where no scenario or no recorded
+  // files use it): one line naming the flag, exit 2.
+  sub.add_option("--seed", o->seed, "random seed of the simulated sensors (default: the scenario's)")
+      ->check(bound(0.0, false, "a seed"))
+      ->needs(scenario);
   sub.add_option("--out", o->out, "folder for estimate.csv (fused pose, strut corrections, TCP error)");
-  sub.add_option("--platform-mass", o->platform_mass,
-                 "with recorded files: moving mass on the struts [kg], for the strut compliance model");
-  sub.add_option("--strut-stiffness", o->strut_stiffness,
-                 "with recorded files: axial stiffness of one strut [N/m], for the strut compliance model");
+  CLI::Option* mass = sub.add_option("--platform-mass", o->platform_mass,
+                                     "with recorded files: moving mass on the struts [kg], for the strut compliance "
+                                     "model")
+                          ->check(finiteBound(0.0, true, "a mass [kg]"))
+                          ->excludes(scenario);
+  CLI::Option* stiffness =
+      sub.add_option("--strut-stiffness", o->strut_stiffness,
+                     "with recorded files: axial stiffness of one strut [N/m], for the strut compliance model")
+          ->check(finiteBound(0.0, true, "a stiffness [N/m]"))
+          ->excludes(scenario);
+  mass->needs(stiffness);  // the compliance model takes both; one alone was silently no model
+  stiffness->needs(mass);
   sub.add_flag(
       "--no-compliance", o->no_compliance,
       "no machine model: no strut flex, sag feed-forward or backlash (as for recorded files without --machine)");
   sub.add_option("--strut-sigma", o->strut_sigma,
                  "1-sigma of an encoder reading against the machine model [m] (default: resolution / sqrt(12) with "
-                 "the flex model, 20e-6 without)");
+                 "the flex model, 20e-6 without)")
+      ->check(finiteBound(0.0, true, "a length sigma [m]"));
   sub.add_option("--process-force-sigma", o->process_force_sigma,
                  "a process force on the tool you expect (a cut) [N, 1-sigma per axis of b]: its strut flex enters "
-                 "the readings' noise (CorrectorOptions::process_force_sigma; default 0: none)");
+                 "the readings' noise (CorrectorOptions::process_force_sigma; default 0: none)")
+      ->check(finiteBound(0.0, false, "a force sigma [N]"));
   sub.add_flag("--band-limit-inverse", o->band_limit_inverse,
                "undo the IMU's band limit with a 3-tap FIR designed from the sensor file's filter instead of the "
                "first-order lead (CorrectorOptions::imu_band_limit_inverse)");

@@ -93,5 +93,54 @@ TEST_F(EstimateFromFiles, MissingInputsAreNamed) {
   EXPECT_NE(r.output.find("needs --imu, --encoders, --commanded and --sensor"), std::string::npos) << r.output;
 }
 
+// A number the command would silently have taken as "not given" (a negative seed or gain, a zero
+// or NaN sigma or mass) or ignored (a seed without a scenario, a mass without its stiffness, a
+// closed-loop flag without --closed-loop) stops with one line naming the flag, exit 2. All are
+// refused while the flags are parsed: no case simulates or reads a file.
+TEST(EstimateCli, BadNumbersGiveOneLineNamingTheOption) {
+  struct Case {
+    std::string flags, expected;
+  };
+  const std::string scenario = " --scenario " + kConfig + "/scenarios/hexapod-100mm.yaml";
+  const std::string files = " --imu i.csv --encoders e.csv --commanded c.csv --sensor s.yaml";
+  for (const Case& c : {
+           Case{scenario + " --seed -1", "--seed: expected a seed >= 0, got '-1'"},
+           Case{files + " --seed 3", "--seed requires --scenario"},
+           Case{scenario + " --strut-sigma 0", "--strut-sigma: expected a length sigma [m] > 0 and finite, got '0'"},
+           Case{scenario + " --strut-sigma nan",
+                "--strut-sigma: expected a length sigma [m] > 0 and finite, got 'nan'"},
+           Case{scenario + " --strut-sigma abc", "--strut-sigma"},
+           Case{scenario + " --process-force-sigma inf",
+                "--process-force-sigma: expected a force sigma [N] >= 0 and finite, got 'inf'"},
+           Case{scenario + " --process-force-sigma -1", "--process-force-sigma: expected a force sigma [N] >= 0"},
+           Case{files + " --platform-mass nan --strut-stiffness 1e7",
+                "--platform-mass: expected a mass [kg] > 0 and finite, got 'nan'"},
+           Case{files + " --platform-mass 60 --strut-stiffness 0",
+                "--strut-stiffness: expected a stiffness [N/m] > 0 and finite, got '0'"},
+           Case{files + " --platform-mass 60", "--platform-mass requires --strut-stiffness"},
+           Case{files + " --strut-stiffness 1e7", "--strut-stiffness requires --platform-mass"},
+           Case{scenario + " --platform-mass 60 --strut-stiffness 1e7", "excludes --platform-mass"},
+           Case{scenario + " --integral-gain 5", "--integral-gain requires --closed-loop"},
+           Case{scenario + " --damping-gain 0.01", "--damping-gain requires --closed-loop"},
+           Case{scenario + " --plots p", "--plots requires --closed-loop"},
+           Case{scenario + " --closed-loop --integral-gain -1",
+                "--integral-gain: expected a gain [1/s] >= 0 and finite, got '-1'"},
+           Case{scenario + " --closed-loop --integral-gain nan", "--integral-gain: expected a gain [1/s] >= 0"},
+           Case{scenario + " --closed-loop --damping-gain inf",
+                "--damping-gain: expected a gain [s] >= 0 and finite, got 'inf'"},
+           Case{scenario + " --closed-loop --compliance-tolerance 0.3", "--compliance-tolerance requires --machine"},
+           Case{scenario + " --closed-loop --machine m.yaml --compliance-tolerance -0.5",
+                "--compliance-tolerance: expected a relative tolerance >= 0 and < 1, got '-0.5'"},
+           Case{scenario + " --closed-loop --machine m.yaml --compliance-tolerance 1",
+                "--compliance-tolerance: expected a relative tolerance >= 0 and < 1, got '1'"},
+       }) {
+    const auto r = test::runCommand(kExe + " estimate" + c.flags);
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find("hexapose estimate: error: "), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+  }
+}
+
 }  // namespace
 }  // namespace hexapose
