@@ -8,6 +8,7 @@
 #include <memory>
 #include <numbers>
 
+#include "cli_checks.hpp"
 #include "common.hpp"
 #include "hexapose/io/errors.hpp"
 #include "hexapose/io/geometry_yaml.hpp"
@@ -85,21 +86,42 @@ int runExcitation(const ExcitationCliOptions& o) {
 Runner setup(CLI::App& sub) {
   auto o = std::make_shared<ExcitationCliOptions>();
   sub.add_option("--geometry", o->geometry, "hexapod geometry YAML")->capture_default_str();
-  sub.add_option("--duration", o->duration, "total duration of the moves and dwells [s]")->required();
+  // Each number is checked here, so that a bad one is named by its flag (sim::ExcitationOptions::
+  // isValid names its fields, and an infinite speed or jerk limit failed a precondition: abort).
+  sub.add_option("--duration", o->duration, "total duration of the moves and dwells [s]")
+      ->required()
+      ->check(finiteBound(0.0, true, "a duration [s]"));
   sub.add_option("--out", o->out, "moves YAML to write ('-' is stdout)")->required();
-  sub.add_option("--levels", o->levels, "TCP acceleration levels [m/s^2], one block each")->capture_default_str();
+  sub.add_option("--levels", o->levels, "TCP acceleration levels [m/s^2], one block each")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "an acceleration [m/s^2]"));  // each level
   sub.add_option("--translation-amplitude", o->translation_amplitude, "doublet amplitude along x, y, z [m]")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "an amplitude [m]"));
   sub.add_option("--rotation-amplitude-deg", o->rotation_amplitude_deg, "doublet amplitude about each axis [deg]")
-      ->capture_default_str();
-  sub.add_option("--v-max", o->v_max, "TCP speed limit [m/s]")->capture_default_str();
-  sub.add_option("--j-max", o->j_max, "TCP jerk limit [m/s^3]")->capture_default_str();
-  sub.add_option("--rest", o->rest, "rest at home after each block [s]")->capture_default_str();
-  sub.add_option("--dwell", o->dwell, "pause after each stroke [s]")->capture_default_str();
-  sub.add_option("--strut-speed-max", o->strut_speed_max, "actuator speed limit [m/s]")->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteRange(0.0, true, 0.5 / kDeg, "an angle [deg]"));  // below 0.5 rad: ExcitationOptions::isValid
+  sub.add_option("--v-max", o->v_max, "TCP speed limit [m/s]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a speed [m/s]"));
+  sub.add_option("--j-max", o->j_max, "TCP jerk limit [m/s^3]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a jerk [m/s^3]"));
+  sub.add_option("--rest", o->rest, "rest at home after each block [s]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a duration [s]"));
+  sub.add_option("--dwell", o->dwell, "pause after each stroke [s]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, false, "a duration [s]"));  // 0: no pause
+  sub.add_option("--strut-speed-max", o->strut_speed_max, "actuator speed limit [m/s]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a speed [m/s]"));
   sub.add_option("--strut-acceleration-max", o->strut_acceleration_max, "actuator acceleration limit [m/s^2]")
-      ->capture_default_str();
-  sub.add_option("--min-reversals", o->min_reversals, "reversals every strut needs")->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "an acceleration [m/s^2]"));
+  sub.add_option("--min-reversals", o->min_reversals, "reversals every strut needs")
+      ->capture_default_str()
+      ->check(bound(0.0, false, "an integer"));  // 0: no requirement
   return [o] { return runExcitation(*o); };
 }
 
