@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "../alloc_count.hpp"
+#include "cli_checks.hpp"
 #include "cli_lists.hpp"
 #include "fk_bench_report.hpp"
 #include "hexapose/fk_peers/fk_bench.hpp"
@@ -116,19 +117,33 @@ int runBenchCli(const BenchCli& o) {
 Runner setup(CLI::App& sub) {
   auto o = std::make_shared<BenchCli>();
   sub.add_option("--geometry", o->geometry, "hexapod geometry YAML")->capture_default_str();
-  sub.add_option("--poses", o->poses, "poses per scenario")->capture_default_str();
-  sub.add_option("--seed", o->seed, "random seed of the poses and seeds")->capture_default_str();
-  sub.add_option("--rounds", o->rounds, "timed passes over all poses")->capture_default_str();
+  // The numbers are checked here, so that a bad one is named by its flag alone: a negative
+  // --seed wrapped to 2^64 - 1 and a --modes-repeats below 1 printed "median of 0 runs".
+  sub.add_option("--poses", o->poses, "poses per scenario")
+      ->capture_default_str()
+      ->check(bound(1.0, false, "an integer"));
+  sub.add_option("--seed", o->seed, "random seed of the poses and seeds")
+      ->capture_default_str()
+      ->check(bound(0.0, false, "a seed"));
+  sub.add_option("--rounds", o->rounds, "timed passes over all poses")
+      ->capture_default_str()
+      ->check(bound(1.0, false, "an integer"));
   sub.add_option("--solvers", o->solvers, "comma list of solvers (default all): " + joinNames(fk_peers::solverNames()));
   sub.add_option("--scenarios", o->scenarios,
                  "comma list of scenarios (default all): " + enumChoices<fk_peers::Scenario>());
   sub.add_option("--json", o->json, "write the results as JSON to this file");
   sub.add_option("--csv", o->csv, "write the results as CSV to this file ('-' is stdout)");
-  sub.add_option("--imu-position-error", o->imu_position, "imu scenario seed error [m]")->capture_default_str();
-  sub.add_option("--imu-rotation-error", o->imu_rotation, "imu scenario seed error [rad]")->capture_default_str();
+  sub.add_option("--imu-position-error", o->imu_position, "imu scenario seed error [m]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, false, "a seed error [m]"));  // 0: the true pose as seed
+  sub.add_option("--imu-rotation-error", o->imu_rotation, "imu scenario seed error [rad]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, false, "a seed error [rad]"));
   sub.add_option("--modes-geometry", o->modes_geometry, "geometry whose assembly modes are counted and timed")
       ->capture_default_str();
-  sub.add_option("--modes-repeats", o->modes_repeats, "timed runs of the assembly-mode search")->capture_default_str();
+  sub.add_option("--modes-repeats", o->modes_repeats, "timed runs of the assembly-mode search")
+      ->capture_default_str()
+      ->check(bound(1.0, false, "an integer"));
   sub.add_flag("--no-modes", o->no_modes, "skip the assembly-mode count");
   return [o] { return runBenchCli(*o); };
 }

@@ -98,6 +98,35 @@ TEST_F(FkBenchCli, UnknownScenarioAndBadPosesAreErrors) {
   EXPECT_NE(r.output.find("poses"), std::string::npos) << r.output;
 }
 
+// A number the bench would have taken (a negative seed wrapped to 2^64 - 1, zero timed runs of
+// the mode search) or refused naming a library field or three flags at once stops with one line
+// naming its flag, exit 2, before any pose is made.
+TEST_F(FkBenchCli, BadNumbersGiveOneLineNamingTheOption) {
+  struct Case {
+    std::string flags, expected;
+  };
+  for (const Case& c : {
+           Case{" --poses 0", "--poses: expected an integer >= 1, got '0'"},
+           Case{" --poses 2.5", "--poses"},
+           Case{" --seed -1", "--seed: expected a seed >= 0, got '-1'"},
+           Case{" --rounds -2", "--rounds: expected an integer >= 1, got '-2'"},
+           Case{" --imu-position-error nan",
+                "--imu-position-error: expected a seed error [m] >= 0 and finite, got 'nan'"},
+           Case{" --imu-rotation-error inf",
+                "--imu-rotation-error: expected a seed error [rad] >= 0 and finite, got 'inf'"},
+           Case{" --imu-rotation-error -1e-3", "--imu-rotation-error: expected a seed error [rad] >= 0"},
+           Case{" --modes-repeats 0", "--modes-repeats: expected an integer >= 1, got '0'"},
+           Case{" --modes-repeats -1", "--modes-repeats: expected an integer >= 1, got '-1'"},
+       }) {
+    // Without the check, a case runs the default 1000 poses x 5 rounds of one solver: well below a second.
+    const auto r = test::runCommand(kExe + " fk-bench --solvers hexapose --scenarios tracking" + c.flags);
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find("hexapose fk-bench: error: "), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_EQ(count(r.output, "\n"), 1u) << c.flags << ": " << r.output;
+  }
+}
+
 TEST_F(FkBenchCli, FkAllListsTheHomePoseOfTheGeneralGeometry) {
   const std::string geometry = kConfig + "/hexapods/general.yaml";
   const Geometry g = io::loadGeometry(geometry);
