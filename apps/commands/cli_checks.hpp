@@ -32,7 +32,7 @@ inline CLI::Validator numberCheck(double least, bool strict, double below, bool 
   const auto add = [&rule](const std::string& part) { rule += (rule.empty() ? "" : " and ") + part; };
   if (least > -inf) add(std::string(strict ? "> " : ">= ") + number(least));
   if (below < inf) add("< " + number(below));
-  if (finite && !(least > -inf && below < inf)) add("finite");  // two finite bounds say it
+  if (finite && !(least > -inf && below < inf)) add(rule.empty() ? "that is finite" : "finite");  // two bounds say it
   return CLI::Validator(
       [=](std::string& text) -> std::string {
         char* end = nullptr;

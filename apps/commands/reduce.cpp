@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 
+#include "cli_checks.hpp"
 #include "cli_lists.hpp"
 #include "hexapose/imu/reconstruct.hpp"
 #include "hexapose/imu/sensor_tuning.hpp"
@@ -124,26 +125,44 @@ Runner setup(CLI::App& sub) {
   sub.add_option("--accel", o->accel, "accelerometer CSV: t,a (s, m/s^2) or t,volts (s, V; needs --sensor)")
       ->required();
   sub.add_option("--sensor", o->sensor, "sensor YAML (volts conversion, the smoother's noise model)");
-  sub.add_option("--bias-model", o->bias_model, "bias.yaml from `hexapose bias-fit` (eq. 2), removed from a");
+  // The numbers are checked here, so that a bad one is named by its flag (the FIR's and the
+  // smoother's checks name their fields: "fir: transition_hz must be > 0"), and a flag whose
+  // input is not given (--bias-model, --encoder) is refused instead of silently ignored.
+  CLI::Option* bias_model =
+      sub.add_option("--bias-model", o->bias_model, "bias.yaml from `hexapose bias-fit` (eq. 2), removed from a");
   sub.add_option("--time-since-power-on", o->time_since_power_on,
                  "time since sensor power-on at t = 0 of --accel [s] (the bias model's clock)")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteNumber("a time [s]"))  // finite only: a clock whose t = 0 precedes power-on may be meant
+      ->needs(bias_model);
   sub.add_option("--filter", o->filter, "low-pass before integration: none | fir (zero-phase Kaiser)")
       ->capture_default_str();
-  sub.add_option("--cutoff", o->cutoff, "FIR cut-off, centre of the transition band [Hz]")->capture_default_str();
-  sub.add_option("--transition", o->transition, "FIR transition width [Hz]")->capture_default_str();
-  sub.add_option("--attenuation", o->attenuation, "FIR stopband attenuation [dB]")->capture_default_str();
+  sub.add_option("--cutoff", o->cutoff, "FIR cut-off, centre of the transition band [Hz]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a frequency [Hz]"));
+  sub.add_option("--transition", o->transition, "FIR transition width [Hz]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a width [Hz]"));
+  sub.add_option("--attenuation", o->attenuation, "FIR stopband attenuation [dB]")
+      ->capture_default_str()
+      ->check(finiteRange(0.0, true, 200.0, "an attenuation [dB]"));  // FirDesignOptions::isValid: (0, 200)
   sub.add_option("--integrator", o->integrator, enumHelp<imu::IntegrationRule>())->capture_default_str();
   sub.add_option("--reconstruct", o->reconstruct, enumHelp<imu::ReconstructionMethod>())->capture_default_str();
   sub.add_option("--window", o->window,
                  "move window T0,T1 [s], or 'auto' (detected from rest before and after); default: the whole record, "
                  "which must start and end at rest");
-  sub.add_option("--encoder", o->encoder, "encoder displacement CSV t,x (s, m) for quadratic or the smoother");
-  sub.add_option("--encoder-sigma", o->encoder_sigma, "encoder 1-sigma for the smoother [m]")->capture_default_str();
+  CLI::Option* encoder =
+      sub.add_option("--encoder", o->encoder, "encoder displacement CSV t,x (s, m) for quadratic or the smoother");
+  sub.add_option("--encoder-sigma", o->encoder_sigma, "encoder 1-sigma for the smoother [m]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a length sigma [m]"))
+      ->needs(encoder);
   sub.add_option("--strut-mode-hz", o->strut_mode_hz,
                  "axial mode of the strut between encoder and accelerometer [Hz] (the encoder sees x + a/(2 pi f)^2); "
                  "0 = rigid")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->check(finiteBound(0.0, false, "a frequency [Hz]"))  // 0: rigid
+      ->needs(encoder);
   sub.add_option("--out", o->out, "motion CSV t,a,v,x (s, m/s^2, m/s, m); '-' is stdout")->required();
   return [o] { return runReduce(*o); };
 }

@@ -188,5 +188,50 @@ TEST_F(ReduceCli, BadInputsGiveOneClearError) {
   EXPECT_NE(s.output.find("too short"), std::string::npos) << s.output;
 }
 
+// A number the FIR or the smoother refused naming its own field ("fir: transition_hz must be
+// > 0"), or that was silently ignored (--time-since-power-on without --bias-model, a NaN one
+// with it; --encoder-sigma without --encoder), stops with one line naming the flag, exit 2.
+// Without the checks every case would run on the one-second record of zeros below (rc 0).
+TEST_F(ReduceCli, BadNumbersGiveOneLineNamingTheOption) {
+  std::string zeros = "t,a\n", encoder = "t,x\n";
+  for (int k = 0; k < 1000; ++k)
+    zeros += std::to_string(0.001 * k) + ",0\n", encoder += std::to_string(0.001 * k) + ",0\n";
+  test::writeFile(path("a.csv"), zeros);
+  test::writeFile(path("x.csv"), encoder);
+  test::writeFile(path("b.yaml"),
+                  "model: exponential-drift\nunit: m/s^2\nc0: 0.01\nc1: 0.002\ntime_constant_s: 600\nt0_s: 0\n");
+  const std::string bias = " --bias-model " + path("b.yaml"), enc = " --encoder " + path("x.csv");
+  struct Case {
+    std::string flags, expected;
+  };
+  for (const Case& c : {
+           Case{" --cutoff 0", "--cutoff: expected a frequency [Hz] > 0 and finite, got '0'"},
+           Case{" --cutoff inf", "--cutoff: expected a frequency [Hz] > 0 and finite, got 'inf'"},
+           Case{" --transition -40", "--transition: expected a width [Hz] > 0 and finite, got '-40'"},
+           Case{" --attenuation nan", "--attenuation: expected an attenuation [dB] > 0 and < 200, got 'nan'"},
+           Case{" --attenuation 200", "--attenuation: expected an attenuation [dB] > 0 and < 200, got '200'"},
+           Case{" --time-since-power-on 7200", "--time-since-power-on requires --bias-model"},
+           Case{bias + " --time-since-power-on nan",
+                "--time-since-power-on: expected a time [s] that is finite, got 'nan'"},
+           Case{bias + " --time-since-power-on inf", "--time-since-power-on: expected a time [s] that is finite"},
+           Case{" --encoder-sigma 1e-5", "--encoder-sigma requires --encoder"},
+           Case{" --strut-mode-hz 40", "--strut-mode-hz requires --encoder"},
+           Case{enc + " --encoder-sigma 0", "--encoder-sigma: expected a length sigma [m] > 0 and finite, got '0'"},
+           Case{enc + " --encoder-sigma inf", "--encoder-sigma: expected a length sigma [m] > 0 and finite, got 'inf'"},
+           Case{enc + " --strut-mode-hz -1", "--strut-mode-hz: expected a frequency [Hz] >= 0 and finite, got '-1'"},
+           Case{enc + " --strut-mode-hz nan", "--strut-mode-hz: expected a frequency [Hz] >= 0 and finite"},
+       }) {
+    const auto r = test::runCommand(kExe + " reduce --accel " + path("a.csv") + c.flags + " --out " + path("m.csv"));
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find("hexapose reduce: error: "), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+  }
+  // The documented zero (a rigid strut) and a negative clock offset stay valid.
+  const auto ok = test::runCommand(kExe + " reduce --accel " + path("a.csv") + bias + " --time-since-power-on -5" +
+                                   enc + " --strut-mode-hz 0 --out " + path("m.csv"));
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+}
+
 }  // namespace
 }  // namespace hexapose
