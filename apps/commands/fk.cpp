@@ -4,6 +4,7 @@
 #include <limits>
 #include <memory>
 
+#include "cli_checks.hpp"
 #include "common.hpp"
 #include "fk_all.hpp"
 #include "hexapose/io/csv.hpp"
@@ -80,13 +81,23 @@ Runner setup(CLI::App& sub) {
   auto o = std::make_shared<FkCliOptions>();
   sub.add_option("--geometry", o->geometry, "hexapod geometry YAML")->capture_default_str();
   sub.add_option("--lengths", o->lengths, "strut lengths CSV: t,l1..l6 (s, m); with --all: l1,...,l6 [m]")->required();
-  sub.add_flag("--all", o->all, "all real assembly modes of the lengths l1,...,l6, each with its conditioning");
+  CLI::Option* all =
+      sub.add_flag("--all", o->all, "all real assembly modes of the lengths l1,...,l6, each with its conditioning");
   sub.add_option("--out", o->out,
                  "pose CSV t,x,y,z,qw,qx,qy,qz plus status,iterations,residual [m],rcond; '-' is stdout")
       ->capture_default_str();
-  sub.add_option("--seed-pose", o->seed_pose, "seed of row 1: x,y,z,qw,qx,qy,qz (m, unit q_b_p); default home pose");
-  sub.add_option("--max-iterations", o->max_iterations, "Newton iterations per row")->capture_default_str();
-  sub.add_option("--tolerance", o->tolerance, "residual tolerance on max |l_k(T) - l_k| [m]")->capture_default_str();
+  // The Newton flags are checked here, so that a bad one is named by its flag alone (FkOptions::
+  // isValid names both), and refused with --all, whose search has its own starts and ignored them.
+  sub.add_option("--seed-pose", o->seed_pose, "seed of row 1: x,y,z,qw,qx,qy,qz (m, unit q_b_p); default home pose")
+      ->excludes(all);
+  sub.add_option("--max-iterations", o->max_iterations, "Newton iterations per row")
+      ->capture_default_str()
+      ->check(bound(1.0, false, "an integer"))
+      ->excludes(all);
+  sub.add_option("--tolerance", o->tolerance, "residual tolerance on max |l_k(T) - l_k| [m]")
+      ->capture_default_str()
+      ->check(finiteBound(0.0, true, "a length [m]"))
+      ->excludes(all);
   return [o] { return runFk(*o); };
 }
 

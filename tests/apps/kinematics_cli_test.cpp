@@ -2,6 +2,8 @@
 // each must exit non-zero with one line naming the file and line or key.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "hexapose/io/csv.hpp"
 #include "run_command.hpp"
 
@@ -166,6 +168,31 @@ TEST_F(KinematicsCli, BadSeedPoseIsRejected) {
   const auto r = fk("t,l1,l2,l3,l4,l5,l6\n0,0.85,0.85,0.85,0.85,0.85,0.85\n", "--seed-pose 0,0,0.8,2,0,0,0");
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.output.find("--seed-pose: quaternion norm"), std::string::npos) << r.output;
+}
+
+// A Newton flag out of range stops with one line naming it alone (FkOptions::isValid named
+// "--max-iterations/--tolerance"), and with --all, which ignored them, one line naming both.
+TEST_F(KinematicsCli, BadNumbersGiveOneLineNamingTheOption) {
+  struct Case {
+    std::string flags, expected;
+  };
+  for (const Case& c : {
+           Case{"--max-iterations 0", "--max-iterations: expected an integer >= 1, got '0'"},
+           Case{"--max-iterations -5", "--max-iterations: expected an integer >= 1, got '-5'"},
+           Case{"--max-iterations 2.5", "--max-iterations"},
+           Case{"--tolerance 0", "--tolerance: expected a length [m] > 0 and finite, got '0'"},
+           Case{"--tolerance nan", "--tolerance: expected a length [m] > 0 and finite, got 'nan'"},
+           Case{"--tolerance inf", "--tolerance: expected a length [m] > 0 and finite, got 'inf'"},
+           Case{"--all --tolerance 1e-9", "--all excludes --tolerance"},
+           Case{"--all --max-iterations 5", "--all excludes --max-iterations"},
+           Case{"--all --seed-pose 0,0,0.8,1,0,0,0", "--all excludes --seed-pose"},
+       }) {
+    const auto r = fk("t,l1,l2,l3,l4,l5,l6\n0,0.85,0.85,0.85,0.85,0.85,0.85\n", c.flags);
+    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find("hexapose fk: error: "), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+  }
 }
 
 }  // namespace
