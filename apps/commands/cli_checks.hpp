@@ -12,8 +12,11 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <initializer_list>
 #include <limits>
 #include <string>
+
+#include "hexapose/io/errors.hpp"
 
 namespace hexapose::apps {
 
@@ -66,6 +69,16 @@ inline CLI::Validator finiteRange(double least, bool strict, double below, const
 inline CLI::Validator finiteNumber(const char* what) {
   return detail::numberCheck(-std::numeric_limits<double>::infinity(), false, std::numeric_limits<double>::infinity(),
                              true, what);
+}
+
+/// For a flag that the run would silently ignore: io::InputError "FLAG: WHY" naming the first
+/// of `flags` given on the command line, when `used` is false. Call it in the runner (after the
+/// parse), where the other flags' values say whether it is used.
+inline void refuseUnused(std::initializer_list<const CLI::Option*> flags, bool used, const std::string& why) {
+  if (used) return;
+  for (const CLI::Option* flag : flags) {
+    if (flag->count() > 0) throw io::InputError(flag->get_name() + ": " + why);
+  }
 }
 
 }  // namespace hexapose::apps

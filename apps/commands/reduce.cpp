@@ -137,15 +137,16 @@ Runner setup(CLI::App& sub) {
       ->needs(bias_model);
   sub.add_option("--filter", o->filter, "low-pass before integration: none | fir (zero-phase Kaiser)")
       ->capture_default_str();
-  sub.add_option("--cutoff", o->cutoff, "FIR cut-off, centre of the transition band [Hz]")
-      ->capture_default_str()
-      ->check(finiteBound(0.0, true, "a frequency [Hz]"));
-  sub.add_option("--transition", o->transition, "FIR transition width [Hz]")
-      ->capture_default_str()
-      ->check(finiteBound(0.0, true, "a width [Hz]"));
-  sub.add_option("--attenuation", o->attenuation, "FIR stopband attenuation [dB]")
-      ->capture_default_str()
-      ->check(finiteRange(0.0, true, 200.0, "an attenuation [dB]"));  // FirDesignOptions::isValid: (0, 200)
+  CLI::Option* cutoff = sub.add_option("--cutoff", o->cutoff, "FIR cut-off, centre of the transition band [Hz]")
+                            ->capture_default_str()
+                            ->check(finiteBound(0.0, true, "a frequency [Hz]"));
+  CLI::Option* transition = sub.add_option("--transition", o->transition, "FIR transition width [Hz]")
+                                ->capture_default_str()
+                                ->check(finiteBound(0.0, true, "a width [Hz]"));
+  CLI::Option* attenuation =
+      sub.add_option("--attenuation", o->attenuation, "FIR stopband attenuation [dB]")
+          ->capture_default_str()
+          ->check(finiteRange(0.0, true, 200.0, "an attenuation [dB]"));  // FirDesignOptions::isValid: (0, 200)
   sub.add_option("--integrator", o->integrator, enumHelp<imu::IntegrationRule>())->capture_default_str();
   sub.add_option("--reconstruct", o->reconstruct, enumHelp<imu::ReconstructionMethod>())->capture_default_str();
   sub.add_option("--window", o->window,
@@ -153,18 +154,30 @@ Runner setup(CLI::App& sub) {
                  "which must start and end at rest");
   CLI::Option* encoder =
       sub.add_option("--encoder", o->encoder, "encoder displacement CSV t,x (s, m) for quadratic or the smoother");
-  sub.add_option("--encoder-sigma", o->encoder_sigma, "encoder 1-sigma for the smoother [m]")
-      ->capture_default_str()
-      ->check(finiteBound(0.0, true, "a length sigma [m]"))
-      ->needs(encoder);
-  sub.add_option("--strut-mode-hz", o->strut_mode_hz,
-                 "axial mode of the strut between encoder and accelerometer [Hz] (the encoder sees x + a/(2 pi f)^2); "
-                 "0 = rigid")
-      ->capture_default_str()
-      ->check(finiteBound(0.0, false, "a frequency [Hz]"))  // 0: rigid
-      ->needs(encoder);
+  CLI::Option* encoder_sigma =
+      sub.add_option("--encoder-sigma", o->encoder_sigma, "encoder 1-sigma for the smoother [m]")
+          ->capture_default_str()
+          ->check(finiteBound(0.0, true, "a length sigma [m]"))
+          ->needs(encoder);
+  CLI::Option* strut_mode =
+      sub.add_option(
+             "--strut-mode-hz", o->strut_mode_hz,
+             "axial mode of the strut between encoder and accelerometer [Hz] (the encoder sees x + a/(2 pi f)^2); "
+             "0 = rigid")
+          ->capture_default_str()
+          ->check(finiteBound(0.0, false, "a frequency [Hz]"))  // 0: rigid
+          ->needs(encoder);
   sub.add_option("--out", o->out, "motion CSV t,a,v,x (s, m/s^2, m/s, m); '-' is stdout")->required();
-  return [o] { return runReduce(*o); };
+  return [=] {
+    // A flag the chosen chain does not use is refused, not silently ignored (a bad --filter or
+    // --reconstruct name is left to runReduce, which names it).
+    refuseUnused({cutoff, transition, attenuation}, o->filter != "none",
+                 "not used with --filter none (it sets the FIR)");
+    const auto method = parseEnum<imu::ReconstructionMethod>(o->reconstruct);
+    refuseUnused({encoder_sigma, strut_mode}, !method || *method == imu::ReconstructionMethod::Smoother,
+                 "only the smoother uses it (--reconstruct smoother)");
+    return runReduce(*o);
+  };
 }
 
 const bool registered = registerSubcommand(

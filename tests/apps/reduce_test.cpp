@@ -190,7 +190,8 @@ TEST_F(ReduceCli, BadInputsGiveOneClearError) {
 
 // A number the FIR or the smoother refused naming its own field ("fir: transition_hz must be
 // > 0"), or that was silently ignored (--time-since-power-on without --bias-model, a NaN one
-// with it; --encoder-sigma without --encoder), stops with one line naming the flag, exit 2.
+// with it; --encoder-sigma without --encoder or without the smoother, --cutoff with --filter
+// none), stops with one line naming the flag, exit 2.
 // Without the checks every case would run on the one-second record of zeros below (rc 0).
 TEST_F(ReduceCli, BadNumbersGiveOneLineNamingTheOption) {
   std::string zeros = "t,a\n", encoder = "t,x\n";
@@ -220,6 +221,10 @@ TEST_F(ReduceCli, BadNumbersGiveOneLineNamingTheOption) {
            Case{enc + " --encoder-sigma inf", "--encoder-sigma: expected a length sigma [m] > 0 and finite, got 'inf'"},
            Case{enc + " --strut-mode-hz -1", "--strut-mode-hz: expected a frequency [Hz] >= 0 and finite, got '-1'"},
            Case{enc + " --strut-mode-hz nan", "--strut-mode-hz: expected a frequency [Hz] >= 0 and finite"},
+           Case{" --filter none --cutoff 80", "--cutoff: not used with --filter none (it sets the FIR)"},
+           Case{" --filter none --attenuation 50", "--attenuation: not used with --filter none"},
+           Case{enc + " --encoder-sigma 1e-5", "--encoder-sigma: only the smoother uses it (--reconstruct smoother)"},
+           Case{enc + " --reconstruct quadratic --strut-mode-hz 40", "--strut-mode-hz: only the smoother uses it"},
        }) {
     const auto r = test::runCommand(kExe + " reduce --accel " + path("a.csv") + c.flags + " --out " + path("m.csv"));
     EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
@@ -229,7 +234,7 @@ TEST_F(ReduceCli, BadNumbersGiveOneLineNamingTheOption) {
   }
   // The documented zero (a rigid strut) and a negative clock offset stay valid.
   const auto ok = test::runCommand(kExe + " reduce --accel " + path("a.csv") + bias + " --time-since-power-on -5" +
-                                   enc + " --strut-mode-hz 0 --out " + path("m.csv"));
+                                   enc + " --reconstruct smoother --strut-mode-hz 0 --out " + path("m.csv"));
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
 }
 
