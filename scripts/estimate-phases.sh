@@ -24,50 +24,41 @@ for d in "${dirs[@]}"; do
 done
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-# The copies: scenario -> plant -> geometry, each naming the next by an absolute path.
-read -r plant < <(/usr/bin/python3 - "$scenario" <<'PY'
+# The copies: scenario -> plant -> geometry, each naming the next by an absolute path; prints
+# the copies' names, one per line.
+mapfile -t variants < <(/usr/bin/python3 - "$scenario" "$out" <<'PY'
 import os, re, sys
-s = sys.argv[1]
-m = re.search(r'^plant:\s*(\S+)', open(s).read(), re.M)
-if not m:
-    sys.exit(f"{s}: key 'plant': the scenario names no plant file")
-print(os.path.normpath(os.path.join(os.path.dirname(s), m.group(1))))
-PY
-)
-geometry=$(/usr/bin/python3 - "$plant" <<'PY'
-import os, re, sys
-p = sys.argv[1]
-m = re.search(r'^geometry:\s*(\S+)', open(p).read(), re.M)
-if not m:
-    sys.exit(f"{p}: key 'geometry': the plant names no geometry file")
-print(os.path.normpath(os.path.join(os.path.dirname(p), m.group(1))))
-PY
-)
-scenario_dir=$(cd "$(dirname "$scenario")" && pwd)
-# name: home position shift [m] (x y z), a fraction of the 1 um count on every strut
-variants=("0:0:0:0" "z25:0:0:2.5e-7" "z50:0:0:5e-7" "z75:0:0:7.5e-7" "x50:5e-7:0:0" "y50:0:5e-7:0" "xy:3e-7:-4e-7:0")
-for v in "${variants[@]}"; do
-  IFS=: read -r name dx dy dz <<<"$v"
-  /usr/bin/python3 - "$geometry" "$plant" "$scenario" "$out" "$name" "$dx" "$dy" "$dz" "$scenario_dir" <<'PY'
-import os, re, sys
-geometry, plant, scenario, out, name, dx, dy, dz, sdir = sys.argv[1:]
+scenario, out = sys.argv[1:]
+def named(path, key):  # the file `path` names under `key`, resolved against its folder
+    m = re.search(rf'^{key}:\s*(\S+)', open(path).read(), re.M)
+    if not m:
+        sys.exit(f"{path}: key '{key}': not found")
+    return os.path.abspath(os.path.join(os.path.dirname(path), m.group(1)))
+plant = named(scenario, 'plant')
+geometry = named(plant, 'geometry')
 g = open(geometry).read()
-m = re.search(r'^(home_pose:\s*\{position:\s*\[)([^\]]*)(\])', g, re.M)
-if not m:
+home = re.search(r'^(home_pose:\s*\{position:\s*\[)([^\]]*)(\])', g, re.M)
+if not home:
     sys.exit(f"{geometry}: key 'home_pose': expected 'home_pose: {{position: [x, y, z], ...}}'")
-p = [float(x) for x in m.group(2).split(',')]
-p = [p[0] + float(dx), p[1] + float(dy), p[2] + float(dz)]
-g = g[:m.start()] + m.group(1) + ', '.join(repr(x) for x in p) + m.group(3) + g[m.end():]
-open(f'{out}/geometry-{name}.yaml', 'w').write(g)
-pl = re.sub(r'^geometry:\s*\S+', f'geometry: {out}/geometry-{name}.yaml', open(plant).read(), flags=re.M)
-open(f'{out}/plant-{name}.yaml', 'w').write(pl)
-s = open(scenario).read()
-s = re.sub(r'^plant:\s*\S+', f'plant: {out}/plant-{name}.yaml', s, flags=re.M)
+p0 = [float(x) for x in home.group(2).split(',')]
+s0 = open(scenario).read()
 # the scenario's other relative paths (the sensor file) stay the original folder's
-s = re.sub(r'^(sensor:\s*)(\S+)', lambda m: m.group(1) + os.path.normpath(os.path.join(sdir, m.group(2))), s, flags=re.M)
-open(f'{out}/scenario-{name}.yaml', 'w').write(s)
+s0 = re.sub(r'^(sensor:\s*)(\S+)', lambda m: m.group(1) + os.path.abspath(os.path.join(os.path.dirname(scenario), m.group(2))),
+            s0, flags=re.M)
+# name: home position shift [m] (x, y, z), a fraction of the 1 um count on every strut
+variants = {'0': (0, 0, 0), 'z25': (0, 0, 2.5e-7), 'z50': (0, 0, 5e-7), 'z75': (0, 0, 7.5e-7),
+            'x50': (5e-7, 0, 0), 'y50': (0, 5e-7, 0), 'xy': (3e-7, -4e-7, 0)}
+for name, d in variants.items():
+    p = [a + b for a, b in zip(p0, d)]
+    gv = g[:home.start()] + home.group(1) + ', '.join(repr(x) for x in p) + home.group(3) + g[home.end():]
+    open(f'{out}/geometry-{name}.yaml', 'w').write(gv)
+    pl = re.sub(r'^geometry:\s*\S+', f'geometry: {out}/geometry-{name}.yaml', open(plant).read(), flags=re.M)
+    open(f'{out}/plant-{name}.yaml', 'w').write(pl)
+    open(f'{out}/scenario-{name}.yaml', 'w').write(re.sub(r'^plant:\s*\S+', f'plant: {out}/plant-{name}.yaml', s0, flags=re.M))
+    print(name)
 PY
-done
+)
+((${#variants[@]} == 7)) || exit 2
 # one estimate: copy name, folder tag, file base name, machine file
 run_one() {
   "$exe" estimate --scenario "$out/scenario-$1.yaml" --machine "$4" --out "$out/$1/$2/$3" > /dev/null 2>&1 ||
@@ -79,11 +70,11 @@ for v in "${variants[@]}"; do
   for d in "${dirs[@]}"; do
     for f in "$d"/*.yaml; do
       [[ $(basename "$f") == prior.yaml ]] && continue
-      echo "${v%%:*} $(basename "$d") $(basename "$f" .yaml) $f"
+      echo "$v $(basename "$d") $(basename "$f" .yaml) $f"
     done
   done
 done | xargs -P "${JOBS:-2}" -L 1 bash -c 'run_one "$@"' _
-/usr/bin/python3 - "$out" "${variants[@]%%:*}" <<'PY'
+/usr/bin/python3 - "$out" "${variants[@]}" <<'PY'
 import os, sys
 import numpy as np
 out, variants = sys.argv[1], sys.argv[2:]
