@@ -132,10 +132,7 @@ TEST(CommissionCli, BadNumbersGiveOneLineNamingTheOption) {
                         Case{" --max-encoder-gap -1e-3", "--max-encoder-gap: expected a length [m] >= 0"},
                         Case{" --no-such-flag", "--no-such-flag"}}) {
     const auto r = test::runCommand(kExe + " commission" + scenario + c.flags + " --out " + dir);
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find("hexapose commission: error: "), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+    EXPECT_EQ(test::oneLineErrorMismatch(r, "commission", c.expected), "") << c.flags;
   }
   // --help is not an error.
   EXPECT_EQ(test::runCommand(kExe + " commission --help").exit_code, 0);

@@ -135,10 +135,7 @@ TEST(EstimateCli, BadNumbersGiveOneLineNamingTheOption) {
                 "--compliance-tolerance: expected a relative tolerance >= 0 and < 1, got '1'"},
        }) {
     const auto r = test::runCommand(kExe + " estimate" + c.flags);
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find("hexapose estimate: error: "), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+    EXPECT_EQ(test::oneLineErrorMismatch(r, "estimate", c.expected), "") << c.flags;
   }
 }
 

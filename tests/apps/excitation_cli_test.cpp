@@ -3,8 +3,6 @@
 // speed or jerk limit aborted on a precondition, and an infinite actuator limit was accepted.
 #include <gtest/gtest.h>
 
-#include <algorithm>
-
 #include "run_command.hpp"
 
 namespace hexapose {
@@ -41,10 +39,7 @@ TEST(ExcitationCli, BadNumbersGiveOneLineNamingTheOption) {
            Case{duration + " --min-reversals 2.5", "--min-reversals"},
        }) {
     const auto r = test::runCommand(kExe + " excitation" + c.flags + " --out " + dir + "/moves.yaml");
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find("hexapose excitation: error: "), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+    EXPECT_EQ(test::oneLineErrorMismatch(r, "excitation", c.expected), "") << c.flags;
   }
   // The documented zeros stay valid: no pause after a stroke, no reversal requirement.
   EXPECT_EQ(test::runCommand(kExe + " excitation" + duration + " --dwell 0 --min-reversals 0 --out " + dir + "/m.yaml")

@@ -120,10 +120,7 @@ TEST_F(FkBenchCli, BadNumbersGiveOneLineNamingTheOption) {
        }) {
     // Without the check, a case runs the default 1000 poses x 5 rounds of one solver: well below a second.
     const auto r = test::runCommand(kExe + " fk-bench --solvers hexapose --scenarios tracking" + c.flags);
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find("hexapose fk-bench: error: "), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_EQ(count(r.output, "\n"), 1u) << c.flags << ": " << r.output;
+    EXPECT_EQ(test::oneLineErrorMismatch(r, "fk-bench", c.expected), "") << c.flags;
   }
 }
 

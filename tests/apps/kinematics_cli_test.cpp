@@ -188,10 +188,7 @@ TEST_F(KinematicsCli, BadNumbersGiveOneLineNamingTheOption) {
            Case{"--all --seed-pose 0,0,0.8,1,0,0,0", "--all excludes --seed-pose"},
        }) {
     const auto r = fk("t,l1,l2,l3,l4,l5,l6\n0,0.85,0.85,0.85,0.85,0.85,0.85\n", c.flags);
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find("hexapose fk: error: "), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+    EXPECT_EQ(test::oneLineErrorMismatch(r, "fk", c.expected), "") << c.flags;
   }
 }
 

@@ -227,10 +227,7 @@ TEST_F(ReduceCli, BadNumbersGiveOneLineNamingTheOption) {
            Case{enc + " --reconstruct quadratic --strut-mode-hz 40", "--strut-mode-hz: only the smoother uses it"},
        }) {
     const auto r = test::runCommand(kExe + " reduce --accel " + path("a.csv") + c.flags + " --out " + path("m.csv"));
-    EXPECT_EQ(r.exit_code, 2) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find("hexapose reduce: error: "), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.flags << ": " << r.output;
-    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << c.flags << ": " << r.output;
+    EXPECT_EQ(test::oneLineErrorMismatch(r, "reduce", c.expected), "") << c.flags;
   }
   // The documented zero (a rigid strut) and a negative clock offset stay valid.
   const auto ok = test::runCommand(kExe + " reduce --accel " + path("a.csv") + bias + " --time-since-power-on -5" +

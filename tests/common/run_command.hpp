@@ -37,6 +37,22 @@ inline std::string readFile(const std::string& path) {
   return s.str();
 }
 
+/// Empty when `r` is bad input as every subcommand reports it (subcommand.hpp): exit 2, exactly
+/// one line, "hexapose SUBCOMMAND: error: " and `expected` in it; else what is not so, with the
+/// output (for the table-driven bad-flag tests of tests/apps).
+inline std::string oneLineErrorMismatch(const CommandResult& r, const std::string& subcommand,
+                                        const std::string& expected) {
+  std::string why;
+  if (r.exit_code != 2) why += "exit " + std::to_string(r.exit_code) + ", not 2; ";
+  if (r.output.find("hexapose " + subcommand + ": error: ") == std::string::npos)
+    why += "no 'hexapose " + subcommand + ": error: '; ";
+  if (r.output.find(expected) == std::string::npos) why += "no '" + expected + "'; ";
+  size_t lines = 0;
+  for (char c : r.output) lines += c == '\n';
+  if (lines != 1) why += std::to_string(lines) + " lines, not 1; ";
+  return why.empty() ? why : why + "output: " + r.output;
+}
+
 /// A fresh scratch directory under the build tree's temp area.
 inline std::string scratchDir(const std::string& name) {
   const std::string dir = std::string("/tmp/hexapose-test-") + name + "-" + std::to_string(::getpid());
